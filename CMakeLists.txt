@@ -1,0 +1,55 @@
+cmake_minimum_required(VERSION 3.25)
+project(traverse VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(TRAVERSE_TESTS "Build the tests" ON)
+option(TRAVERSE_BENCH "Build the benchmarks" ON)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(PROJ REQUIRED CONFIG)
+find_package(nlohmann_json 3.11 REQUIRED)
+find_package(simdjson REQUIRED CONFIG)
+
+# Warnings are errors in the project's own code only (third-party headers come in as SYSTEM).
+add_library(traverse_warnings INTERFACE)
+target_compile_options(traverse_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+                       -Wnon-virtual-dtor -Wconversion-null -Werror)
+
+# Every folder builds one library; sources are globbed so adding a file needs no CMake edit.
+function(traverse_library name dir)
+  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
+  if(NOT srcs AND NOT ARGN)  # a folder whose first source is still to come
+    set(srcs ${CMAKE_CURRENT_BINARY_DIR}/generated/${name}_empty.cpp)
+    file(WRITE ${srcs} "")
+  endif()
+  add_library(${name} STATIC ${srcs} ${ARGN})
+  target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE traverse_warnings)
+endfunction()
+
+traverse_library(traverse_engine engine)
+target_link_libraries(traverse_engine PUBLIC Eigen3::Eigen)
+
+include(geo/wmm/wmm.cmake)
+traverse_library(traverse_geo geo ${TRAVERSE_WMM_SOURCE})
+target_link_libraries(traverse_geo PUBLIC traverse_engine PRIVATE PROJ::proj)
+
+traverse_library(traverse_api api)
+target_link_libraries(traverse_api PUBLIC traverse_engine PRIVATE nlohmann_json::nlohmann_json simdjson::simdjson)
+
+traverse_library(traverse_sim sim)
+target_link_libraries(traverse_sim PUBLIC traverse_engine)
+
+file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
+add_executable(traverse ${cli_srcs})
+target_link_libraries(traverse PRIVATE traverse_engine traverse_geo traverse_api traverse_sim
+                      traverse_warnings)
+
+if(TRAVERSE_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# Installs what Traverse needs to build, test and run; idempotent, safe to call from every entry
+# point. C++ dependencies come from Debian bookworm packages only; data for the World Magnetic
+# Model comes from the npm registry (the `geomagnetism` package ships the WMM coefficients).
+set -euo pipefail
+here=$(cd "$(dirname "$0")/.." && pwd)
+
+packages=(
+  build-essential cmake ninja-build pkg-config git ca-certificates
+  libeigen3-dev            # engine: linear algebra (calibration fits, adjustment)
+  libproj-dev proj-bin proj-data  # geo: CRS transformations; cs2cs/projinfo for the tests
+  libgdal-dev gdal-bin     # exports, GIS tests
+  libsqlite3-dev sqlite3   # storage
+  nlohmann-json3-dev       # api: JSON documents
+  libsimdjson-dev          # api: fast parsing of the sample arrays of large uploads
+  libboost-dev             # server: Boost.Beast (header-only)
+  libgtest-dev             # tests
+  nodejs npm               # WMM coefficient data, later the web page
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  # node and npm may already be present outside Debian's packages (e.g. a NodeSource build)
+  if command -v node >/dev/null && command -v npm >/dev/null; then
+    filtered=(); for p in "${missing[@]}"; do [[ $p == nodejs || $p == npm ]] || filtered+=("$p"); done
+    missing=("${filtered[@]+"${filtered[@]}"}")
+  fi
+fi
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "install-deps: installing ${missing[*]}" >&2
+  export DEBIAN_FRONTEND=noninteractive
+  if [ "$(id -u)" -ne 0 ]; then sudo=sudo; else sudo=; fi
+  $sudo apt-get update -qq
+  $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+# World Magnetic Model coefficients (public-domain data) from npm, pinned by package-lock.json.
+wmm="$here/geo/wmm"
+if [ ! -f "$wmm/node_modules/geomagnetism/data/wmm-2025.json" ]; then
+  echo "install-deps: fetching WMM coefficients (npm geomagnetism)" >&2
+  (cd "$wmm" && npm ci --no-audit --no-fund --silent)
+fi

@@ -1,0 +1,33 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test executable per folder under test: tests/unit/<folder>_*.cpp.
+foreach(lib engine geo api sim)
+  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/${lib}_*.cpp)
+  if(srcs)
+    add_executable(${lib}_tests ${srcs})
+    target_link_libraries(${lib}_tests PRIVATE traverse_${lib} traverse_warnings GTest::gtest_main)
+    target_compile_definitions(${lib}_tests PRIVATE
+      TRAVERSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    gtest_discover_tests(${lib}_tests DISCOVERY_TIMEOUT 60)
+  endif()
+endforeach()
+if(TARGET geo_tests)
+  target_link_libraries(geo_tests PRIVATE PROJ::proj)
+endif()
+
+# End to end: the real `traverse` executable on simulated walks and on ../shared/data.
+file(GLOB e2e_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/e2e/*.cpp)
+if(e2e_srcs)
+  add_executable(e2e_tests ${e2e_srcs})
+  target_link_libraries(e2e_tests PRIVATE traverse_engine traverse_geo traverse_api traverse_sim
+                        traverse_warnings nlohmann_json::nlohmann_json GTest::gtest_main)
+  target_compile_definitions(e2e_tests PRIVATE TRAVERSE_BIN="$<TARGET_FILE:traverse>"
+                             TRAVERSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(e2e_tests traverse)
+  gtest_discover_tests(e2e_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endif()
+
+if(TRAVERSE_BENCH)
+  add_subdirectory(bench)
+endif()
