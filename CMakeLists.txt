@@ -39,7 +39,7 @@ traverse_library(traverse_geo geo ${TRAVERSE_WMM_SOURCE})
 target_link_libraries(traverse_geo PUBLIC traverse_engine PRIVATE PROJ::proj)
 
 traverse_library(traverse_api api)
-target_link_libraries(traverse_api PUBLIC traverse_engine PRIVATE nlohmann_json::nlohmann_json simdjson::simdjson)
+target_link_libraries(traverse_api PUBLIC traverse_engine traverse_geo PRIVATE nlohmann_json::nlohmann_json simdjson::simdjson)
 
 traverse_library(traverse_sim sim)
 target_link_libraries(traverse_sim PUBLIC traverse_engine)

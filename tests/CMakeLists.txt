@@ -7,6 +7,7 @@ foreach(lib engine geo api sim)
   if(srcs)
     add_executable(${lib}_tests ${srcs})
     target_link_libraries(${lib}_tests PRIVATE traverse_${lib} traverse_warnings GTest::gtest_main)
+    target_include_directories(${lib}_tests PRIVATE ${PROJECT_SOURCE_DIR})
     target_compile_definitions(${lib}_tests PRIVATE
       TRAVERSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     gtest_discover_tests(${lib}_tests DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,24 @@
+#pragma once
+// The reconstruction as GeoJSON (RFC 7946): one Point feature per step — and nothing else as a
+// Point — plus one LineString of the whole walk (its start included) whose properties summarise
+// the session and what was calibrated. Coordinates are lon/lat on WGS84 unless another CRS was
+// asked for, in which case the (pre-RFC) "crs" member names it.
+#include <string>
+#include <vector>
+
+#include "engine/engine.hpp"
+#include "geo/georeference.hpp"
+
+namespace traverse::api {
+
+struct TrajectoryInfo {
+  const Session* session = nullptr;      // metadata (ids, t0)
+  const EngineSummary* summary = nullptr;
+  const std::vector<Step>* steps = nullptr;
+  const geo::Placement* placement = nullptr;
+  std::string mode = "post";
+};
+
+std::string write_trajectory_geojson(const TrajectoryInfo& info);
+
+}  // namespace traverse::api

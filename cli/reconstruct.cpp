@@ -1,0 +1,152 @@
+// traverse reconstruct: a recorded session in, its walk as GeoJSON out.
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+#include "api/geojson.hpp"
+#include "api/parse_error.hpp"
+#include "api/session_format.hpp"
+#include "cli/cli.hpp"
+#include "engine/engine.hpp"
+#include "engine/validation.hpp"
+#include "geo/georeference.hpp"
+
+namespace traverse::cli {
+
+namespace {
+
+constexpr const char* kHelp = R"(usage: traverse reconstruct FILE [options]
+
+Reconstructs the walk recorded in FILE step by step (step detection, step length from the
+step frequency, compass azimuth with tilt compensation and calibration, gyroscope bridging of
+magnetic disturbances) and writes a GeoJSON FeatureCollection: one Point per step with its
+time, length, frequency, azimuth, azimuth source, disturbance flag and error ellipse
+(sigma_e_m, sigma_n_m, rho_en), and one LineString of the whole walk whose properties
+summarise the session and the calibration found.
+
+The walk starts at the session's first control point, else at its first trustworthy GNSS fix,
+else at a local origin (then coordinates are metres east/north of the start).
+
+options:
+  --format F        input format: auto (default), native (traverse-session/1 JSON),
+                    getsensordata (IPIN GetSensorData logfile)
+  --crs CRS         output CRS: EPSG:4326 (default, lon/lat), any CRS PROJ knows
+                    (EPSG:2056, EPSG:32632, a PROJ string) or UTM (the start's UTM zone);
+                    azimuths are then grid azimuths (meridian convergence applied)
+  -o, --output OUT  write to OUT (default: standard output)
+  --declination DEG magnetic declination to use instead of the World Magnetic Model's
+  --height M        the walker's height, seeds the step-length model
+  --leg-length M    the walker's leg length (preferred to the height when both are given)
+  -q, --quiet       no summary line on standard error
+  -h, --help        this text
+
+exit status: 0 written; 2 bad input or usage (one line on standard error says what and
+where); 1 any other failure.
+)";
+
+}  // namespace
+
+int reconstruct_main(const Args& args) {
+  std::string file, format = "auto", crs, output = "-", value;
+  std::optional<double> declination, height, leg;
+  bool quiet = false;
+  try {
+    for (std::size_t i = 0; i < args.size(); ++i) {
+      const std::string& a = args[i];
+      if (a == "-h" || a == "--help") {
+        std::fputs(kHelp, stdout);
+        return kExitOk;
+      } else if (a == "-q" || a == "--quiet") {
+        quiet = true;
+      } else if (take_option(args, i, "--format", value)) {
+        if (value != "auto" && value != "native" && value != "getsensordata")
+          throw std::invalid_argument("--format: expected auto, native or getsensordata, found '" +
+                                      value + "'");
+        format = value;
+      } else if (take_option(args, i, "--crs", value)) {
+        crs = value;
+      } else if (take_option(args, i, "-o", value) || take_option(args, i, "--output", value)) {
+        output = value;
+      } else if (take_option(args, i, "--declination", value)) {
+        declination = parse_number("--declination", value);
+      } else if (take_option(args, i, "--height", value)) {
+        height = parse_number("--height", value);
+        if (!(*height > 0.5 && *height < 2.5))
+          throw std::invalid_argument("--height: expected metres between 0.5 and 2.5, found " + value);
+      } else if (take_option(args, i, "--leg-length", value)) {
+        leg = parse_number("--leg-length", value);
+        if (!(*leg > 0.3 && *leg < 1.5))
+          throw std::invalid_argument("--leg-length: expected metres between 0.3 and 1.5, found " + value);
+      } else if (!a.empty() && a[0] == '-' && a != "-") {
+        throw std::invalid_argument("unknown option " + a + " (see traverse reconstruct --help)");
+      } else if (file.empty()) {
+        file = a;
+      } else {
+        throw std::invalid_argument("one input file expected, found a second: " + a);
+      }
+    }
+    if (file.empty()) throw std::invalid_argument("missing FILE (see traverse reconstruct --help)");
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "traverse reconstruct: %s\n", e.what());
+    return kExitBadInput;
+  }
+
+  std::string bytes;
+  api::ParsedSession parsed;
+  try {
+    bytes = read_file(file);
+    parsed = api::parse_session(bytes, format);
+  } catch (const api::ParseError& e) {
+    std::fprintf(stderr, "traverse reconstruct: %s: %s\n", file.c_str(), e.what());
+    return kExitBadInput;
+  } catch (const std::runtime_error& e) {
+    std::fprintf(stderr, "traverse reconstruct: %s\n", e.what());
+    return kExitBadInput;
+  }
+  bytes.clear();
+  bytes.shrink_to_fit();
+  Session& session = parsed.session;
+
+  const ValidationReport report = validate(session);
+  if (!report.usable()) {
+    std::fprintf(stderr, "traverse reconstruct: %s: %s\n", file.c_str(),
+                 report.first_error().c_str());
+    return kExitBadInput;
+  }
+
+  if (declination) session.calibration.declination_deg = *declination;
+  if (height) session.subject.height_m = *height;
+  if (leg) session.subject.leg_length_m = *leg;
+  EngineConfig config = config_for(session);
+  const std::string field_note = geo::resolve_earth_field(session, config);
+
+  const Reconstruction r = reconstruct(session, config);
+  geo::Placement placement;
+  try {
+    placement = geo::place(r.steps, r.summary.anchor, crs);
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "traverse reconstruct: --crs: %s\n", e.what());
+    return kExitBadInput;
+  }
+  api::TrajectoryInfo info{&session, &r.summary, &r.steps, &placement, "post"};
+  write_file(output, api::write_trajectory_geojson(info));
+
+  if (!quiet) {
+    for (const auto& n : parsed.notes) std::fprintf(stderr, "note: %s\n", n.c_str());
+    if (!field_note.empty()) std::fprintf(stderr, "note: %s\n", field_note.c_str());
+    for (const auto& i : r.summary.issues)
+      std::fprintf(stderr, "%s: %s\n", i.severity == Severity::error ? "error" : "warning",
+                   describe(i).c_str());
+    std::fprintf(stderr,
+                 "%s: %d steps, %.1f m in %.0f s; start: %s; compass calibration: %s; "
+                 "gyro bias: %s; %d disturbed steps%s%s\n",
+                 file.c_str(), r.summary.steps, r.summary.distance_m, r.summary.duration_s,
+                 std::string(to_string(r.summary.anchor.kind)).c_str(),
+                 r.summary.mag_calibration.c_str(), r.summary.gyro_bias_source.c_str(),
+                 r.summary.disturbed_steps, output == "-" ? "" : " -> ",
+                 output == "-" ? "" : output.c_str());
+  }
+  return kExitOk;
+}
+
+}  // namespace traverse::cli

@@ -1,0 +1,90 @@
+// traverse simulate: a session synthesised from a known walk, with its ground truth.
+#include <cstdio>
+#include <stdexcept>
+
+#include "api/native_session.hpp"
+#include "cli/cli.hpp"
+#include "geo/magnetic_model.hpp"
+#include "sim/simulator.hpp"
+
+namespace traverse::cli {
+
+namespace {
+
+std::string help_text() {
+  std::string h = R"(usage: traverse simulate SCENARIO -o SESSION.json [options]
+
+Synthesises the sensors of a known walk — gait accelerations, gyroscope with bias and noise,
+the Earth's field (World Magnetic Model at the scenario's place and date) through hard and
+soft iron with local disturbances, barometer, GNSS with noise and outages — and writes a
+traverse-session/1 file that `traverse reconstruct` reads. The truth (the walked path, the
+steps, the disturbed periods, the sensor errors used) goes to --truth.
+
+scenarios:
+)";
+  for (const auto& [name, description] : sim::scenario_descriptions())
+    h += "  " + name + std::string(name.size() < 18 ? 18 - name.size() : 1, ' ') + description + "\n";
+  h += R"(
+options:
+  -o, --output FILE   the session (traverse-session/1 JSON); required ("-" for stdout)
+  --truth FILE        the ground truth as JSON
+  --seed N            random seed (default 1); the same seed gives the same session
+  --placement P       belt (default) or hand
+  -h, --help          this text
+)";
+  return h;
+}
+
+}  // namespace
+
+int simulate_main(const Args& args) {
+  std::string scenario, output, truth, value;
+  sim::ScenarioOptions options;
+  try {
+    for (std::size_t i = 0; i < args.size(); ++i) {
+      const std::string& a = args[i];
+      if (a == "-h" || a == "--help") {
+        std::fputs(help_text().c_str(), stdout);
+        return kExitOk;
+      } else if (take_option(args, i, "-o", value) || take_option(args, i, "--output", value)) {
+        output = value;
+      } else if (take_option(args, i, "--truth", value)) {
+        truth = value;
+      } else if (take_option(args, i, "--seed", value)) {
+        const double s = parse_number("--seed", value);
+        if (s < 0 || s != static_cast<double>(static_cast<long long>(s)))
+          throw std::invalid_argument("--seed: expected a non-negative integer, found " + value);
+        options.seed = static_cast<std::uint64_t>(s);
+      } else if (take_option(args, i, "--placement", value)) {
+        if (value != "belt" && value != "hand")
+          throw std::invalid_argument("--placement: expected belt or hand, found '" + value + "'");
+        options.placement = value;
+      } else if (!a.empty() && a[0] == '-') {
+        throw std::invalid_argument("unknown option " + a + " (see traverse simulate --help)");
+      } else if (scenario.empty()) {
+        scenario = a;
+      } else {
+        throw std::invalid_argument("one scenario expected, found a second: " + a);
+      }
+    }
+    if (scenario.empty()) throw std::invalid_argument("missing SCENARIO (see traverse simulate --help)");
+    if (output.empty()) throw std::invalid_argument("missing -o SESSION.json");
+    // The Earth's field the reconstruction will assume: the simulated compass must agree with it.
+    const auto place = sim::scenario_place(scenario);
+    const auto f = geo::wmm_field(place.lat, place.lon, place.h, geo::decimal_year(place.t0_unix));
+    options.field = {f.north_nt, f.east_nt, f.down_nt};
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "traverse simulate: %s\n", e.what());
+    return kExitBadInput;
+  }
+  const sim::Simulation s = sim::simulate(scenario, options);
+  write_file(output, api::write_native_session(s.session));
+  if (!truth.empty()) write_file(truth, sim::truth_to_json(s.truth));
+  std::fprintf(stderr, "%s: %zu true steps, %.0f s, written to %s%s%s\n", scenario.c_str(),
+               s.truth.steps.size(),
+               s.session.accelerometer.empty() ? 0.0 : s.session.accelerometer.t.back(),
+               output.c_str(), truth.empty() ? "" : ", truth to ", truth.c_str());
+  return kExitOk;
+}
+
+}  // namespace traverse::cli

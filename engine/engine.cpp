@@ -1,0 +1,615 @@
+#include "engine/engine.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <deque>
+#include <numbers>
+
+#include "engine/attitude.hpp"
+#include "engine/body_frame.hpp"
+#include "engine/compass.hpp"
+#include "engine/disturbance.hpp"
+#include "engine/gyro_bias.hpp"
+#include "engine/heading_filter.hpp"
+#include "engine/step_detector.hpp"
+#include "engine/traverse.hpp"
+
+namespace traverse {
+
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+constexpr double kGravity = 9.80665;
+
+enum StreamId { kAccel = 0, kGyro = 1, kMag = 2, kStreams = 3 };
+
+struct Sample {
+  double t;
+  Vec3 v;
+};
+
+// One entry of the short history the step decisions look back into (bounded in time).
+struct HistoryEntry {
+  double t = 0;
+  double psi_gyro = 0;     // integrated gyro azimuth, rad, unwrapped
+  bool compass = false;    // the fields below are valid
+  double psi_compass = 0;  // true azimuth of the forward axis from the compass, rad
+  double sigma_compass = 0;
+  double magnitude_dev = 0;  // |m| − F_ref, µT (0 when no reference)
+  bool magnitude_valid = false;
+  double dip_deg = 0;
+};
+
+constexpr double kHistorySeconds = 12.0;
+constexpr std::size_t kHistoryMax = 8192;
+
+// Compass noise on a walking person once calibrated; an uncalibrated compass counts for little.
+constexpr double kCompassSigmaCalibratedDeg = 4.0;
+constexpr double kCompassSigmaUncalibratedDeg = 25.0;
+// Attitude errors from gravity sensing while walking, for Eq. 4.
+constexpr double kAttitudeSigmaWithGyroDeg = 1.5;
+constexpr double kAttitudeSigmaAccelOnlyDeg = 3.0;
+// The compass–gyroscope comparison: an innovation beyond this many σ is a disturbance.
+constexpr double kRateGateSigma = 3.0;
+constexpr double kRateGateFloorDeg = 15.0;
+
+}  // namespace
+
+std::string_view to_string(Anchor::Kind k) {
+  switch (k) {
+    case Anchor::Kind::control_point: return "control_point";
+    case Anchor::Kind::gnss: return "gnss";
+    case Anchor::Kind::none: return "none";
+  }
+  return "none";
+}
+
+struct Engine::Impl {
+  EngineConfig config;
+
+  // validation, one validator per stream
+  StreamValidator validators[4] = {
+      {"accelerometer", limits_for("accelerometer")},
+      {"gyroscope", limits_for("gyroscope")},
+      {"magnetometer", limits_for("magnetometer")},
+      {"barometer", limits_for("barometer")},
+  };
+  std::vector<ValidationIssue> late_issues;
+  std::size_t late_samples = 0;
+
+  // time-ordered merge of the IMU streams
+  std::deque<Sample> queue[kStreams];
+  double last_pushed[kStreams] = {-1e300, -1e300, -1e300};
+  bool active[kStreams] = {false, false, false};
+  double processed_t = -1e300;
+  bool finished = false;
+
+  // estimators
+  StillDetector still;
+  GyroBias gyro_bias;
+  GravityEstimate gravity;
+  StepDetector steps;
+  MagCalibrationCollector iron_collector;
+  HorizontalCalibrationCollector horizontal_collector;
+  std::optional<IronCalibration> iron;
+  std::optional<HorizontalCalibration> horizontal;
+  bool stored_mag = false;
+  double next_fit_t = 0;
+  double fitted_coverage = 0;
+  HeadingFilter heading;
+  DisturbanceDetector disturbance;
+  Traverse traverse;
+  StepModel step_model;
+
+  std::optional<BodyFrame> body;
+  double psi_gyro = 0, t_gyro = kNaN;
+  double declination_rad = 0, misalignment_rad = 0;
+  std::deque<HistoryEntry> history;
+
+  // step bookkeeping
+  std::vector<Step> out;
+  int step_index = 0;
+  double last_step_t = kNaN;
+  double last_good_azimuth = kNaN, last_good_sigma = kNaN;
+  double learnt_dip_sum = 0;
+  int learnt_dip_n = 0;
+
+  // anchor and summary
+  Anchor anchor;
+  int trusted_fix_run = 0;
+  GnssFix last_fix;
+  EngineSummary sum;
+
+  explicit Impl(EngineConfig c) : config(std::move(c)) {
+    step_model = config.step_model ? *config.step_model
+                                   : seed_step_model(config.subject.height_m,
+                                                     config.subject.leg_length_m);
+    sum.step_model_source = config.step_model ? "subject" : "seeded";
+    const auto& cal = config.calibration;
+    if (cal.gyro_bias_rad_s) {
+      const auto& b = *cal.gyro_bias_rad_s;
+      gyro_bias.set_stored({b[0], b[1], b[2]});
+    }
+    if (cal.mag_offset_ut || cal.mag_soft_iron) {
+      IronCalibration ic;
+      if (cal.mag_offset_ut) ic.offset = *cal.mag_offset_ut;
+      if (cal.mag_soft_iron) ic.soft = *cal.mag_soft_iron;
+      ic.model = cal.mag_soft_iron ? IronModel::ellipsoid : IronModel::sphere;
+      iron = ic;
+      stored_mag = true;
+    }
+    if (cal.declination_deg) {
+      declination_rad = *cal.declination_deg * kDeg;
+      sum.declination_source = "stored";
+    } else if (config.declination_deg) {
+      declination_rad = *config.declination_deg * kDeg;
+      sum.declination_source = "wmm";
+    }
+    if (cal.misalignment_deg) {
+      misalignment_rad = *cal.misalignment_deg * kDeg;
+      sum.misalignment_source = "stored";
+    }
+    if (config.field_dip_deg) {
+      disturbance.reference_dip_deg = *config.field_dip_deg;
+      disturbance.dip_known = true;
+    }
+    // The first known point, whatever its time, is the start of the traverse.
+    const ControlPoint* first = nullptr;
+    for (const auto& cp : config.control_points)
+      if (std::isfinite(cp.t) && (!first || cp.t < first->t)) first = &cp;
+    if (first) {
+      anchor.kind = Anchor::Kind::control_point;
+      anchor.t = first->t;
+      anchor.lat = first->lat;
+      anchor.lon = first->lon;
+      anchor.alt = first->alt;
+      anchor.sigma_m = first->sigma_m;
+      anchor.name = first->name;
+    }
+  }
+
+  // ---- input ------------------------------------------------------------------------------
+
+  void push_vec3(StreamId s, double t, Vec3 v) {
+    static const char* const kFields[] = {"x", "y", "z"};
+    const double xyz[3] = {v.x, v.y, v.z};
+    if (!validators[s].check(t, xyz, kFields, 3)) return;
+    if (t < processed_t) {  // behind a stream treated as stalled: too late to use
+      note_late(s, t);
+      return;
+    }
+    active[s] = true;
+    last_pushed[s] = t;
+    queue[s].push_back({t, v});
+    drain(false);
+  }
+
+  void note_late(StreamId s, double t) {
+    ++late_samples;
+    if (late_samples == 1)
+      late_issues.push_back({Severity::warning, validators[s].stream(), validators[s].seen() - 1,
+                             "t", t, "late",
+                             validators[s].stream() + "[" +
+                                 std::to_string(validators[s].seen() - 1) + "] at t = " +
+                                 std::to_string(t) +
+                                 " arrived after the engine had processed later samples "
+                                 "(the stream lagged more than max_stream_lag_s); dropped",
+                             1});
+    else
+      late_issues.front().count = late_samples;
+  }
+
+  // Processes queued samples in time order as far as every active stream allows; a stream that
+  // lags the newest sample by more than max_stream_lag_s no longer holds the others back.
+  void drain(bool all) {
+    double newest = -1e300;
+    for (int s = 0; s < kStreams; ++s) newest = std::max(newest, last_pushed[s]);
+    while (true) {
+      int best = -1;
+      for (int s = 0; s < kStreams; ++s)
+        if (!queue[s].empty() && (best < 0 || queue[s].front().t < queue[best].front().t))
+          best = s;
+      if (best < 0) return;
+      const double t = queue[best].front().t;
+      if (!all) {
+        bool ready = true;
+        for (int s = 0; s < kStreams; ++s) {
+          if (s == best || !active[s] || !queue[s].empty()) continue;
+          if (last_pushed[s] < t && newest - last_pushed[s] <= config.max_stream_lag_s)
+            ready = false;
+        }
+        if (!ready) return;
+      }
+      const Sample smp = queue[best].front();
+      queue[best].pop_front();
+      processed_t = t;
+      switch (best) {
+        case kAccel: on_accel(smp.t, smp.v); break;
+        case kGyro: on_gyro(smp.t, smp.v); break;
+        case kMag: on_mag(smp.t, smp.v); break;
+        default: break;
+      }
+    }
+  }
+
+  // ---- per-sample estimators --------------------------------------------------------------
+
+  void on_accel(double t, Vec3 f) {
+    still.update_accel(t, f);
+    gravity.update_accel(t, f);
+    steps.update(t, f.x, f.y, f.z);
+    for (const auto& ev : steps.take_steps()) on_step(ev);
+  }
+
+  void on_gyro(double t, Vec3 w) {
+    still.update_gyro(t, w);
+    gyro_bias.update(t, w, still.still(t));
+    const Vec3 wc = w - gyro_bias.bias;
+    gravity.update_gyro(t, wc);
+    if (std::isfinite(t_gyro)) {
+      const double dt = t - t_gyro;
+      // The azimuth turns clockwise seen from above: opposite to the rate about the up axis.
+      if (dt > 0 && dt < 0.5 && gravity.initialised) psi_gyro -= dot(wc, gravity.up) * dt;
+    }
+    t_gyro = t;
+    if (!active[kMag]) remember({t, psi_gyro});
+  }
+
+  void on_mag(double t, Vec3 raw) {
+    if (!gravity.initialised) return;
+    if (!body) {
+      try {
+        body = BodyFrame::from_forward_axis(config.device.forward_axis, gravity.up);
+      } catch (const std::invalid_argument&) {
+        return;  // gravity along the forward axis for now: undetermined, try the next sample
+      }
+    }
+    if (!stored_mag) {
+      iron_collector.add(raw);
+      maybe_fit(t);
+    }
+    const Vec3 m = iron ? iron->apply(raw) : raw;
+    const Attitude att = attitude_from_gravity(body->to_body(kGravity * gravity.up));
+    const Vec3 mb = body->to_body(m);
+    HorizontalField h = tilt_compensate(mb, att);
+    if (!iron) {
+      horizontal_collector.add(h);
+      if (horizontal) h = horizontal->apply(h);
+    }
+    HistoryEntry e{t, psi_gyro};
+    e.compass = true;
+    const double dip = magnetic_dip(mb, att);
+    e.psi_compass = wrap_2pi(magnetic_azimuth(h) + declination_rad + misalignment_rad);
+    const bool calibrated = iron || horizontal;
+    const double sa = (gravity.gyro_seen ? kAttitudeSigmaWithGyroDeg : kAttitudeSigmaAccelOnlyDeg) *
+                      kDeg;
+    const double eq4 = azimuth_sigma(sa, sa, magnetic_azimuth(h), dip, att.pitch);
+    const double floor =
+        (calibrated ? kCompassSigmaCalibratedDeg : kCompassSigmaUncalibratedDeg) * kDeg;
+    e.sigma_compass = std::hypot(eq4, floor);
+    e.dip_deg = dip / kDeg;
+    if (iron && iron->model == IronModel::ellipsoid && iron->field_ut > 0) {
+      e.magnitude_dev = norm(m) - iron->field_ut;
+      e.magnitude_valid = true;
+    } else if (horizontal && horizontal_reference_ut > 0) {
+      e.magnitude_dev = std::hypot(h.x, h.y) - horizontal_reference_ut;
+      e.magnitude_valid = true;
+    }
+    remember(e);
+  }
+
+  double horizontal_reference_ut = 0;
+
+  void maybe_fit(double t) {
+    if (t < next_fit_t) return;
+    next_fit_t = t + 1.0;
+    const double cov = iron_collector.coverage();
+    if (!iron || (iron->model == IronModel::sphere && cov > fitted_coverage + 0.05) ||
+        (iron->model == IronModel::ellipsoid && cov > fitted_coverage + 0.1)) {
+      std::optional<double> f;
+      if (config.field_strength_ut) f = *config.field_strength_ut;
+      if (auto fit = iron_collector.fit(f)) {
+        iron = fit;
+        fitted_coverage = cov;
+        disturbance.reference_ut = iron->model == IronModel::ellipsoid ? iron->field_ut : 0;
+      }
+    }
+    if (!iron && !horizontal) {
+      if (auto hc = horizontal_collector.fit()) {
+        horizontal = hc;
+        horizontal_reference_ut = 0;  // learnt from the next undisturbed steps
+      }
+    }
+  }
+
+  void remember(const HistoryEntry& e) {
+    history.push_back(e);
+    while (!history.empty() &&
+           (history.size() > kHistoryMax || history.front().t < e.t - kHistorySeconds))
+      history.pop_front();
+  }
+
+  // ---- per step ---------------------------------------------------------------------------
+
+  void on_step(const StepEvent& ev) {
+    // What the sensors saw over the step's interval.
+    double sum_psi_g = 0, rc = 0, rs = 0, sum_sigma = 0, sum_dip = 0;
+    int n = 0, nc = 0;
+    StepMagnetics mag;
+    for (auto it = history.rbegin(); it != history.rend() && it->t >= ev.t_start; ++it) {
+      if (it->t > ev.t) continue;
+      sum_psi_g += it->psi_gyro;
+      ++n;
+      if (it->compass) {
+        const double r = it->psi_compass - it->psi_gyro;
+        rc += std::cos(r);
+        rs += std::sin(r);
+        sum_sigma += it->sigma_compass;
+        sum_dip += it->dip_deg;
+        ++nc;
+        if (it->magnitude_valid) {
+          mag.sum_sq_dev += it->magnitude_dev * it->magnitude_dev;
+          ++mag.samples;
+        }
+      }
+    }
+    const double psi_g = n > 0 ? sum_psi_g / n : psi_gyro;
+    const bool have_gyro = gravity.gyro_seen;
+    const bool have_compass = nc > 0;
+    const double dt = std::isfinite(last_step_t) ? ev.t - last_step_t : 0;
+    last_step_t = ev.t;
+
+    AzimuthSource source = AzimuthSource::held;
+    bool disturbed = false;
+    double azimuth = 0, sigma = std::numbers::pi;
+    if (have_compass) {
+      const double z = std::atan2(rs, rc);  // compass − gyro over the step
+      // Averaging n samples beats down the white noise, not the slowly varying errors.
+      const double sz = (sum_sigma / nc);
+      mag.mean_dip_deg = sum_dip / nc;
+      if (have_gyro && heading.initialised) heading.predict(dt);
+      bool rate_disagrees = false;
+      if (have_gyro && heading.initialised) {
+        const double gate =
+            std::max(kRateGateSigma * heading.innovation_sigma(sz), kRateGateFloorDeg * kDeg);
+        rate_disagrees = std::abs(heading.innovation(z)) > gate;
+      }
+      disturbed = disturbance.update(mag, rate_disagrees);
+      if (!disturbed) learn_references(mag, nc);
+      if (have_gyro) {
+        if (!heading.initialised) {
+          heading.initialise(z, sz, gyro_bias.known);
+          source = AzimuthSource::compass;
+        } else if (!disturbed) {
+          heading.update(z, sz);
+          source = AzimuthSource::fused;
+        } else {
+          source = AzimuthSource::gyro;
+        }
+        azimuth = psi_g + heading.o;
+        sigma = heading.sigma_offset();
+      } else if (!disturbed || !std::isfinite(last_good_azimuth)) {
+        azimuth = z;  // ψ_g ≡ 0 without a gyroscope
+        sigma = sz;
+        source = AzimuthSource::compass;
+        last_good_azimuth = azimuth;
+        last_good_sigma = sigma;
+      } else {
+        azimuth = last_good_azimuth;  // seed §4.1: hold the last good azimuth
+        sigma = last_good_sigma;
+        source = AzimuthSource::held;
+      }
+    } else if (have_gyro) {
+      if (!heading.initialised) heading.initialise(0, std::numbers::pi, gyro_bias.known);
+      heading.predict(dt);
+      azimuth = psi_g + heading.o;
+      sigma = std::min(heading.sigma_offset(), std::numbers::pi);
+      source = AzimuthSource::gyro;
+    }
+
+    const StepLength len = step_length(step_model, ev.frequency_hz);
+    resolve_anchor_before(ev.t);
+    traverse.add({len.length_m, len.sigma_m, azimuth, sigma});
+
+    Step s;
+    s.index = step_index++;
+    s.t = ev.t;
+    s.frequency_hz = ev.frequency_hz;
+    s.length_m = len.length_m;
+    s.sigma_length_m = len.sigma_m;
+    s.azimuth_deg = wrap_2pi(azimuth) / kDeg;
+    s.sigma_azimuth_deg = sigma / kDeg;
+    s.azimuth_source = source;
+    s.disturbed = disturbed;
+    s.e_m = traverse.e;
+    s.n_m = traverse.n;
+    s.var_e = traverse.var_e;
+    s.var_n = traverse.var_n;
+    s.cov_en = traverse.cov_en;
+    out.push_back(s);
+
+    ++sum.steps;
+    sum.distance_m = traverse.distance_m;
+    if (!std::isfinite(sum.t_first)) sum.t_first = ev.t_start;
+    sum.t_last = ev.t;
+    sum.disturbed_steps += disturbed;
+    ++sum.steps_by_source[static_cast<int>(source)];
+  }
+
+  // The reference dip and (for the horizontal calibration) horizontal strength are learnt from
+  // undisturbed steps when the World Magnetic Model did not give them.
+  void learn_references(const StepMagnetics& mag, int nc) {
+    if (!config.field_dip_deg && learnt_dip_n < 20 && nc > 0) {
+      learnt_dip_sum += mag.mean_dip_deg;
+      if (++learnt_dip_n >= 5) {
+        disturbance.reference_dip_deg = learnt_dip_sum / learnt_dip_n;
+        disturbance.dip_known = true;
+      }
+    }
+  }
+
+  // The traverse coordinates at the anchor's time are those after the last step before it.
+  void resolve_anchor_before(double t_next_step) {
+    if (anchor.kind == Anchor::Kind::none || anchor.resolved) return;
+    if (t_next_step <= anchor.t) return;
+    anchor.resolved = true;
+    anchor.e_m = traverse.e;
+    anchor.n_m = traverse.n;
+    anchor.var_e = traverse.var_e;
+    anchor.var_n = traverse.var_n;
+    anchor.cov_en = traverse.cov_en;
+  }
+
+  // Without a control point the first trustworthy fix starts the traverse: three consecutive
+  // fixes, each within 10 m reported accuracy, consistent with each other.
+  void on_gnss(const GnssFix& f) {
+    if (anchor.kind != Anchor::Kind::none) return;
+    const bool good = std::isfinite(f.lat) && std::isfinite(f.lon) && std::isfinite(f.h_acc_m) &&
+                      f.h_acc_m > 0 && f.h_acc_m <= 10.0 && std::abs(f.lat) <= 90 &&
+                      std::abs(f.lon) <= 180;
+    if (!good) {
+      trusted_fix_run = 0;
+      return;
+    }
+    if (trusted_fix_run > 0) {
+      const double dn = (f.lat - last_fix.lat) * 111320.0;
+      const double de = (f.lon - last_fix.lon) * 111320.0 * std::cos(f.lat * kDeg);
+      const double allowed = f.h_acc_m + last_fix.h_acc_m + 3.0 * (f.t - last_fix.t);
+      if (f.t - last_fix.t > 3.0 || std::hypot(de, dn) > allowed) trusted_fix_run = 0;
+    }
+    last_fix = f;
+    if (++trusted_fix_run < 3) return;
+    anchor.kind = Anchor::Kind::gnss;
+    anchor.t = f.t;
+    anchor.lat = f.lat;
+    anchor.lon = f.lon;
+    anchor.alt = f.alt;
+    anchor.sigma_m = f.h_acc_m;
+    anchor.name = "first trusted GNSS fix";
+  }
+
+  void finish_all() {
+    if (finished) return;
+    finished = true;
+    drain(true);
+    steps.finish();
+    for (const auto& ev : steps.take_steps()) on_step(ev);
+    if (anchor.kind != Anchor::Kind::none && !anchor.resolved) resolve_anchor_before(1e300);
+  }
+
+  EngineSummary summary() const {
+    EngineSummary s = sum;
+    s.duration_s = std::isfinite(s.t_first) ? s.t_last - s.t_first : 0;
+    s.gyro_bias_rad_s = gyro_bias.bias;
+    s.gyro_bias_source = !gyro_bias.known ? "none" : gyro_bias.from_stored ? "stored" : "still period";
+    s.still_periods = gyro_bias.still_periods;
+    s.heading_bias_residual_deg_s = heading.b / kDeg;
+    s.iron = iron;
+    s.horizontal = horizontal;
+    s.mag_calibration = stored_mag ? "stored"
+                        : iron     ? (iron->model == IronModel::ellipsoid ? "ellipsoid" : "sphere")
+                        : horizontal ? "horizontal"
+                                     : "none";
+    s.mag_coverage = iron_collector.coverage();
+    s.declination_deg = declination_rad / kDeg;
+    s.misalignment_deg = misalignment_rad / kDeg;
+    s.step_model = step_model;
+    s.anchor = anchor;
+    for (const auto& v : validators) {
+      s.issues.insert(s.issues.end(), v.issues().begin(), v.issues().end());
+    }
+    s.issues.insert(s.issues.end(), late_issues.begin(), late_issues.end());
+    for (int i = 0; i < 4; ++i) s.samples[i] = validators[i].accepted();
+    return s;
+  }
+};
+
+Engine::Engine(EngineConfig config) : impl_(std::make_unique<Impl>(std::move(config))) {}
+Engine::~Engine() = default;
+Engine::Engine(Engine&&) noexcept = default;
+Engine& Engine::operator=(Engine&&) noexcept = default;
+
+void Engine::push_accelerometer(double t, double x, double y, double z) {
+  impl_->push_vec3(kAccel, t, {x, y, z});
+}
+void Engine::push_gyroscope(double t, double x, double y, double z) {
+  impl_->push_vec3(kGyro, t, {x, y, z});
+}
+void Engine::push_magnetometer(double t, double x, double y, double z) {
+  impl_->push_vec3(kMag, t, {x, y, z});
+}
+void Engine::push_pressure(double t, double hpa) {
+  static const char* const kFields[] = {"pressure_hpa"};
+  impl_->validators[3].check(t, &hpa, kFields, 1);
+}
+void Engine::push_gnss(const GnssFix& fix) { impl_->on_gnss(fix); }
+void Engine::finish() { impl_->finish_all(); }
+
+std::vector<Step> Engine::take_steps() {
+  std::vector<Step> r;
+  r.swap(impl_->out);
+  return r;
+}
+
+EngineSummary Engine::summary() const { return impl_->summary(); }
+
+EngineConfig config_for(const Session& s) {
+  EngineConfig c;
+  c.device = s.device;
+  c.subject = s.subject;
+  c.calibration = s.calibration;
+  c.control_points = s.control_points;
+  c.t0_unix = s.t0_unix;
+  return c;
+}
+
+Reconstruction reconstruct(const Session& s, const EngineConfig& config) {
+  Engine engine(config);
+  Reconstruction r;
+  // A k-way merge by time: the core sees the samples as a live device would have sent them.
+  std::size_t ia = 0, ig = 0, im = 0, ip = 0, in = 0, fed = 0;
+  const auto& a = s.accelerometer;
+  const auto& g = s.gyroscope;
+  const auto& m = s.magnetometer;
+  const auto& p = s.barometer;
+  const auto& n = s.gnss;
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  // A non-finite time sorts first, so that the validator sees (and reports) it at once.
+  auto at = [](const std::vector<double>& t, std::size_t i) {
+    return i >= t.size() ? kInf : std::isfinite(t[i]) ? t[i] : -kInf;
+  };
+  while (true) {
+    const double ta = at(a.t, ia), tg = at(g.t, ig), tm = at(m.t, im), tp = at(p.t, ip),
+                 tn = at(n.t, in);
+    const double tmin = std::min({ta, tg, tm, tp, tn});
+    if (tmin == kInf) break;
+    if (ta == tmin) {
+      engine.push_accelerometer(a.t[ia], a.x[ia], a.y[ia], a.z[ia]);
+      ++ia;
+    } else if (tg == tmin) {
+      engine.push_gyroscope(g.t[ig], g.x[ig], g.y[ig], g.z[ig]);
+      ++ig;
+    } else if (tm == tmin) {
+      engine.push_magnetometer(m.t[im], m.x[im], m.y[im], m.z[im]);
+      ++im;
+    } else if (tp == tmin) {
+      engine.push_pressure(p.t[ip], p.pressure_hpa[ip]);
+      ++ip;
+    } else {
+      engine.push_gnss({n.t[in], n.lat[in], n.lon[in], n.alt[in], n.h_acc_m[in]});
+      ++in;
+    }
+    if ((++fed & 4095) == 0) {
+      auto st = engine.take_steps();
+      r.steps.insert(r.steps.end(), st.begin(), st.end());
+    }
+  }
+  engine.finish();
+  auto st = engine.take_steps();
+  r.steps.insert(r.steps.end(), st.begin(), st.end());
+  r.summary = engine.summary();
+  return r;
+}
+
+}  // namespace traverse

@@ -1,0 +1,120 @@
+#pragma once
+// The incremental core. Samples go in stream by stream, in any interleaving; steps come out as
+// they are decided; memory stays bounded whatever the session's length. A whole-session
+// reconstruction is this same core fed every sample (see reconstruct()).
+//
+//  accelerometer ─▶ still detector, gravity (attitude), step detector ─▶ step events
+//  gyroscope ────▶ bias b̄, gravity, gyro azimuth ψ_g ──────────────┐
+//  magnetometer ─▶ calibration, tilt compensation (Eq. 1), azimuth  ├▶ heading filter per step
+//                  (Eq. 2), σ (Eq. 4), disturbance (§4.1) ──────────┘   ─▶ traverse (§5)
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "engine/mag_calibration.hpp"
+#include "engine/session.hpp"
+#include "engine/step.hpp"
+#include "engine/step_length.hpp"
+#include "engine/validation.hpp"
+#include "engine/vec3.hpp"
+
+namespace traverse {
+
+struct GnssFix {
+  double t = kNaN, lat = kNaN, lon = kNaN, alt = kNaN, h_acc_m = kNaN;
+};
+
+// Everything the core is told about the session before its samples arrive.
+struct EngineConfig {
+  Device device;
+  Subject subject;
+  StoredCalibration calibration;
+  std::optional<StepModel> step_model;      // the walker's learnt parameters, else seeded
+  std::vector<ControlPoint> control_points;  // known points: the first one is the start
+  std::optional<double> t0_unix;
+  // The Earth's field where the walk is, from the World Magnetic Model (resolved by the caller:
+  // the core does no geodesy). The stored calibration's declination overrides this one.
+  std::optional<double> declination_deg;
+  std::optional<double> field_strength_ut, field_dip_deg;
+  double max_stream_lag_s = 1.0;  // a stream this far behind the others is treated as stalled
+};
+
+// Where the traverse is tied to the Earth (seed §5: "the two start and end points that need
+// known coordinates will be either survey points or GPS fixes").
+struct Anchor {
+  enum class Kind { none, control_point, gnss } kind = Kind::none;
+  double t = kNaN, lat = kNaN, lon = kNaN, alt = kNaN, sigma_m = 0;
+  std::string name;
+  bool resolved = false;       // e/n below are known (the walk has passed t)
+  double e_m = 0, n_m = 0;     // traverse coordinates at t
+  double var_e = 0, var_n = 0, cov_en = 0;
+};
+
+std::string_view to_string(Anchor::Kind k);
+
+struct EngineSummary {
+  int steps = 0;
+  double distance_m = 0;
+  double t_first = kNaN, t_last = kNaN;  // first step's start, last step's time
+  double duration_s = 0;
+  int disturbed_steps = 0;
+  int steps_by_source[4] = {0, 0, 0, 0};  // indexed by AzimuthSource
+
+  Vec3 gyro_bias_rad_s{};
+  std::string gyro_bias_source = "none";  // "still period", "stored", "none"
+  int still_periods = 0;
+  double heading_bias_residual_deg_s = 0;  // what the heading filter still removes
+
+  std::string mag_calibration = "none";   // "ellipsoid", "sphere", "horizontal", "stored", "none"
+  std::optional<IronCalibration> iron;
+  std::optional<HorizontalCalibration> horizontal;
+  double mag_coverage = 0;                 // solid-angle fraction seen by the 3-D collector
+  double declination_deg = 0;
+  std::string declination_source = "none";  // "stored", "wmm", "none"
+  double misalignment_deg = 0;
+  std::string misalignment_source = "none";
+  StepModel step_model{};
+  std::string step_model_source;
+
+  Anchor anchor;
+  std::vector<ValidationIssue> issues;
+  std::size_t samples[4] = {0, 0, 0, 0};  // accepted: accelerometer, gyroscope, magnetometer, barometer
+};
+
+class Engine {
+ public:
+  explicit Engine(EngineConfig config);
+  ~Engine();
+  Engine(Engine&&) noexcept;
+  Engine& operator=(Engine&&) noexcept;
+
+  void push_accelerometer(double t, double x, double y, double z);
+  void push_gyroscope(double t, double x, double y, double z);
+  void push_magnetometer(double t, double x, double y, double z);
+  void push_pressure(double t, double hpa);
+  void push_gnss(const GnssFix& fix);
+  // End of input: processes what is buffered and decides pending steps.
+  void finish();
+
+  // Steps decided since the last call, in order.
+  std::vector<Step> take_steps();
+  EngineSummary summary() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// The session's own configuration (device, subject, calibration, control points).
+EngineConfig config_for(const Session& session);
+
+struct Reconstruction {
+  std::vector<Step> steps;
+  EngineSummary summary;
+};
+
+// A whole session through the incremental core, samples merged in time order.
+Reconstruction reconstruct(const Session& session, const EngineConfig& config);
+
+}  // namespace traverse

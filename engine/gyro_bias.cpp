@@ -1,0 +1,91 @@
+#include "engine/gyro_bias.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace traverse {
+
+void StillDetector::update_accel(double t, Vec3 f) {
+  const double m = norm(f);
+  const double dt = std::clamp(t - t_last, 0.0, 0.5);
+  if (!accel_seen) {
+    accel_seen = true;
+    accel_mean = m;
+    accel_var = settings.accel_sigma_mps2 * settings.accel_sigma_mps2 * 4;
+  } else {
+    const double k = dt / (settings.tau_s + dt);
+    const double d = m - accel_mean;
+    accel_mean += k * d;
+    accel_var += k * (d * d - accel_var);
+  }
+  t_last = std::max(t_last, t);
+  judge(t);
+}
+
+void StillDetector::update_gyro(double t, Vec3 w) {
+  const double dt = std::clamp(t - t_last, 0.0, 0.5);
+  if (!gyro_seen) {
+    gyro_seen = true;
+    gyro_mean = w;
+    gyro_var = settings.gyro_sigma_rad_s * settings.gyro_sigma_rad_s * 4;
+  } else {
+    const double k = dt / (settings.tau_s + dt);
+    const Vec3 d = w - gyro_mean;
+    gyro_mean = gyro_mean + k * d;
+    gyro_var += k * (dot(d, d) - gyro_var);
+  }
+  t_last = std::max(t_last, t);
+  judge(t);
+}
+
+void StillDetector::judge(double t) {
+  const double sa = settings.accel_sigma_mps2, sg = settings.gyro_sigma_rad_s;
+  bool at_rest = accel_seen && accel_var < sa * sa;
+  if (gyro_seen) at_rest = at_rest && gyro_var < sg * sg && norm(gyro_mean) < settings.gyro_max_rad_s;
+  if (!at_rest) {
+    still_since = -1;
+  } else if (still_since < 0) {
+    still_since = t;
+  }
+}
+
+void GyroBias::set_stored(Vec3 b) {
+  bias = b;
+  known = true;
+  from_stored = true;
+}
+
+void GyroBias::update(double t, Vec3 w, bool still) {
+  if (still) {
+    if (count_ == 0) t_first_ = t;
+    sum_ = sum_ + w;
+    ++count_;
+    t_last_ = t;
+  } else if (count_ > 0) {
+    close_period();
+  }
+  // A long still period keeps refining as it goes, so a session that ends standing still (or
+  // is live) does not wait for the walker to move again.
+  if (count_ > 0 && t_last_ - t_first_ >= 4 * settings.min_still_s) close_period();
+}
+
+void GyroBias::close_period() {
+  const double duration = t_last_ - t_first_;
+  if (duration >= settings.min_still_s && count_ > 0) {
+    const Vec3 mean = sum_ / count_;
+    if (!known || from_stored) {
+      bias = mean;
+    } else {
+      const double k = settings.period_weight;
+      bias = (1 - k) * bias + k * mean;
+    }
+    known = true;
+    from_stored = false;
+    ++still_periods;
+    still_time_s += duration;
+  }
+  sum_ = {};
+  count_ = 0;
+}
+
+}  // namespace traverse

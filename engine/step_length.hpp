@@ -1,0 +1,31 @@
+#pragma once
+// The seed's step-length model (§2, "the occurrential approach"): at a given frequency a person's
+// step length is constant, linear in the step frequency and proportional to the leg length (or,
+// failing that, the height); the natural scatter of single steps shrinks as the frequency rises.
+//
+//   d(f) = a + b·f              a, b ∝ leg length (per person, later refined with GPS, §5)
+//   σ_d(f) = sigma_k / f²       fitted to Table 1 (see step_length.cpp)
+
+namespace traverse {
+
+struct StepModel {
+  double a_m = 0;         // length at zero frequency (intercept), m
+  double b_m_per_hz = 0;  // growth of the length with the frequency, m/Hz
+  double sigma_k = 0;     // scatter of single steps: σ_d = sigma_k / f², m·Hz²
+};
+
+// The default model for a person; NaN means unknown. The leg length is preferred when both are
+// present; with neither, an adult of 1.75 m. Throws std::invalid_argument for implausible sizes
+// (height outside [0.5, 2.6] m, leg length outside [0.25, 1.4] m).
+StepModel seed_step_model(double height_m, double leg_length_m);
+
+struct StepLength {
+  double length_m = 0;
+  double sigma_m = 0;
+};
+
+// The length of one step at `frequency_hz`, clamped to a plausible gait: f to [0.5, 3.5] Hz,
+// the length to [0.1, 1.5] m. Throws std::invalid_argument for a non-finite frequency.
+StepLength step_length(const StepModel& m, double frequency_hz);
+
+}  // namespace traverse

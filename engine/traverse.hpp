@@ -1,0 +1,25 @@
+#pragma once
+// The walk as a geodetic traverse (seed §5): each step is a leg of length d_i at azimuth α_i,
+//   E_i = E_{i-1} + d_i sin α_i,   N_i = N_{i-1} + d_i cos α_i,
+// and the variance–covariance propagation law carries a full 2×2 covariance per summit so that
+// error ellipses can be drawn. Nothing is added while no step is detected: a walker standing still
+// neither moves nor grows uncertain.
+
+namespace traverse {
+
+struct TraverseLeg {
+  double length_m, sigma_length_m;
+  double azimuth_rad, sigma_azimuth_rad;
+};
+
+struct Traverse {
+  double e = 0, n = 0;  // metres east and north of the traverse start
+  double var_e = 0, var_n = 0, cov_en = 0;
+  double distance_m = 0;
+
+  // Adds one leg; the Jacobian of (ΔE, ΔN) w.r.t. (d, α) is [[sin α, d cos α], [cos α, −d sin α]],
+  // so J diag(σd², σα²) Jᵀ gives the seed's two variances and also the E–N covariance.
+  void add(const TraverseLeg& leg);
+};
+
+}  // namespace traverse

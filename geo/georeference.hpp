@@ -1,0 +1,43 @@
+#pragma once
+// Ties the engine's traverse to the Earth: the traverse coordinates (east/north of its start) are
+// shifted so that the anchor (a control point or the first trusted GNSS fix) sits at its known
+// position in the local tangent plane there, then taken to WGS84 and to the output CRS. The
+// covariances become relative to the anchor (plus its own σ), and azimuths are turned from true
+// to grid north by the meridian convergence when the output CRS is projected.
+#include <string>
+#include <vector>
+
+#include "engine/engine.hpp"
+
+namespace traverse::geo {
+
+struct PlacedPoint {
+  double lat = 0, lon = 0, h = 0;    // WGS84 (NaN lat/lon when not georeferenced)
+  double x = 0, y = 0;               // output CRS: easting/longitude, northing/latitude
+  double sigma_e_m = 0, sigma_n_m = 0, rho_en = 0;
+  double azimuth_deg = 0;            // of the step, in the output CRS's north
+};
+
+struct Placement {
+  bool georeferenced = false;   // false: x/y are metres in the local frame of the start
+  std::string crs;              // "EPSG:4326" (RFC 7946 lon/lat), or the CRS asked for
+  std::string crs_name;
+  int epsg = 0;
+  PlacedPoint start;            // the traverse start (first step's origin)
+  std::vector<PlacedPoint> steps;
+};
+
+// `crs` empty means WGS84 lon/lat. "UTM" is the UTM zone of the anchor.
+// Throws std::invalid_argument for a CRS PROJ does not know.
+Placement place(const std::vector<Step>& steps, const Anchor& anchor, const std::string& crs);
+
+}  // namespace traverse::geo
+
+namespace traverse::geo {
+
+// Fills the configuration's Earth field (declination, strength, dip) from the World Magnetic
+// Model at the session's first known position (control point, else first GNSS fix) and date.
+// Returns a note for the log when something had to be assumed, empty otherwise.
+std::string resolve_earth_field(const Session& session, EngineConfig& config);
+
+}  // namespace traverse::geo

@@ -1,0 +1,103 @@
+// IPIN 2023 Track 3 training logs, scored as in ../shared/data/README.md: the engine knows the
+// first landmark (time and position) only; at every other landmark's time its position is
+// compared with the landmark's. Floors are not scored here (part 2 of the engine adds them).
+#include "tests/bench/accuracy_ipin.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <vector>
+
+#include "api/getsensordata.hpp"
+#include "engine/engine.hpp"
+#include "geo/georeference.hpp"
+#include "geo/local_tangent_plane.hpp"
+
+namespace {
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const double k = p / 100.0 * (v.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(k));
+  const auto hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (k - lo) * (v[hi] - v[lo]);
+}
+
+// Position at time t: linear between the summits of the traverse (the start before the first).
+std::pair<double, double> position_at(const std::vector<traverse::Step>& steps, double t) {
+  double e0 = 0, n0 = 0, t0 = -1e300;
+  for (const auto& s : steps) {
+    if (s.t >= t) {
+      const double f = s.t > t0 && t0 > -1e299 ? (t - t0) / (s.t - t0) : 0.0;
+      const double tstart = s.t - 1.0 / s.frequency_hz;
+      if (t0 < -1e299) {
+        // before the first step: still at the start until the step began
+        const double g = t <= tstart ? 0.0 : (t - tstart) / (s.t - tstart);
+        return {g * s.e_m, g * s.n_m};
+      }
+      return {e0 + f * (s.e_m - e0), n0 + f * (s.n_m - n0)};
+    }
+    e0 = s.e_m;
+    n0 = s.n_m;
+    t0 = s.t;
+  }
+  return {e0, n0};
+}
+
+}  // namespace
+
+int run_ipin_bench(const std::string& data_dir, const std::string& only) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(data_dir) / "ipin2023-t3";
+  if (!fs::is_directory(dir)) {
+    std::printf("ipin2023-t3: %s not found, skipped\n", dir.c_str());
+    return 1;
+  }
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().extension() == ".txt" && e.path().filename().string().rfind("IPIN", 0) == 0 &&
+        (only.empty() || e.path().filename().string().find(only) != std::string::npos))
+      files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+
+  std::printf("\nIPIN 2023 Track 3, first landmark known (horizontal error at the landmarks)\n");
+  std::printf("%-44s %4s %6s %7s %7s %7s %7s\n", "file", "n", "steps", "p50 m", "p75 m",
+              "max m", "dist m");
+  std::vector<double> pooled;
+  std::vector<double> file_p75;
+  for (const auto& path : files) {
+    std::ifstream in(path, std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    auto parsed = traverse::api::parse_getsensordata(ss.str());
+    traverse::Session& s = parsed.session;
+    const auto landmarks = s.control_points;
+    s.control_points = {landmarks.front()};  // the protocol: the first landmark only
+    traverse::EngineConfig config = traverse::config_for(s);
+    traverse::geo::resolve_earth_field(s, config);
+    const auto r = traverse::reconstruct(s, config);
+    const auto& a = r.summary.anchor;
+    traverse::geo::LocalTangentPlane ltp(a.lat, a.lon, 0);
+    std::vector<double> errors;
+    for (std::size_t k = 1; k < landmarks.size(); ++k) {
+      const auto [e, n] = position_at(r.steps, landmarks[k].t);
+      const auto truth = ltp.to_local(landmarks[k].lat, landmarks[k].lon, 0);
+      errors.push_back(std::hypot(e - a.e_m - truth.e_m, n - a.n_m - truth.n_m));
+    }
+    pooled.insert(pooled.end(), errors.begin(), errors.end());
+    file_p75.push_back(percentile(errors, 75));
+    std::printf("%-44s %4zu %6d %7.2f %7.2f %7.2f %7.1f\n", path.filename().c_str(),
+                errors.size(), r.summary.steps, percentile(errors, 50), percentile(errors, 75),
+                *std::max_element(errors.begin(), errors.end()), r.summary.distance_m);
+  }
+  std::printf("%-44s %4zu %6s %7.2f %7.2f %7.2f\n", "POOLED", pooled.size(), "",
+              percentile(pooled, 50), percentile(pooled, 75),
+              pooled.empty() ? NAN : *std::max_element(pooled.begin(), pooled.end()));
+  std::printf("target: pooled p75 <= 5 m, no file above 10 m (file p75 max here: %.2f m)\n",
+              file_p75.empty() ? NAN : *std::max_element(file_p75.begin(), file_p75.end()));
+  return 0;
+}

@@ -1,0 +1,7 @@
+#pragma once
+#include <string>
+
+// The IPIN metric on ../shared/data/ipin2023-t3: the first landmark is given as a known point,
+// the position is estimated at every other landmark's time; prints per file and pooled
+// percentiles of the horizontal error. Returns 0, or 1 when the data is absent.
+int run_ipin_bench(const std::string& data_dir, const std::string& only = "");
