@@ -36,22 +36,28 @@ struct HistoryEntry {
   bool compass = false;    // the fields below are valid
   double psi_compass = 0;  // true azimuth of the forward axis from the compass, rad
   double sigma_compass = 0;
-  double magnitude_dev = 0;  // |m| − F_ref, µT (0 when no reference)
-  bool magnitude_valid = false;
+  double magnitude_ut = 0;  // of the calibrated field
   double dip_deg = 0;
 };
 
 constexpr double kHistorySeconds = 12.0;
 constexpr std::size_t kHistoryMax = 8192;
 
-// Compass noise on a walking person once calibrated; an uncalibrated compass counts for little.
-constexpr double kCompassSigmaCalibratedDeg = 4.0;
+// The compass's error on one step, once calibrated: indoors it is dominated by slowly varying
+// local fields the disturbance tests do not catch, so one step's compass is weak evidence and
+// the heading filter averages many (tuned on the IPIN 2023 recordings: 20° per step).
+constexpr double kCompassSigmaCalibratedDeg = 20.0;
 constexpr double kCompassSigmaUncalibratedDeg = 25.0;
 // Attitude errors from gravity sensing while walking, for Eq. 4.
 constexpr double kAttitudeSigmaWithGyroDeg = 1.5;
 constexpr double kAttitudeSigmaAccelOnlyDeg = 3.0;
 // The compass–gyroscope comparison: an innovation beyond this many σ is a disturbance.
 constexpr double kRateGateSigma = 3.0;
+// Heading error per radian turned about horizontal axes (attitude error ~3°), and the gyroscope
+// scale factor's uncertainty.
+constexpr double kTiltLeak = 0.05;
+constexpr double kReadingStepFactor = 0.85;
+constexpr double kScaleFactorSigma = 0.01;
 constexpr double kRateGateFloorDeg = 15.0;
 
 }  // namespace
@@ -104,6 +110,7 @@ struct Engine::Impl {
 
   std::optional<BodyFrame> body;
   double psi_gyro = 0, t_gyro = kNaN;
+  double tilt_rotation_rad = 0, vertical_rotation_rad = 0;  // since the last step
   double declination_rad = 0, misalignment_rad = 0;
   std::deque<HistoryEntry> history;
 
@@ -112,8 +119,6 @@ struct Engine::Impl {
   int step_index = 0;
   double last_step_t = kNaN;
   double last_good_azimuth = kNaN, last_good_sigma = kNaN;
-  double learnt_dip_sum = 0;
-  int learnt_dip_n = 0;
 
   // anchor and summary
   Anchor anchor;
@@ -122,10 +127,18 @@ struct Engine::Impl {
   EngineSummary sum;
 
   explicit Impl(EngineConfig c) : config(std::move(c)) {
+
     step_model = config.step_model ? *config.step_model
                                    : seed_step_model(config.subject.height_m,
                                                      config.subject.leg_length_m);
     sum.step_model_source = config.step_model ? "subject" : "seeded";
+    if (!config.step_model && config.device.placement == "hand") {
+      // Walking while holding a phone in front to read it shortens the step by 10–20 % against
+      // free walking; the seed model is for free walking.
+      step_model.a_m *= kReadingStepFactor;
+      step_model.b_m_per_hz *= kReadingStepFactor;
+      sum.step_model_source = "seeded (hand-held: reading posture)";
+    }
     const auto& cal = config.calibration;
     if (cal.gyro_bias_rad_s) {
       const auto& b = *cal.gyro_bias_rad_s;
@@ -149,10 +162,6 @@ struct Engine::Impl {
     if (cal.misalignment_deg) {
       misalignment_rad = *cal.misalignment_deg * kDeg;
       sum.misalignment_source = "stored";
-    }
-    if (config.field_dip_deg) {
-      disturbance.reference_dip_deg = *config.field_dip_deg;
-      disturbance.dip_known = true;
     }
     // The first known point, whatever its time, is the start of the traverse.
     const ControlPoint* first = nullptr;
@@ -250,7 +259,15 @@ struct Engine::Impl {
     if (std::isfinite(t_gyro)) {
       const double dt = t - t_gyro;
       // The azimuth turns clockwise seen from above: opposite to the rate about the up axis.
-      if (dt > 0 && dt < 0.5 && gravity.initialised) psi_gyro -= dot(wc, gravity.up) * dt;
+      if (dt > 0 && dt < 0.5 && gravity.initialised) {
+        const double vertical = dot(wc, gravity.up);
+        psi_gyro -= vertical * dt;
+        // Rotation about horizontal axes leaks into ψ_g through the up vector's error; turns
+        // about the vertical carry the scale factor's error (seed §4.2: ~1 %).
+        const double across = norm(wc - vertical * gravity.up);
+        tilt_rotation_rad += across * dt;
+        vertical_rotation_rad += std::abs(vertical) * dt;
+      }
     }
     t_gyro = t;
     if (!active[kMag]) remember({t, psi_gyro});
@@ -289,17 +306,9 @@ struct Engine::Impl {
         (calibrated ? kCompassSigmaCalibratedDeg : kCompassSigmaUncalibratedDeg) * kDeg;
     e.sigma_compass = std::hypot(eq4, floor);
     e.dip_deg = dip / kDeg;
-    if (iron && iron->model == IronModel::ellipsoid && iron->field_ut > 0) {
-      e.magnitude_dev = norm(m) - iron->field_ut;
-      e.magnitude_valid = true;
-    } else if (horizontal && horizontal_reference_ut > 0) {
-      e.magnitude_dev = std::hypot(h.x, h.y) - horizontal_reference_ut;
-      e.magnitude_valid = true;
-    }
+    e.magnitude_ut = norm(m);
     remember(e);
   }
-
-  double horizontal_reference_ut = 0;
 
   void maybe_fit(double t) {
     if (t < next_fit_t) return;
@@ -312,14 +321,10 @@ struct Engine::Impl {
       if (auto fit = iron_collector.fit(f)) {
         iron = fit;
         fitted_coverage = cov;
-        disturbance.reference_ut = iron->model == IronModel::ellipsoid ? iron->field_ut : 0;
       }
     }
     if (!iron && !horizontal) {
-      if (auto hc = horizontal_collector.fit()) {
-        horizontal = hc;
-        horizontal_reference_ut = 0;  // learnt from the next undisturbed steps
-      }
+      if (auto hc = horizontal_collector.fit()) horizontal = hc;
     }
   }
 
@@ -334,7 +339,7 @@ struct Engine::Impl {
 
   void on_step(const StepEvent& ev) {
     // What the sensors saw over the step's interval.
-    double sum_psi_g = 0, rc = 0, rs = 0, sum_sigma = 0, sum_dip = 0;
+    double sum_psi_g = 0, rc = 0, rs = 0, sum_sigma = 0;
     int n = 0, nc = 0;
     StepMagnetics mag;
     for (auto it = history.rbegin(); it != history.rend() && it->t >= ev.t_start; ++it) {
@@ -346,12 +351,8 @@ struct Engine::Impl {
         rc += std::cos(r);
         rs += std::sin(r);
         sum_sigma += it->sigma_compass;
-        sum_dip += it->dip_deg;
+        mag.add(it->magnitude_ut, it->dip_deg);
         ++nc;
-        if (it->magnitude_valid) {
-          mag.sum_sq_dev += it->magnitude_dev * it->magnitude_dev;
-          ++mag.samples;
-        }
       }
     }
     const double psi_g = n > 0 ? sum_psi_g / n : psi_gyro;
@@ -367,8 +368,7 @@ struct Engine::Impl {
       const double z = std::atan2(rs, rc);  // compass − gyro over the step
       // Averaging n samples beats down the white noise, not the slowly varying errors.
       const double sz = (sum_sigma / nc);
-      mag.mean_dip_deg = sum_dip / nc;
-      if (have_gyro && heading.initialised) heading.predict(dt);
+      if (have_gyro && heading.initialised) predict_heading(dt);
       bool rate_disagrees = false;
       if (have_gyro && heading.initialised) {
         const double gate =
@@ -376,7 +376,6 @@ struct Engine::Impl {
         rate_disagrees = std::abs(heading.innovation(z)) > gate;
       }
       disturbed = disturbance.update(mag, rate_disagrees);
-      if (!disturbed) learn_references(mag, nc);
       if (have_gyro) {
         if (!heading.initialised) {
           heading.initialise(z, sz, gyro_bias.known);
@@ -402,7 +401,7 @@ struct Engine::Impl {
       }
     } else if (have_gyro) {
       if (!heading.initialised) heading.initialise(0, std::numbers::pi, gyro_bias.known);
-      heading.predict(dt);
+      predict_heading(dt);
       azimuth = psi_g + heading.o;
       sigma = std::min(heading.sigma_offset(), std::numbers::pi);
       source = AzimuthSource::gyro;
@@ -437,16 +436,12 @@ struct Engine::Impl {
     ++sum.steps_by_source[static_cast<int>(source)];
   }
 
-  // The reference dip and (for the horizontal calibration) horizontal strength are learnt from
-  // undisturbed steps when the World Magnetic Model did not give them.
-  void learn_references(const StepMagnetics& mag, int nc) {
-    if (!config.field_dip_deg && learnt_dip_n < 20 && nc > 0) {
-      learnt_dip_sum += mag.mean_dip_deg;
-      if (++learnt_dip_n >= 5) {
-        disturbance.reference_dip_deg = learnt_dip_sum / learnt_dip_n;
-        disturbance.dip_known = true;
-      }
-    }
+  void predict_heading(double dt) {
+    heading.predict(dt);
+    const double tilt = kTiltLeak * tilt_rotation_rad;
+    const double scale = kScaleFactorSigma * vertical_rotation_rad;
+    heading.add_offset_variance(tilt * tilt + scale * scale);
+    tilt_rotation_rad = vertical_rotation_rad = 0;
   }
 
   // The traverse coordinates at the anchor's time are those after the last step before it.

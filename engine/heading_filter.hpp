@@ -24,6 +24,8 @@ struct HeadingFilter {
 
   void initialise(double offset_rad, double sigma_rad, bool bias_known);
   void predict(double dt_s);
+  // Extra uncertainty of ψ_g not due to time: turns about a tilted axis, scale factor.
+  void add_offset_variance(double var_rad2) { p_oo += var_rad2; }
   // Innovation of a compass residual z against the prediction, wrapped to (−π, π].
   double innovation(double z_rad) const;
   double innovation_sigma(double sigma_z_rad) const;

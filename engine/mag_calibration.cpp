@@ -15,6 +15,12 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
+// A horizontal ellipse that is believable: soft iron and tilt errors distort it by per cent, not
+// by factors; and the calibrated magnitudes' RMS misfit, which tilt-compensation errors while
+// walking raise to ~10 %, is ~40 % when the "ellipse" is fitted to a cloud of noise.
+constexpr double kMaxEllipseAxisRatio = 2;
+constexpr double kMaxEllipseRelativeResidual = 0.15;
+
 std::string describe(double x, double y) {
   return "(" + std::to_string(x) + ", " + std::to_string(y) + ")";
 }
@@ -138,7 +144,7 @@ std::optional<HorizontalCalibration> fit_horizontal(std::span<const HorizontalFi
   const double g = a * cx * cx + b * cy * cy - p(4);
   if (!(g / a > 0)) return std::nullopt;  // empty or degenerate
   const double ax = s * std::sqrt(g / a), ay = s * std::sqrt(g / b);
-  if (std::max(ax, ay) > 3 * std::min(ax, ay)) return std::nullopt;
+  if (std::max(ax, ay) > kMaxEllipseAxisRatio * std::min(ax, ay)) return std::nullopt;
 
   const double radius = (ax + ay) / 2;
   HorizontalCalibration cal;
@@ -149,7 +155,13 @@ std::optional<HorizontalCalibration> fit_horizontal(std::span<const HorizontalFi
 
   std::vector<HorizontalField> corrected;
   corrected.reserve(samples.size());
-  for (const HorizontalField& h : samples) corrected.push_back(cal.apply(h));
+  double misfit = 0;
+  for (const HorizontalField& h : samples) {
+    corrected.push_back(cal.apply(h));
+    const double miss = std::hypot(corrected.back().x, corrected.back().y) - radius;
+    misfit += miss * miss;
+  }
+  if (std::sqrt(misfit / n) > kMaxEllipseRelativeResidual * radius) return std::nullopt;
   if (angular_coverage_deg(corrected, {0, 0}) < min_coverage_deg) return std::nullopt;
   return cal;
 }
@@ -381,13 +393,23 @@ void HorizontalCalibrationCollector::add(HorizontalField h) {
     throw std::invalid_argument("horizontal calibration: sample " + std::to_string(samples_) +
                                 " is not finite: " + describe(h.x, h.y));
   }
+  lo_ = samples_ == 0 ? h : HorizontalField{std::min(lo_.x, h.x), std::min(lo_.y, h.y)};
+  hi_ = samples_ == 0 ? h : HorizontalField{std::max(hi_.x, h.x), std::max(hi_.y, h.y)};
   ++samples_;
   Bin& bin = bins_[static_cast<std::size_t>(bin_of(h))];
   const bool fresh = bin.count == 0;
   accumulate(bin.mean, bin.count, h, 1);
   if (!fresh) return;
   ++occupied_;
-  if (occupied_ >= kMinCellsToRecentre) recentre();
+  const bool outside =
+      centre_.x < lo_.x || centre_.x > hi_.x || centre_.y < lo_.y || centre_.y > hi_.y;
+  if (outside && std::hypot(hi_.x - lo_.x, hi_.y - lo_.y) >= kMinSpanToMoveInside) {
+    // The centre is outside every sample's box, hence outside the ellipse: the middle of an
+    // arc's box is inside it.
+    rebin({(lo_.x + hi_.x) / 2, (lo_.y + hi_.y) / 2});
+  } else if (occupied_ >= kMinCellsToRecentre) {
+    recentre();
+  }
 }
 
 void HorizontalCalibrationCollector::recentre() {
@@ -400,7 +422,10 @@ void HorizontalCalibrationCollector::recentre() {
   }
   radius /= occupied_;
   // Re-binning merges cells, so move only for a shift worth a good part of a cell.
-  if (std::hypot(centre.x - centre_.x, centre.y - centre_.y) <= 0.05 * radius) return;
+  if (std::hypot(centre.x - centre_.x, centre.y - centre_.y) > 0.05 * radius) rebin(centre);
+}
+
+void HorizontalCalibrationCollector::rebin(HorizontalField centre) {
   const std::array<Bin, kBins> old = bins_;
   bins_ = {};
   centre_ = centre;

@@ -26,9 +26,10 @@ struct HorizontalCalibration {
 // Least-squares axis-aligned ellipse A·x² + B·y² + C·x + D·y + E = 0 through the samples; the
 // scales map it onto a circle whose radius is the mean of its semi-axes (the mean horizontal
 // magnitude is kept) and the offsets move its centre to the origin. nullopt when fewer than 8
-// samples, when the fit is not an ellipse or is implausibly elongated (axis ratio above 3), or
-// when the calibrated directions leave a gap wider than 360° − min_coverage_deg. Throws
-// std::invalid_argument naming the first non-finite sample.
+// samples, when the fit is not an ellipse, is implausibly elongated (axis ratio above 2) or
+// misses the samples by more than 15 % of the radius (RMS), or when the calibrated directions
+// leave a gap wider than 360° − min_coverage_deg. Throws std::invalid_argument naming the first
+// non-finite sample.
 std::optional<HorizontalCalibration> fit_horizontal(std::span<const HorizontalField> samples,
                                                     double min_coverage_deg = 270);
 
@@ -61,7 +62,7 @@ struct IronFitSettings {
   // RMS misfit / field: a fit to a noise cluster misses by ~40 %; the calibration gestures of
   // the IPIN 2023 phones by 1–5 %, or 7 % and more where the field was disturbed meanwhile.
   double max_relative_residual = 0.06;
-  double max_axis_ratio = 3;  // longest / shortest semi-axis of a believable ellipsoid
+  double max_axis_ratio = 1.5;  // longest / shortest semi-axis: soft iron is a few per cent
   std::size_t min_samples = 12;
 };
 
@@ -123,13 +124,16 @@ class MagCalibrationCollector {
 };
 
 // Tilt-compensated horizontal samples binned by direction about a reference centre in 36
-// sectors of 10°, for the 4-parameter fit; the centre follows the fitted ellipse like
-// MagCalibrationCollector's (the horizontal field is only ~20 µT, so a hard iron easily puts the
-// origin outside the ellipse: seed the centre with a known offset when there is one).
+// sectors of 10°, for the 4-parameter fit. The horizontal field is only ~20 µT, so a hard iron
+// easily puts the origin outside the ellipse: while the centre lies outside the box bounding
+// every sample and that box spans at least 10 µT (more than a still sensor's noise), the centre
+// moves to the box's middle; after that it follows the fitted ellipse like
+// MagCalibrationCollector's. A known offset can seed it.
 class HorizontalCalibrationCollector {
  public:
   static constexpr int kBins = 36;
   static constexpr int kMinCellsToRecentre = 12;
+  static constexpr double kMinSpanToMoveInside = 10;  // µT
 
   explicit HorizontalCalibrationCollector(HorizontalField initial_centre_ut = {})
       : centre_(initial_centre_ut) {}
@@ -148,9 +152,11 @@ class HorizontalCalibrationCollector {
   };
   int bin_of(HorizontalField h) const;
   void recentre();
+  void rebin(HorizontalField centre);
 
   std::array<Bin, kBins> bins_{};
   HorizontalField centre_{};
+  HorizontalField lo_{}, hi_{};  // the box bounding every sample
   int occupied_ = 0;
   std::uint64_t samples_ = 0;
 };

@@ -8,8 +8,11 @@
 // hysteresis. A peak is a step candidate; candidates become steps only inside a walking rhythm:
 // `confirm_steps` consecutive candidates with plausible and consistent intervals confirm a walk,
 // and then all of them are emitted (each event carries its own time, so the late decision loses
-// nothing). While walking, each step is decided about `decision_delay_s` after its peak.
-// Memory is bounded: the state is a handful of numbers and a fixed-capacity queue.
+// nothing). While walking, a candidate is held `min_interval_s` (a second peak of the same foot
+// strike inside that window replaces a weaker one), so a step is decided ≈ 0.3–0.45 s after its
+// peak. Settings were chosen on the six Oxford placements together (tests/bench/accuracy_oxford).
+// Memory is bounded: the state is a handful of numbers and a fixed-capacity queue; the caller
+// drains the decided steps with take_steps().
 #include <array>
 #include <cstddef>
 #include <vector>
@@ -18,7 +21,7 @@ namespace traverse {
 
 struct StepDetectorSettings {
   double rate_hz = 100.0;            // internal resampling grid
-  double lowpass_hz = 2.5;           // keeps the step fundamental (1–2.5 Hz), drops jolts
+  double lowpass_hz = 2.5;           // the step fundamental (1–2.5 Hz) passes, jolts do not
   double min_amplitude_mps2 = 0.6;   // peak-to-valley floor: sway and handling stay below it
   double amplitude_ratio = 0.35;     // a step reaches at least this share of recent steps
   double amplitude_tau_steps = 8.0;  // memory of the recent step amplitude, in steps

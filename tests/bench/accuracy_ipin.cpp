@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -87,6 +88,17 @@ int run_ipin_bench(const std::string& data_dir, const std::string& only) {
       const auto [e, n] = position_at(r.steps, landmarks[k].t);
       const auto truth = ltp.to_local(landmarks[k].lat, landmarks[k].lon, 0);
       errors.push_back(std::hypot(e - a.e_m - truth.e_m, n - a.n_m - truth.n_m));
+    }
+    if (const char* dump = std::getenv("TRAVERSE_BENCH_DUMP")) {  // for plotting while tuning
+      std::ofstream o(std::string(dump) + "/" + path.stem().string() + ".csv");
+      o << "kind,t,e,n,azimuth,source,disturbed\n";
+      for (const auto& st : r.steps)
+        o << "step," << st.t << "," << st.e_m - a.e_m << "," << st.n_m - a.n_m << ","
+          << st.azimuth_deg << "," << to_string(st.azimuth_source) << "," << st.disturbed << "\n";
+      for (const auto& l : landmarks) {
+        const auto tl = ltp.to_local(l.lat, l.lon, 0);
+        o << "landmark," << l.t << "," << tl.e_m << "," << tl.n_m << ",0,,0\n";
+      }
     }
     pooled.insert(pooled.end(), errors.begin(), errors.end());
     file_p75.push_back(percentile(errors, 75));
