@@ -117,7 +117,7 @@ struct Engine::Impl {
   // step bookkeeping
   std::vector<Step> out;
   int step_index = 0;
-  double last_step_t = kNaN;
+  double last_step_t = kNaN, last_heading_t = kNaN;
   double last_good_azimuth = kNaN, last_good_sigma = kNaN;
 
   // anchor and summary
@@ -337,13 +337,21 @@ struct Engine::Impl {
 
   // ---- per step ---------------------------------------------------------------------------
 
-  void on_step(const StepEvent& ev) {
-    // What the sensors saw over the step's interval.
-    double sum_psi_g = 0, rc = 0, rs = 0, sum_sigma = 0;
-    int n = 0, nc = 0;
+  // What the sensors saw over an interval of the recent history.
+  struct Window {
+    double psi_g = 0;     // mean gyro azimuth
+    double z = 0;         // compass − gyro, circular mean
+    double sigma_z = 0;
+    int compass_samples = 0;
     StepMagnetics mag;
-    for (auto it = history.rbegin(); it != history.rend() && it->t >= ev.t_start; ++it) {
-      if (it->t > ev.t) continue;
+  };
+
+  Window window(double t0, double t1) const {
+    Window w;
+    double sum_psi_g = 0, rc = 0, rs = 0, sum_sigma = 0;
+    int n = 0;
+    for (auto it = history.rbegin(); it != history.rend() && it->t >= t0; ++it) {
+      if (it->t > t1) continue;
       sum_psi_g += it->psi_gyro;
       ++n;
       if (it->compass) {
@@ -351,31 +359,45 @@ struct Engine::Impl {
         rc += std::cos(r);
         rs += std::sin(r);
         sum_sigma += it->sigma_compass;
-        mag.add(it->magnitude_ut, it->dip_deg);
-        ++nc;
+        w.mag.add(it->magnitude_ut, it->dip_deg);
+        ++w.compass_samples;
       }
     }
-    const double psi_g = n > 0 ? sum_psi_g / n : psi_gyro;
+    w.psi_g = n > 0 ? sum_psi_g / n : psi_gyro;
+    if (w.compass_samples > 0) {
+      w.z = std::atan2(rs, rc);
+      w.sigma_z = sum_sigma / w.compass_samples;
+    }
+    return w;
+  }
+
+  // The compass–gyroscope comparison and the disturbance tests; true if the compass is usable.
+  bool compass_usable(const Window& w) {
+    bool rate_disagrees = false;
+    if (gravity.gyro_seen && heading.initialised) {
+      const double gate =
+          std::max(kRateGateSigma * heading.innovation_sigma(w.sigma_z), kRateGateFloorDeg * kDeg);
+      rate_disagrees = std::abs(heading.innovation(w.z)) > gate;
+    }
+    return !disturbance.update(w.mag, rate_disagrees);
+  }
+
+  void on_step(const StepEvent& ev) {
+    const Window w = window(ev.t_start, ev.t);
+    const double psi_g = w.psi_g;
     const bool have_gyro = gravity.gyro_seen;
-    const bool have_compass = nc > 0;
-    const double dt = std::isfinite(last_step_t) ? ev.t - last_step_t : 0;
+    const bool have_compass = w.compass_samples > 0;
+    const double dt = std::isfinite(last_heading_t) ? ev.t - last_heading_t : 0;
     last_step_t = ev.t;
+    last_heading_t = std::max(last_heading_t, ev.t);
 
     AzimuthSource source = AzimuthSource::held;
     bool disturbed = false;
     double azimuth = 0, sigma = std::numbers::pi;
     if (have_compass) {
-      const double z = std::atan2(rs, rc);  // compass − gyro over the step
-      // Averaging n samples beats down the white noise, not the slowly varying errors.
-      const double sz = (sum_sigma / nc);
+      const double z = w.z, sz = w.sigma_z;
       if (have_gyro && heading.initialised) predict_heading(dt);
-      bool rate_disagrees = false;
-      if (have_gyro && heading.initialised) {
-        const double gate =
-            std::max(kRateGateSigma * heading.innovation_sigma(sz), kRateGateFloorDeg * kDeg);
-        rate_disagrees = std::abs(heading.innovation(z)) > gate;
-      }
-      disturbed = disturbance.update(mag, rate_disagrees);
+      disturbed = !compass_usable(w);
       if (have_gyro) {
         if (!heading.initialised) {
           heading.initialise(z, sz, gyro_bias.known);
