@@ -117,7 +117,7 @@ struct Engine::Impl {
   // step bookkeeping
   std::vector<Step> out;
   int step_index = 0;
-  double last_step_t = kNaN, last_heading_t = kNaN;
+  double last_step_t = kNaN;
   double last_good_azimuth = kNaN, last_good_sigma = kNaN;
 
   // anchor and summary
@@ -387,9 +387,8 @@ struct Engine::Impl {
     const double psi_g = w.psi_g;
     const bool have_gyro = gravity.gyro_seen;
     const bool have_compass = w.compass_samples > 0;
-    const double dt = std::isfinite(last_heading_t) ? ev.t - last_heading_t : 0;
+    const double dt = std::isfinite(last_step_t) ? ev.t - last_step_t : 0;
     last_step_t = ev.t;
-    last_heading_t = std::max(last_heading_t, ev.t);
 
     AzimuthSource source = AzimuthSource::held;
     bool disturbed = false;
