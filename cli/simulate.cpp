@@ -22,8 +22,9 @@ steps, the disturbed periods, the sensor errors used) goes to --truth.
 
 scenarios:
 )";
-  for (const auto& [name, description] : sim::scenario_descriptions())
-    h += "  " + name + std::string(name.size() < 18 ? 18 - name.size() : 1, ' ') + description + "\n";
+  for (const auto& sc : sim::scenarios())
+    h += "  " + sc.name + std::string(sc.name.size() < 20 ? 20 - sc.name.size() : 1, ' ') +
+         sc.description + "\n";
   h += R"(
 options:
   -o, --output FILE   the session (traverse-session/1 JSON); required ("-" for stdout)
@@ -70,9 +71,16 @@ int simulate_main(const Args& args) {
     if (scenario.empty()) throw std::invalid_argument("missing SCENARIO (see traverse simulate --help)");
     if (output.empty()) throw std::invalid_argument("missing -o SESSION.json");
     // The Earth's field the reconstruction will assume: the simulated compass must agree with it.
-    const auto place = sim::scenario_place(scenario);
-    const auto f = geo::wmm_field(place.lat, place.lon, place.h, geo::decimal_year(place.t0_unix));
-    options.field = {f.north_nt, f.east_nt, f.down_nt};
+    bool known = false;
+    for (const auto& n : sim::scenario_names()) known = known || n == scenario;
+    if (!known) {
+      std::string names;
+      for (const auto& n : sim::scenario_names()) names += (names.empty() ? "" : ", ") + n;
+      throw std::invalid_argument("unknown scenario '" + scenario + "' (expected one of " + names + ")");
+    }
+    const auto f = geo::wmm_field(options.lat0, options.lon0, options.h0,
+                                  geo::decimal_year(options.t0_unix));
+    options.field = sim::EarthField{f.north_nt, f.east_nt, f.down_nt};
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "traverse simulate: %s\n", e.what());
     return kExitBadInput;

@@ -109,6 +109,8 @@ struct Engine::Impl {
   StepModel step_model;
 
   std::optional<BodyFrame> body;
+  std::uint64_t mag_count = 0;
+  double compass_sigma = 0;
   double psi_gyro = 0, t_gyro = kNaN;
   double tilt_rotation_rad = 0, vertical_rotation_rad = 0;  // since the last step
   double declination_rad = 0, misalignment_rad = 0;
@@ -282,6 +284,8 @@ struct Engine::Impl {
         return;  // gravity along the forward axis for now: undetermined, try the next sample
       }
     }
+    // Eq. 4 varies slowly with azimuth, dip and pitch: evaluated on every fourth sample.
+    const bool collect = (mag_count++ & 3) == 0;
     if (!stored_mag) {
       iron_collector.add(raw);
       maybe_fit(t);
@@ -297,14 +301,17 @@ struct Engine::Impl {
     HistoryEntry e{t, psi_gyro};
     e.compass = true;
     const double dip = magnetic_dip(mb, att);
-    e.psi_compass = wrap_2pi(magnetic_azimuth(h) + declination_rad + misalignment_rad);
-    const bool calibrated = iron || horizontal;
-    const double sa = (gravity.gyro_seen ? kAttitudeSigmaWithGyroDeg : kAttitudeSigmaAccelOnlyDeg) *
-                      kDeg;
-    const double eq4 = azimuth_sigma(sa, sa, magnetic_azimuth(h), dip, att.pitch);
-    const double floor =
-        (calibrated ? kCompassSigmaCalibratedDeg : kCompassSigmaUncalibratedDeg) * kDeg;
-    e.sigma_compass = std::hypot(eq4, floor);
+    const double alpha = magnetic_azimuth(h);
+    e.psi_compass = wrap_2pi(alpha + declination_rad + misalignment_rad);
+    if (collect) {
+      const bool calibrated = iron || horizontal;
+      const double sa =
+          (gravity.gyro_seen ? kAttitudeSigmaWithGyroDeg : kAttitudeSigmaAccelOnlyDeg) * kDeg;
+      const double floor =
+          (calibrated ? kCompassSigmaCalibratedDeg : kCompassSigmaUncalibratedDeg) * kDeg;
+      compass_sigma = std::hypot(azimuth_sigma(sa, sa, alpha, dip, att.pitch), floor);
+    }
+    e.sigma_compass = compass_sigma;
     e.dip_deg = dip / kDeg;
     e.magnitude_ut = norm(m);
     remember(e);

@@ -1,0 +1,32 @@
+// Reconstruction throughput: IMU samples (accelerometer + gyroscope + magnetometer) per second
+// through the incremental core, on one core, for a simulated 20-minute walk.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <vector>
+
+#include "engine/engine.hpp"
+#include "sim/simulator.hpp"
+#include "tests/bench/speed.hpp"
+
+void run_engine_speed_bench() {
+  const auto sim = traverse::sim::simulate("intermittent-gnss");
+  const auto& s = sim.session;
+  const double samples =
+      static_cast<double>(s.accelerometer.size() + s.gyroscope.size() + s.magnetometer.size());
+  const traverse::EngineConfig config = traverse::config_for(s);
+  std::vector<double> rates;
+  int steps = 0;
+  for (int run = 0; run < 7; ++run) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto r = traverse::reconstruct(s, config);
+    const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    rates.push_back(samples / dt);
+    steps = r.summary.steps;
+  }
+  std::sort(rates.begin(), rates.end());
+  std::printf("engine: %.0f IMU samples (%d steps, %.0f s walk) -> median %.2f M samples/s "
+              "(min %.2f, max %.2f) over %zu runs, one core\n",
+              samples, steps, s.accelerometer.t.back(), rates[rates.size() / 2] / 1e6,
+              rates.front() / 1e6, rates.back() / 1e6, rates.size());
+}
