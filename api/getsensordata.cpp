@@ -1,0 +1,342 @@
+// GetSensorData logs are read line by line with memchr and std::from_chars: no streams, no
+// per-line allocation.
+#include "api/getsensordata.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <map>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "api/utc_time.hpp"
+
+namespace traverse::api {
+namespace {
+
+// Field names as the app's header documents them (field 0 is the record type).
+constexpr std::string_view kAcce[] = {"ACCE",  "AppTimestamp", "SensorTimestamp", "Acc_X",
+                                      "Acc_Y", "Acc_Z",        "Accuracy"};
+constexpr std::string_view kGyro[] = {"GYRO",  "AppTimestamp", "SensorTimestamp", "Gyr_X",
+                                      "Gyr_Y", "Gyr_Z",        "Accuracy"};
+constexpr std::string_view kMagn[] = {"MAGN",  "AppTimestamp", "SensorTimestamp", "Mag_X",
+                                      "Mag_Y", "Mag_Z",        "Accuracy"};
+constexpr std::string_view kPres[] = {"PRES", "AppTimestamp", "SensorTimestamp", "Pres",
+                                      "Accuracy"};
+constexpr std::string_view kGnss[] = {"GNSS",  "AppTimestamp", "UTC_s",   "Latit",
+                                      "Long",  "Altitude",     "Bearing", "Accuracy",
+                                      "Speed", "SatInView",    "SatInUse"};
+constexpr std::string_view kPosi[] = {"POSI",      "Timestamp", "Counter",    "Latitude",
+                                      "Longitude", "floor ID",  "Building ID"};
+
+// The fields of one record, split on ';' on demand.
+class Record {
+ public:
+  Record(std::string_view line, std::size_t line_no, std::size_t offset,
+         std::span<const std::string_view> names)
+      : line_(line), line_no_(line_no), offset_(offset), names_(names) {}
+
+  // Field i's text; fields must be asked for in increasing order.
+  std::string_view field(int i, int last_needed) {
+    while (index_ < i) {
+      if (pos_ > line_.size()) missing(last_needed);
+      const std::size_t semi = line_.find(';', pos_);
+      pos_ = semi == std::string_view::npos ? line_.size() + 1 : semi + 1;
+      ++index_;
+    }
+    if (pos_ > line_.size()) missing(last_needed);
+    std::size_t semi = line_.find(';', pos_);
+    if (semi == std::string_view::npos) semi = line_.size();
+    return line_.substr(pos_, semi - pos_);
+  }
+
+  double number(int i, int last_needed) {
+    const std::string_view text = field(i, last_needed);
+    double d;
+    const auto r = std::from_chars(text.data(), text.data() + text.size(), d);
+    if (r.ec == std::errc() && r.ptr == text.data() + text.size() && !text.empty()) [[likely]]
+      return d;
+    return slow_number(text, i);
+  }
+
+  // Empty → NaN: the app leaves fields it has no value for empty.
+  double optional_number(int i, int last_needed) {
+    const std::string_view text = field(i, last_needed);
+    if (text.empty()) return kNaN;
+    return number(i, last_needed);
+  }
+
+  [[noreturn]] void fail(int i, const std::string& detail) const {
+    ParseLocation where;
+    where.line = line_no_;
+    where.record = std::string(names_[0]);
+    where.field = "field " + std::to_string(i) + " (" +
+                  std::string(names_[static_cast<std::size_t>(i)]) + ")";
+    where.byte_offset = offset_ + std::min(pos_, line_.size());
+    throw ParseError(std::move(where), detail);
+  }
+
+ private:
+  std::string_view line_;
+  std::size_t line_no_, offset_;
+  std::span<const std::string_view> names_;
+  std::size_t pos_ = 0;  // start of field index_
+  int index_ = 0;
+
+  // Surrounding blanks are tolerated; anything else is an error naming the text.
+  double slow_number(std::string_view text, int i) const {
+    std::string_view t = text;
+    while (!t.empty() && (t.front() == ' ' || t.front() == '\t')) t.remove_prefix(1);
+    while (!t.empty() && (t.back() == ' ' || t.back() == '\t')) t.remove_suffix(1);
+    if (!t.empty() && t.front() == '+') t.remove_prefix(1);
+    double d;
+    const auto r = std::from_chars(t.data(), t.data() + t.size(), d);
+    if (!t.empty() && r.ec == std::errc() && r.ptr == t.data() + t.size()) return d;
+    if (text.empty()) fail(i, "expected a number, found an empty field");
+    if (r.ec == std::errc::result_out_of_range)
+      fail(i, "expected a number, found " + quote_excerpt(text) + " (out of double range)");
+    fail(i, "expected a number, found " + quote_excerpt(text));
+  }
+
+  [[noreturn]] void missing(int last_needed) const {
+    ParseLocation where;
+    where.line = line_no_;
+    where.record = std::string(names_[0]);
+    where.byte_offset = offset_;
+    const auto found = std::count(line_.begin(), line_.end(), ';') + 1;
+    throw ParseError(std::move(where),
+                     "expected at least " + std::to_string(last_needed + 1) + " fields (up to " +
+                         std::string(names_[static_cast<std::size_t>(last_needed)]) + "), found " +
+                         std::to_string(found));
+  }
+};
+
+// "Wed Jun 14 10:00:58 GMT+02:00 2023" (Java's Date.toString) → UTC seconds; the zone must be
+// GMT/UTC with an optional ±hh:mm offset.
+std::optional<double> creation_date(std::string_view text, std::string& why) {
+  std::vector<std::string_view> parts;
+  std::size_t pos = 0;
+  while (pos < text.size()) {
+    const std::size_t start = text.find_first_not_of(" \t", pos);
+    if (start == std::string_view::npos) break;
+    const std::size_t end = std::min(text.find_first_of(" \t", start), text.size());
+    parts.push_back(text.substr(start, end - start));
+    pos = end;
+  }
+  if (parts.size() != 6) {
+    why = "expected \"Wed Jun 14 10:00:58 GMT+02:00 2023\", found " + quote_excerpt(text, 60);
+    return std::nullopt;
+  }
+  static constexpr std::string_view kMonths[] = {"Jan", "Feb", "Mar", "Apr", "May", "Jun",
+                                                 "Jul", "Aug", "Sep", "Oct", "Nov", "Dec"};
+  const auto month = std::find(std::begin(kMonths), std::end(kMonths), parts[1]) - kMonths + 1;
+  int day = 0, year = 0, h = 0, m = 0, s = 0;
+  std::from_chars(parts[2].data(), parts[2].data() + parts[2].size(), day);
+  std::from_chars(parts[5].data(), parts[5].data() + parts[5].size(), year);
+  const std::string_view clock = parts[3];
+  const bool clock_ok = clock.size() == 8 && clock[2] == ':' && clock[5] == ':' &&
+                        std::from_chars(clock.data(), clock.data() + 2, h).ec == std::errc() &&
+                        std::from_chars(clock.data() + 3, clock.data() + 5, m).ec == std::errc() &&
+                        std::from_chars(clock.data() + 6, clock.data() + 8, s).ec == std::errc();
+  std::string_view zone = parts[4];
+  if (zone.starts_with("GMT") || zone.starts_with("UTC"))
+    zone.remove_prefix(3);
+  else {
+    why = "the time zone " + quote_excerpt(parts[4]) + " is not GMT or UTC";
+    return std::nullopt;
+  }
+  if (month > 12 || day < 1 || day > 31 || year < 1970 || !clock_ok) {
+    why = "expected \"Wed Jun 14 10:00:58 GMT+02:00 2023\", found " + quote_excerpt(text, 60);
+    return std::nullopt;
+  }
+  char iso[48];
+  std::snprintf(iso, sizeof iso, "%04d-%02d-%02dT%02d:%02d:%02d%.*s", year, static_cast<int>(month),
+                day, h, m, s, static_cast<int>(zone.size()), zone.data());
+  std::string text_iso = iso;
+  if (zone.empty()) text_iso += 'Z';
+  try {
+    return parse_iso8601_utc(text_iso);
+  } catch (const std::invalid_argument& e) {
+    why = std::string(e.what()) + " in " + quote_excerpt(text, 60);
+    return std::nullopt;
+  }
+}
+
+std::string_view trim(std::string_view s) {
+  const std::size_t a = s.find_first_not_of(" \t\r");
+  if (a == std::string_view::npos) return {};
+  return s.substr(a, s.find_last_not_of(" \t\r") - a + 1);
+}
+
+bool is_tag(std::string_view tag) {
+  if (tag.empty() || tag.size() > 8) return false;
+  for (char c : tag)
+    if (!((c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9'))) return false;
+  return true;
+}
+
+void read_vec3(Record& r, Vec3Series& s) {
+  s.t.push_back(r.number(1, 5));
+  s.x.push_back(r.number(3, 5));
+  s.y.push_back(r.number(4, 5));
+  s.z.push_back(r.number(5, 5));
+}
+
+}  // namespace
+
+ParsedSession parse_getsensordata(std::string_view text) {
+  ParsedSession parsed;
+  Session& s = parsed.session;
+  s.format = "getsensordata";
+  s.device.placement = "hand";
+  s.device.forward_axis = "+y";
+
+  // A typical log is ~55 bytes a record, a quarter of them accelerometer samples.
+  const std::size_t guess = text.size() / 55 / 4;
+  for (Vec3Series* v : {&s.accelerometer, &s.gyroscope, &s.magnetometer})
+    for (auto* c : {&v->t, &v->x, &v->y, &v->z}) c->reserve(guess);
+
+  std::map<std::string, std::size_t, std::less<>> skipped;
+  std::string_view previous_fix;  // a GNSS line after its AppTimestamp
+  std::size_t repeated_fixes = 0;
+  double first_fix_utc = kNaN, first_fix_t = kNaN;
+  std::string_view creation;
+
+  std::size_t pos = 0, line_no = 0;
+  while (pos < text.size()) {
+    ++line_no;
+    const std::size_t offset = pos;
+    const void* nl = std::memchr(text.data() + pos, '\n', text.size() - pos);
+    const std::size_t end =
+        nl ? static_cast<std::size_t>(static_cast<const char*>(nl) - text.data()) : text.size();
+    std::string_view line = text.substr(pos, end - pos);
+    pos = end + 1;
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    if (line.empty()) continue;
+    if (line[0] == '%') {
+      const std::string_view body = trim(line.substr(1));
+      if (body.starts_with("Model:")) s.device.model = std::string(trim(body.substr(6)));
+      if (body.starts_with("Date of creation:")) creation = trim(body.substr(17));
+      continue;
+    }
+
+    const std::string_view tag = line.substr(0, std::min(line.find(';'), line.size()));
+    if (tag == "GYRO") {
+      Record r(line, line_no, offset, kGyro);
+      read_vec3(r, s.gyroscope);
+    } else if (tag == "ACCE") {
+      Record r(line, line_no, offset, kAcce);
+      read_vec3(r, s.accelerometer);
+    } else if (tag == "MAGN") {
+      Record r(line, line_no, offset, kMagn);
+      read_vec3(r, s.magnetometer);
+    } else if (tag == "PRES") {
+      Record r(line, line_no, offset, kPres);
+      s.barometer.t.push_back(r.number(1, 3));
+      s.barometer.pressure_hpa.push_back(r.number(3, 3));
+    } else if (tag == "GNSS") {
+      Record r(line, line_no, offset, kGnss);
+      const double t = r.number(1, 8);
+      const std::string_view app_ts = r.field(1, 8);
+      const std::string_view fix =
+          line.substr(static_cast<std::size_t>(app_ts.data() - line.data()) + app_ts.size());
+      const double utc = r.number(2, 8);
+      const double lat = r.number(3, 8);
+      const double lon = r.number(4, 8);
+      if (lat < -90 || lat > 90) r.fail(3, "expected a latitude in degrees between -90 and 90");
+      if (lon < -180 || lon > 180)
+        r.fail(4, "expected a longitude in degrees between -180 and 180");
+      const double alt = r.optional_number(5, 8);
+      const double bearing = r.optional_number(6, 8);
+      const double accuracy = r.optional_number(7, 8);
+      const double speed = r.optional_number(8, 8);
+      if (fix == previous_fix) {
+        ++repeated_fixes;
+        continue;
+      }
+      previous_fix = fix;
+      if (s.gnss.empty()) first_fix_utc = utc, first_fix_t = t;
+      GnssSeries& g = s.gnss;
+      g.t.push_back(t);
+      g.lat.push_back(lat);
+      g.lon.push_back(lon);
+      g.alt.push_back(alt);
+      g.h_acc_m.push_back(accuracy);
+      g.v_acc_m.push_back(kNaN);
+      g.speed_mps.push_back(speed);
+      g.course_deg.push_back(bearing);
+    } else if (tag == "POSI") {
+      Record r(line, line_no, offset, kPosi);
+      ControlPoint cp;
+      cp.t = r.number(1, 5);
+      const std::string_view counter = trim(r.field(2, 5));
+      int n = 0;
+      const auto c = std::from_chars(counter.data(), counter.data() + counter.size(), n);
+      if (counter.empty() || c.ec != std::errc() || c.ptr != counter.data() + counter.size())
+        r.fail(2, "expected an integer landmark counter, found " + quote_excerpt(counter));
+      cp.lat = r.number(3, 5);
+      if (cp.lat < -90 || cp.lat > 90)
+        r.fail(3, "expected a latitude in degrees between -90 and 90");
+      cp.lon = r.number(4, 5);
+      if (cp.lon < -180 || cp.lon > 180)
+        r.fail(4, "expected a longitude in degrees between -180 and 180");
+      const std::string_view floor = trim(r.field(5, 5));
+      int f = 0;
+      const auto fr = std::from_chars(floor.data(), floor.data() + floor.size(), f);
+      if (floor.empty() || fr.ec != std::errc() || fr.ptr != floor.data() + floor.size())
+        r.fail(5, "expected an integer floor, found " + quote_excerpt(floor));
+      cp.floor = f;
+      cp.sigma_m = 0.5;
+      cp.name = "POSI " + std::string(counter);
+      s.control_points.push_back(std::move(cp));
+    } else if (is_tag(tag)) {
+      auto it = skipped.find(tag);
+      if (it == skipped.end()) it = skipped.emplace(std::string(tag), 0).first;
+      ++it->second;
+    } else {
+      ParseLocation where;
+      where.line = line_no;
+      where.byte_offset = offset;
+      throw ParseError(std::move(where),
+                       "expected a record like \"ACCE;...\" or a \"%\" comment, found " +
+                           quote_excerpt(line, 32));
+    }
+  }
+
+  if (s.accelerometer.empty())
+    throw ParseError({}, "no ACCE records: a GetSensorData log needs the accelerometer");
+
+  if (!skipped.empty()) {
+    std::string note = "skipped ";
+    for (const auto& [tag, count] : skipped)
+      note += (note.size() > 8 ? ", " : "") + std::to_string(count) + " " + tag;
+    parsed.notes.push_back(note + " records (not used by the engine)");
+  }
+  if (repeated_fixes > 0)
+    parsed.notes.push_back("dropped " + std::to_string(repeated_fixes) +
+                           " repeated GNSS records (the app logs each fix twice)");
+
+  // The fix's UTC stamp ties AppTimestamp to UTC; the creation date is whole seconds of the
+  // phone clock, a fallback.
+  std::string why;
+  if (!s.gnss.empty() && first_fix_utc > 1e8 && first_fix_utc < 1e10) {
+    s.t0_unix = first_fix_utc - first_fix_t;
+    parsed.notes.push_back("t0 from the first GNSS fix: " + format_iso8601_utc(*s.t0_unix));
+  } else if (!creation.empty()) {
+    s.t0_unix = creation_date(creation, why);
+    if (s.t0_unix)
+      parsed.notes.push_back("t0 from the header's creation date: " +
+                             format_iso8601_utc(*s.t0_unix));
+    else
+      parsed.notes.push_back("t0 unknown: the header's creation date is not readable: " + why);
+  } else {
+    parsed.notes.push_back("t0 unknown: no GNSS fix and no \"% Date of creation\" header line");
+  }
+  return parsed;
+}
+
+}  // namespace traverse::api

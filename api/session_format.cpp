@@ -1,0 +1,56 @@
+#include "api/session_format.hpp"
+
+#include "api/getsensordata.hpp"
+#include "api/native_session.hpp"
+
+namespace traverse::api {
+namespace {
+
+// What the first bytes of an unrecognised upload most likely are, to make the error useful.
+std::string looks_like(std::string_view head) {
+  if (head.starts_with("PK\x03\x04")) return " (a zip archive)";
+  if (head.starts_with("\x1f\x8b")) return " (gzip-compressed data)";
+  if (head.starts_with("[")) return " (a JSON array, not an object)";
+  if (head.starts_with("<")) return " (XML or HTML)";
+  return "";
+}
+
+// "ACCE;", "GNSS;": a GetSensorData record type opening the line.
+bool starts_with_record(std::string_view s) {
+  std::size_t n = 0;
+  while (n < s.size() && n < 8 && ((s[n] >= 'A' && s[n] <= 'Z') || (s[n] >= '0' && s[n] <= '9')))
+    ++n;
+  return n >= 3 && n < s.size() && s[n] == ';';
+}
+
+}  // namespace
+
+std::string detect_format(std::string_view bytes) {
+  std::string_view head = bytes;
+  if (head.starts_with("\xef\xbb\xbf")) head.remove_prefix(3);  // a UTF-8 byte order mark
+  const std::size_t start = head.find_first_not_of(" \t\r\n");
+  if (start == std::string_view::npos)
+    throw ParseError({}, bytes.empty() ? "unrecognised format: the input is empty"
+                                       : "unrecognised format: the input is only white space");
+  head.remove_prefix(start);
+  if (head.front() == '{') return "native";
+  if (head.front() == '%' || starts_with_record(head)) return "getsensordata";
+  throw ParseError({},
+                   "unrecognised format: expected a traverse-session/1 JSON object or a "
+                   "GetSensorData log, found " +
+                       quote_excerpt(head, 16) + looks_like(head));
+}
+
+ParsedSession parse_session(std::string_view bytes, std::string_view format) {
+  const std::string chosen = format == "auto" ? detect_format(bytes) : std::string(format);
+  if (chosen == "native" || chosen == kNativeFormat) {
+    std::string_view body = bytes;
+    if (body.starts_with("\xef\xbb\xbf")) body.remove_prefix(3);
+    return parse_native_session(body);
+  }
+  if (chosen == "getsensordata") return parse_getsensordata(bytes);
+  throw ParseError({}, "unknown format \"" + chosen +
+                           "\": expected auto, native, traverse-session/1 or getsensordata");
+}
+
+}  // namespace traverse::api

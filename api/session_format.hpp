@@ -1,0 +1,18 @@
+#pragma once
+// Which parser an upload needs, and the one entry point that picks it.
+#include <string>
+#include <string_view>
+
+#include "api/parse_error.hpp"
+#include "api/parsed_session.hpp"
+
+namespace traverse::api {
+
+// "native" (a JSON object) or "getsensordata" (% header lines or RECORD;… lines). Throws
+// ParseError "unrecognised format: …" describing what the first bytes look like.
+std::string detect_format(std::string_view bytes);
+
+// format: "auto", "native" (alias "traverse-session/1") or "getsensordata".
+ParsedSession parse_session(std::string_view bytes, std::string_view format = "auto");
+
+}  // namespace traverse::api

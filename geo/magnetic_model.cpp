@@ -1,0 +1,64 @@
+// Which World Magnetic Model applies on a date, and the calendar arithmetic to say so.
+#include "geo/magnetic_model.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "geo/wmm_coefficients.hpp"
+#include "geo/wmm_synthesis.hpp"
+
+namespace traverse::geo {
+namespace {
+
+constexpr double kModelSpanYears = 5.0;  // each WMM is issued for five years from its epoch
+
+// The model whose span [epoch, epoch + 5) holds the date, else the nearest one: outside every
+// span an extrapolated model beats none, and the compass needs some declination.
+const WmmCoefficients& model_for(double year) {
+  const WmmCoefficients* nearest = &kWmmModels[0];
+  double nearest_distance = INFINITY;
+  for (int i = 0; i < kWmmModelCount; ++i) {
+    const WmmCoefficients& model = kWmmModels[i];
+    const double start = model.epoch, end = model.epoch + kModelSpanYears;
+    if (year >= start && year < end) return model;
+    const double distance = year < start ? start - year : year - end;
+    if (distance < nearest_distance) {
+      nearest = &model;
+      nearest_distance = distance;
+    }
+  }
+  return *nearest;
+}
+
+}  // namespace
+
+MagneticField wmm_field(double lat_deg, double lon_deg, double height_m, double decimal_year) {
+  if (!std::isfinite(decimal_year)) {
+    std::ostringstream message;
+    message << "wmm: decimal year must be finite, got " << decimal_year;
+    throw std::invalid_argument(message.str());
+  }
+  return wmm_synthesis(model_for(decimal_year), lat_deg, lon_deg, height_m, decimal_year);
+}
+
+double decimal_year(double unix_seconds) {
+  using namespace std::chrono;
+  // ±1e11 s is some three thousand years either side of 1970, more than any recording needs.
+  if (!(std::abs(unix_seconds) < 1e11)) {
+    std::ostringstream message;
+    message << "decimal_year: seconds since 1970 must be finite and within ±1e11, got "
+            << unix_seconds;
+    throw std::invalid_argument(message.str());
+  }
+  const auto day = sys_days(days(static_cast<long long>(std::floor(unix_seconds / 86400.0))));
+  const year y = year_month_day(day).year();
+  const auto seconds_at = [](year_month_day date) {
+    return duration<double>(sys_days(date).time_since_epoch()).count();
+  };
+  const double start = seconds_at(y / January / 1), end = seconds_at((y + years(1)) / January / 1);
+  return int(y) + (unix_seconds - start) / (end - start);
+}
+
+}  // namespace traverse::geo

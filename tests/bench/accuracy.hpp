@@ -1,0 +1,7 @@
+#pragma once
+// The accuracy benchmarks: each prints its figures and returns a process exit code (0 = ran).
+// `data_dir` is the shared recordings folder (../shared/data or $TRAVERSE_DATA).
+#include <string>
+
+// Step counts on the Oxford validation traces against ground truth and the recorded peers.
+int run_oxford_bench(const std::string& data_dir);

@@ -1,0 +1,264 @@
+// End to end: the real `traverse` executable on simulated walks with known truth, on bad input,
+// and on the real recordings in ../shared/data when they are there.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "geo/local_tangent_plane.hpp"
+#include "tests/data_dir.hpp"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+struct Outcome {
+  int status = -1;
+  std::string out, err;
+};
+
+fs::path scratch() {
+  static const fs::path dir = [] {
+    fs::path d = fs::temp_directory_path() / ("traverse-e2e-" + std::to_string(::getpid()));
+    fs::create_directories(d);
+    return d;
+  }();
+  return dir;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+Outcome run(const std::string& args) {
+  static int n = 0;
+  const fs::path err = scratch() / ("stderr-" + std::to_string(++n));
+  const std::string cmd = std::string(TRAVERSE_BIN) + " " + args + " 2>" + err.string();
+  Outcome r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  char buf[65536];
+  std::size_t k;
+  while ((k = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, k);
+  const int st = pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  r.err = slurp(err);
+  return r;
+}
+
+struct Walk {
+  json geojson, truth;
+};
+
+// Simulates a scenario and reconstructs it; the GeoJSON and the truth, parsed.
+Walk simulate_and_reconstruct(const std::string& scenario, const std::string& extra = "") {
+  const fs::path s = scratch() / (scenario + ".session.json");
+  const fs::path t = scratch() / (scenario + ".truth.json");
+  const fs::path g = scratch() / (scenario + std::to_string(extra.size()) + ".geojson");
+  const Outcome sim = run("simulate " + scenario + " -o " + s.string() + " --truth " + t.string());
+  EXPECT_EQ(sim.status, 0) << sim.err;
+  const Outcome rec = run("reconstruct " + s.string() + " -q -o " + g.string() + " " + extra);
+  EXPECT_EQ(rec.status, 0) << rec.err;
+  return {json::parse(slurp(g)), json::parse(slurp(t))};
+}
+
+std::vector<const json*> points(const json& fc) {
+  std::vector<const json*> p;
+  for (const auto& f : fc["features"])
+    if (f["geometry"]["type"] == "Point") p.push_back(&f);
+  return p;
+}
+
+const json& line(const json& fc) {
+  for (const auto& f : fc["features"])
+    if (f["geometry"]["type"] == "LineString") return f;
+  static const json none;
+  return none;
+}
+
+// Horizontal errors of the reconstructed steps against the true steps (matched by time).
+std::vector<double> step_errors(const Walk& w) {
+  const auto& ts = w.truth["steps"];
+  const auto& tt = ts["t"];
+  traverse::geo::LocalTangentPlane ltp(w.truth["lat0"], w.truth["lon0"], w.truth["h0"]);
+  std::vector<double> errs;
+  std::size_t j = 0;
+  for (const json* f : points(w.geojson)) {
+    const double t = (*f)["properties"]["t"];
+    while (j + 1 < tt.size() &&
+           std::abs(tt[j + 1].get<double>() - t) < std::abs(tt[j].get<double>() - t))
+      ++j;
+    const auto& c = (*f)["geometry"]["coordinates"];
+    const auto enu = ltp.to_local(c[1], c[0], w.truth["h0"]);
+    errs.push_back(std::hypot(enu.e_m - ts["e_m"][j].get<double>(),
+                              enu.n_m - ts["n_m"][j].get<double>()));
+  }
+  return errs;
+}
+
+double percentile(std::vector<double> v, double p) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? NAN : v[static_cast<std::size_t>(p / 100.0 * (v.size() - 1))];
+}
+
+}  // namespace
+
+TEST(Cli, HelpAnswersEveryCommand) {
+  const Outcome top = run("--help");
+  EXPECT_EQ(top.status, 0);
+  EXPECT_NE(top.out.find("reconstruct"), std::string::npos);
+  EXPECT_NE(top.out.find("simulate"), std::string::npos);
+  const Outcome rec = run("reconstruct --help");
+  EXPECT_EQ(rec.status, 0);
+  EXPECT_NE(rec.out.find("--crs"), std::string::npos);
+  const Outcome sim = run("simulate --help");
+  EXPECT_EQ(sim.status, 0);
+  EXPECT_NE(sim.out.find("disturbed-street"), std::string::npos);
+  EXPECT_EQ(run("frobnicate").status, 2);
+}
+
+TEST(Cli, LoopIsReconstructedAsOnePointPerStepAndOneLine) {
+  const Walk w = simulate_and_reconstruct("loop");
+  const auto pts = points(w.geojson);
+  const json& l = line(w.geojson);
+  ASSERT_FALSE(l.is_null());
+  EXPECT_EQ(w.geojson["type"], "FeatureCollection");
+  EXPECT_EQ(w.geojson["features"].size(), pts.size() + 1);  // nothing else
+  const auto& props = l["properties"];
+  EXPECT_EQ(props["steps"].get<std::size_t>(), pts.size());
+  EXPECT_EQ(l["geometry"]["coordinates"].size(), pts.size() + 1);  // the start included
+  // Every step point carries the documented properties.
+  for (const char* k : {"t", "time", "index", "length_m", "frequency_hz", "azimuth_deg",
+                        "azimuth_source", "disturbed", "sigma_e_m", "sigma_n_m", "rho_en"})
+    EXPECT_TRUE((*pts[10])["properties"].contains(k)) << k;
+  // The true walk has as many steps (±1 %) and the trajectory follows it.
+  const double true_steps = static_cast<double>(w.truth["steps"]["t"].size());
+  EXPECT_NEAR(static_cast<double>(pts.size()), true_steps, 0.01 * true_steps);
+  const auto errs = step_errors(w);
+  EXPECT_LT(percentile(errs, 95), 6.0);
+  EXPECT_NEAR(props["distance_m"].get<double>(), w.truth["distance_m"].get<double>(),
+              0.05 * w.truth["distance_m"].get<double>());
+  // What was calibrated is reported.
+  EXPECT_EQ(props["calibration"]["gyro_bias"]["source"], "still period");
+  EXPECT_NE(props["calibration"]["magnetometer"]["method"], "none");
+  EXPECT_EQ(props["calibration"]["declination"]["source"], "wmm");
+  EXPECT_EQ(props["start"]["kind"], "control_point");
+}
+
+TEST(Cli, StraightWalkStartsAtTheFirstTrustedFix) {
+  const Walk w = simulate_and_reconstruct("straight");
+  EXPECT_EQ(line(w.geojson)["properties"]["start"]["kind"], "gnss");
+  const auto errs = step_errors(w);
+  EXPECT_LT(percentile(errs, 95), 8.0);  // the start fix's own error dominates
+}
+
+TEST(Cli, StandingStillMovesNothing) {
+  const Walk w = simulate_and_reconstruct("standing");
+  EXPECT_TRUE(points(w.geojson).empty());
+  const json& l = line(w.geojson);
+  EXPECT_EQ(l["properties"]["steps"], 0);
+  EXPECT_EQ(l["properties"]["distance_m"], 0.0);
+  EXPECT_EQ(l["geometry"]["coordinates"].size(), 2u);  // a valid LineString at the start
+}
+
+TEST(Cli, LongWalkWithIntermittentGnssStaysOnTrack) {
+  const Walk w = simulate_and_reconstruct("intermittent-gnss");
+  const auto errs = step_errors(w);
+  ASSERT_FALSE(errs.empty());
+  // 1.5 km without any GNSS update (part 1 of the engine): a drift of about 1 % of the distance.
+  EXPECT_LT(percentile(errs, 95), 0.02 * w.truth["distance_m"].get<double>());
+}
+
+TEST(Cli, DisturbancesAreFlaggedWhereTheyAre) {
+  const Walk w = simulate_and_reconstruct("disturbed-street");
+  int flagged = 0, flagged_inside = 0;
+  for (const json* f : points(w.geojson)) {
+    if (!(*f)["properties"]["disturbed"].get<bool>()) continue;
+    ++flagged;
+    const double t = (*f)["properties"]["t"];
+    for (const auto& iv : w.truth["disturbed"])
+      if (t >= iv[0].get<double>() - 3 && t <= iv[1].get<double>() + 3) {
+        ++flagged_inside;
+        break;
+      }
+  }
+  EXPECT_GT(flagged, 5);
+  EXPECT_GE(flagged_inside, 0.8 * flagged);  // flags fall on the true disturbances
+}
+
+TEST(Cli, ProjectedCrsAgreesWithCs2cs) {
+  const fs::path s = scratch() / "crs.session.json";
+  ASSERT_EQ(run("simulate loop -o " + s.string()).status, 0);
+  const Outcome wgs = run("reconstruct " + s.string() + " -q");
+  const Outcome lv95 = run("reconstruct " + s.string() + " -q --crs EPSG:2056");
+  ASSERT_EQ(wgs.status, 0) << wgs.err;
+  ASSERT_EQ(lv95.status, 0) << lv95.err;
+  const json a = json::parse(wgs.out), b = json::parse(lv95.out);
+  EXPECT_EQ(b["crs"]["properties"]["name"], "urn:ogc:def:crs:EPSG::2056");
+  const auto pa = points(a), pb = points(b);
+  ASSERT_EQ(pa.size(), pb.size());
+  for (std::size_t i : {std::size_t{0}, pa.size() / 2, pa.size() - 1}) {
+    const auto& c = (*pa[i])["geometry"]["coordinates"];
+    char cmd[256];
+    std::snprintf(cmd, sizeof cmd, "echo '%.9f %.9f' | cs2cs -f %%.4f EPSG:4326 EPSG:2056",
+                  c[1].get<double>(), c[0].get<double>());
+    FILE* p = popen(cmd, "r");
+    ASSERT_NE(p, nullptr);
+    double x = 0, y = 0;
+    ASSERT_EQ(std::fscanf(p, "%lf %lf", &x, &y), 2) << "cs2cs (proj-bin) missing?";
+    pclose(p);
+    const auto& d = (*pb[i])["geometry"]["coordinates"];
+    EXPECT_NEAR(d[0].get<double>(), x, 0.001);
+    EXPECT_NEAR(d[1].get<double>(), y, 0.001);
+  }
+  EXPECT_EQ(run("reconstruct " + s.string() + " -q --crs EPSG:999999").status, 2);
+}
+
+TEST(Cli, BadInputExitsTwoWithOneClearLine) {
+  const Outcome missing = run("reconstruct /nonexistent/walk.json");
+  EXPECT_EQ(missing.status, 2);
+  EXPECT_NE(missing.err.find("/nonexistent/walk.json"), std::string::npos);
+
+  const fs::path bad = scratch() / "bad.json";
+  std::ofstream(bad) << "{\"format\": \"traverse-session/1\",\n \"streams\": {\"accelerometer\": "
+                        "{\"t\": [0, 0.01], \"x\": [0, \"a\"], \"y\": [0, 0], \"z\": [9.8, 9.8]}}}";
+  const Outcome r = run("reconstruct " + bad.string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("line 2"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("streams.accelerometer.x[1]"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+
+  const fs::path back = scratch() / "backwards.json";
+  std::ofstream(back) << "{\"format\": \"traverse-session/1\", \"streams\": {\"accelerometer\": "
+                         "{\"t\": [0, 0.02, 0.01], \"x\": [0, 0, 0], \"y\": [0, 0, 0], "
+                         "\"z\": [9.8, 9.8, 9.8]}}}";
+  const Outcome b = run("reconstruct " + back.string());
+  EXPECT_EQ(b.status, 2);
+  EXPECT_NE(b.err.find("accelerometer[2].t"), std::string::npos) << b.err;
+  EXPECT_NE(b.err.find("time must increase"), std::string::npos) << b.err;
+}
+
+TEST(Cli, RealGetSensorDataLogIsReconstructed) {
+  const auto data = traverse::testing::shared_data_dir();
+  if (!data) GTEST_SKIP() << "../shared/data not found (set TRAVERSE_DATA): real-log test skipped";
+  const fs::path log = *data / "ipin2023-t3" / "IPIN2023_T3_TrainingTrial22_repetition03.txt";
+  if (!fs::exists(log)) GTEST_SKIP() << log << " not found";
+  const Outcome r = run("reconstruct " + log.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const json g = json::parse(r.out);
+  const json& l = line(g);
+  EXPECT_EQ(l["properties"]["start"]["kind"], "control_point");
+  EXPECT_GT(l["properties"]["steps"].get<int>(), 100);
+  EXPECT_NE(r.err.find("AHRS"), std::string::npos);  // what was skipped is said
+}

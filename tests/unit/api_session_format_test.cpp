@@ -1,0 +1,63 @@
+#include <gtest/gtest.h>
+
+#include "api/session_format.hpp"
+
+using traverse::api::detect_format;
+using traverse::api::parse_session;
+using traverse::api::ParseError;
+
+namespace {
+
+std::string detect_error(std::string_view bytes) {
+  try {
+    return "detected " + detect_format(bytes);
+  } catch (const ParseError& e) {
+    return e.what();
+  }
+}
+
+constexpr const char* kNative =
+    R"({"format":"traverse-session/1","streams":{"accelerometer":{"t":[0],"x":[1],"y":[2],"z":[3]}}})";
+
+}  // namespace
+
+TEST(SessionFormat, Detects) {
+  EXPECT_EQ(detect_format(kNative), "native");
+  EXPECT_EQ(detect_format("\xef\xbb\xbf \n {\"format\":1}"), "native");
+  EXPECT_EQ(detect_format("% LogFile created by the 'GetSensorData' App\n"), "getsensordata");
+  EXPECT_EQ(detect_format("ACCE;0.1;0;1;2;3;3\n"), "getsensordata");
+}
+
+TEST(SessionFormat, UnrecognisedSaysWhatItSaw) {
+  EXPECT_EQ(detect_error(""), "unrecognised format: the input is empty");
+  EXPECT_EQ(detect_error(" \n\t"), "unrecognised format: the input is only white space");
+  EXPECT_EQ(detect_error(std::string_view("PK\x03\x04\x14\x00", 6)),
+            "unrecognised format: expected a traverse-session/1 JSON object or a GetSensorData "
+            "log, found \"PK\\x03\\x04\\x14\\x00\" (a zip archive)");
+  EXPECT_EQ(detect_error("[{\"sensor\":\"Accelerometer\"}]"),
+            "unrecognised format: expected a traverse-session/1 JSON object or a GetSensorData "
+            "log, found \"[{\\\"sensor\\\":\\\"Acce\"... (a JSON array, not an object)");
+  EXPECT_EQ(detect_error("time,seconds_elapsed,z,y,x\n"),
+            "unrecognised format: expected a traverse-session/1 JSON object or a GetSensorData "
+            "log, found \"time,seconds_ela\"...");
+}
+
+TEST(SessionFormat, ParsesByNameOrDetection) {
+  EXPECT_EQ(parse_session(kNative).session.format, "traverse-session/1");
+  EXPECT_EQ(parse_session(kNative, "native").session.accelerometer.z[0], 3.0);
+  EXPECT_EQ(parse_session(std::string("\xef\xbb\xbf") + kNative, "traverse-session/1")
+                .session.accelerometer.size(),
+            1u);
+  EXPECT_EQ(parse_session("ACCE;0.1;0;1;2;3;3\n").session.format, "getsensordata");
+  EXPECT_EQ(parse_session("ACCE;0.1;0;1;2;3;3\n", "getsensordata").session.accelerometer.x[0], 1.0);
+  try {
+    parse_session(kNative, "sensorlogger");
+    FAIL();
+  } catch (const ParseError& e) {
+    EXPECT_STREQ(e.what(),
+                 "unknown format \"sensorlogger\": expected auto, native, traverse-session/1 or "
+                 "getsensordata");
+  }
+  // Asking for the wrong parser gives that parser's precise complaint.
+  EXPECT_THROW(parse_session("ACCE;0.1;0;1;2;3;3\n", "native"), ParseError);
+}
