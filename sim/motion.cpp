@@ -1,0 +1,219 @@
+#include "sim/motion.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace traverse::sim {
+
+namespace {
+
+double smoothstep(double s) {  // C¹ ease, 0..1
+  s = std::clamp(s, 0.0, 1.0);
+  return s * s * (3 - 2 * s);
+}
+double smootherstep(double s) {  // C² ease, 0..1
+  s = std::clamp(s, 0.0, 1.0);
+  return s * s * s * (s * (6 * s - 15) + 10);
+}
+double smootherstep_second(double s) {  // d²/ds² of smootherstep
+  if (s <= 0 || s >= 1) return 0;
+  return 60 * s * (2 * s * s - 3 * s + 1);
+}
+
+// Columns: the device's x, y, z axes in forward-left-up body coordinates.
+const Mat3 kBeltMount{{0, 0, -1, -1, 0, 0, 0, 1, 0}};  // x right, y up, z backwards
+const Mat3 kHandMount{{0, 1, 0, -1, 0, 0, 0, 0, 1}};   // x right, y forward, z up
+
+}  // namespace
+
+Placement placement_named(std::string_view name) {
+  if (name == "belt")
+    return {"belt", "-z", kBeltMount, 1.0, 0.0, 1.0, 1.0, 1.0, 4.0, 1.5, 2.5, 0.0};
+  if (name == "hand")
+    return {"hand", "+y", kHandMount, 1.25, 20.0, 0.7, 0.8, 0.6, 1.5, 2.5, 2.0, 2.0};
+  throw std::invalid_argument("placement: expected \"belt\" or \"hand\", found \"" +
+                              std::string(name) + "\"");
+}
+
+double Motion::Wave::at(double t) const {
+  return amplitude_rad * std::sin(2 * kPi * frequency_hz * t + phase_rad);
+}
+
+Motion::Motion(WalkPlan plan, Placement placement, std::vector<Handling> handling, double hill_m,
+               double misalignment_deg, double gravity_m_s2, Random& random)
+    : plan_(std::move(plan)),
+      placement_(std::move(placement)),
+      handling_(std::move(handling)),
+      heading_(plan_.heading),
+      hill_m_(hill_m),
+      misalignment_rad_(misalignment_deg * kDegree),
+      gravity_(gravity_m_s2) {
+  for (const PlannedStep& s : plan_.steps) step_begins_.push_back(s.t_begin);
+  auto wave = [&](double amplitude_deg, double f_lo, double f_hi) {
+    return Wave{amplitude_deg * kDegree, random.uniform(f_lo, f_hi), random.uniform(0, 2 * kPi)};
+  };
+  // Standing body sway: a few tenths of a degree below 1 Hz.
+  sway_yaw_ = {wave(0.4, 0.03, 0.08)};
+  sway_pitch_ = {wave(0.3, 0.15, 0.30), wave(0.15, 0.4, 0.7)};
+  sway_roll_ = {wave(0.25, 0.15, 0.35), wave(0.1, 0.5, 0.8)};
+  const double hand = placement_.hand_sway_deg;
+  hand_yaw_ = {wave(0.75 * hand, 0.05, 0.12)};
+  hand_pitch_ = {wave(hand, 0.10, 0.25), wave(0.3 * hand, 0.6, 0.9)};
+  hand_roll_ = {wave(0.75 * hand, 0.08, 0.20)};
+}
+
+GaitPhase Motion::gait(double t) const {
+  GaitPhase g;
+  const auto it = std::upper_bound(step_begins_.begin(), step_begins_.end(), t);
+  if (it == step_begins_.begin()) return g;
+  const PlannedStep& s = plan_.steps[static_cast<std::size_t>(it - step_begins_.begin()) - 1];
+  const double period = s.t_end - s.t_begin;
+  g.step = s.index;
+  g.u = (t - s.t_begin) / period;
+  g.frequency_hz = s.frequency_hz;
+  if (t < s.t_end) {
+    g.active = true;
+    g.ramp = s.bout_first ? smoothstep(g.u) : 1.0;  // no heel strike before the first step
+    g.speed_mps = s.length_m / period;
+  } else if (s.bout_last && g.u < 1.5) {
+    g.active = true;  // the last foot strike rings down over half a step
+    g.ramp = std::pow(1 - (g.u - 1) / 0.5, 2);
+  }
+  g.envelope = g.ramp * s.amplitude;
+  return g;
+}
+
+double Motion::handled(const Handling& h, double t) const {
+  if (t <= h.t_s || t >= h.end_s()) return 0;
+  const double up = smootherstep((t - h.t_s) / h.rise_s);
+  const double down = smootherstep((t - h.t_s - h.rise_s - h.hold_s) / h.rise_s);
+  return up - down;
+}
+
+double Motion::lift_acceleration(double t) const {
+  double a = 0;
+  for (const Handling& h : handling_) {
+    const double r2 = h.rise_s * h.rise_s;
+    a += h.lift_m *
+         (smootherstep_second((t - h.t_s) / h.rise_s) -
+          smootherstep_second((t - h.t_s - h.rise_s - h.hold_s) / h.rise_s)) /
+         r2;
+  }
+  return a;
+}
+
+double Motion::hand_intensity(double t) const {
+  for (const auto& [begin, end] : plan_.bouts)
+    if (t > begin && t < end + kSettleS)
+      return smoothstep(t - begin) * (1 - smoothstep((t - end) / kSettleS));
+  return 0;
+}
+
+double Motion::distance_at(double t) const {
+  const auto it = std::upper_bound(step_begins_.begin(), step_begins_.end(), t);
+  if (it == step_begins_.begin()) return 0;
+  const PlannedStep& s = plan_.steps[static_cast<std::size_t>(it - step_begins_.begin()) - 1];
+  const double u = std::min(1.0, (t - s.t_begin) / (s.t_end - s.t_begin));
+  return s.distance_m - (1 - u) * s.length_m;
+}
+
+double Motion::ground_height(double distance_m) const {
+  if (plan_.distance_m <= 0) return 0;
+  return hill_m_ * std::pow(std::sin(kPi * distance_m / plan_.distance_m), 2);
+}
+
+Vec3 Motion::position(double t) const {
+  const auto it = std::upper_bound(step_begins_.begin(), step_begins_.end(), t);
+  const double height = ground_height(distance_at(t));
+  if (it == step_begins_.begin()) {
+    const Arrival& start = plan_.arrivals.front();
+    return {start.e_m, start.n_m, height};
+  }
+  const PlannedStep& s = plan_.steps[static_cast<std::size_t>(it - step_begins_.begin()) - 1];
+  const double u = std::min(1.0, (t - s.t_begin) / (s.t_end - s.t_begin));
+  return {s.e0_m + u * (s.e1_m - s.e0_m), s.n0_m + u * (s.n1_m - s.n0_m), height};
+}
+
+Vec3 Motion::device_position(double t) const {
+  Vec3 p = position(t);
+  p[2] += placement_.device_height_m;
+  for (const Handling& h : handling_) p[2] += h.lift_m * handled(h, t);
+  return p;
+}
+
+Vec3 Motion::velocity(double t) const {
+  const GaitPhase g = gait(t);
+  if (g.speed_mps == 0) return {0, 0, 0};
+  const PlannedStep& s = plan_.steps[static_cast<std::size_t>(g.step)];
+  return {g.speed_mps * std::sin(s.azimuth_rad), g.speed_mps * std::cos(s.azimuth_rad), 0};
+}
+
+Motion::Angles Motion::angles(double t) const {
+  const GaitPhase g = gait(t);
+  const double stride = kPi * (g.step + g.u);  // half the step frequency: left, right, left
+  const double w = hand_intensity(t);
+  auto sum = [t](const std::vector<Wave>& waves) {
+    double v = 0;
+    for (const Wave& x : waves) v += x.at(t);
+    return v;
+  };
+  Angles a{heading(t) + misalignment_rad_, placement_.nominal_pitch_deg * kDegree, 0};
+  // The pelvis turns, tilts and rolls with the gait; amplitudes only ramp, so the angles stay
+  // continuous across steps.
+  a.yaw += g.ramp * placement_.gait_yaw_deg * kDegree * std::sin(stride);
+  a.pitch_up += g.ramp * placement_.gait_pitch_deg * kDegree * std::cos(2 * kPi * g.u);
+  a.roll += g.ramp * placement_.gait_roll_deg * kDegree * std::sin(stride);
+  a.yaw += sum(sway_yaw_) + w * sum(hand_yaw_);
+  a.pitch_up += sum(sway_pitch_) + w * sum(hand_pitch_);
+  a.roll += sum(sway_roll_) + w * sum(hand_roll_);
+  for (const Handling& h : handling_) {
+    const double p = handled(h, t);
+    a.yaw += p * h.yaw_deg * kDegree;
+    a.pitch_up += p * h.pitch_deg * kDegree;
+    a.roll += p * h.roll_deg * kDegree;
+  }
+  return a;
+}
+
+Mat3 Motion::attitude(double t) const {
+  const Angles a = angles(t);
+  // Yaw about up (east is 0 counter-clockwise, north is ψ = 0 clockwise), pitch about left
+  // (positive tips the forward axis down, hence the minus), roll about forward.
+  return rotation_z(kPi / 2 - a.yaw) * rotation_y(-a.pitch_up) * rotation_x(a.roll) *
+         placement_.mount;
+}
+
+Vec3 Motion::angular_velocity(double t) const {
+  // Ṙ = R [ω]×: the body-frame increment over ±h is I + 2h [ω]× to first order. Differencing the
+  // attitude itself keeps the rate exactly consistent with it, whatever moves the device.
+  constexpr double h = 1e-4;
+  const Mat3 d = transpose(attitude(t - h)) * attitude(t + h);
+  return {(d(2, 1) - d(1, 2)) / (4 * h), (d(0, 2) - d(2, 0)) / (4 * h),
+          (d(1, 0) - d(0, 1)) / (4 * h)};
+}
+
+Vec3 Motion::specific_force(double t) const {
+  const GaitPhase g = gait(t);
+  const double psi = heading(t);
+  const Vec3 forward{std::sin(psi), std::cos(psi), 0}, left{-std::cos(psi), std::sin(psi), 0};
+  double a_forward = 0, a_left = 0, a_up = 0;
+  if (g.active) {
+    const double f = g.frequency_hz, x = 2 * kPi * g.u;
+    // Vertical: the centre of mass bobs ~2 cm at the step frequency with harmonics, the peak at
+    // the foot strike (2–4 m/s²). Forward: braking at the strike, push-off after. Lateral: a
+    // sway from foot to foot at half the step frequency.
+    a_up = g.envelope * placement_.vertical_gain * std::pow(2 * kPi * f, 2) * 0.018 *
+           (std::cos(x) + 0.4 * std::cos(2 * x - 0.6) + 0.15 * std::cos(3 * x - 1.1));
+    a_forward = g.envelope * placement_.forward_gain * 1.3 * std::pow(f / 1.8, 2) *
+                (-std::sin(x) + 0.3 * std::sin(2 * x + 0.4));
+    a_left = g.envelope * placement_.lateral_gain * std::pow(kPi * f, 2) * 0.022 *
+             std::sin(kPi * (g.step + g.u));
+  }
+  a_left -= g.speed_mps * heading_.rate(t);  // centripetal: a clockwise turn pulls right
+  a_up += lift_acceleration(t);
+  const Vec3 specific = a_forward * forward + a_left * left + Vec3{0, 0, a_up + gravity_};
+  return transpose(attitude(t)) * specific;
+}
+
+}  // namespace traverse::sim

@@ -1,0 +1,172 @@
+#include "sim/scenarios.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "sim/rotation.hpp"
+
+namespace traverse::sim {
+
+namespace {
+
+Waypoint at(double e, double n, std::string name) {
+  return Waypoint{e, n, std::move(name)};
+}
+
+Script straight() {
+  Script s;
+  s.still_s = 15;
+  s.initial_azimuth_deg = 62;
+  const double a = 62 * kDegree;
+  s.route = {at(0, 0, "start"), at(200 * std::sin(a), 200 * std::cos(a), "end")};
+  return s;
+}
+
+Script loop() {
+  // A 120 m × 80 m block rotated 20° from north, walked clockwise: all four directions.
+  Script s;
+  s.still_s = 15;
+  s.initial_azimuth_deg = 20;
+  s.spin_deg = 360;
+  s.spin_s = 8;
+  s.settle_s = 3;
+  const double legs[4][2] = {{20, 120}, {110, 80}, {200, 120}, {290, 80}};
+  s.route = {at(0, 0, "S")};
+  s.route.front().control_point = true;
+  double e = 0, n = 0;
+  const char* names[4] = {"B", "C", "D", "S"};
+  for (int i = 0; i < 4; ++i) {
+    e += legs[i][1] * std::sin(legs[i][0] * kDegree);
+    n += legs[i][1] * std::cos(legs[i][0] * kDegree);
+    s.route.push_back(at(e, n, names[i]));
+  }
+  s.route.back().e_m = s.route.back().n_m = 0;  // closed exactly
+  s.route[2].control_point = s.route[4].control_point = true;
+  return s;
+}
+
+Script disturbed_street() {
+  // A 320 m street with a 20° bend; parked cars 2–2.5 m to the side and tram rails crossing it.
+  Script s;
+  s.still_s = 12;
+  s.initial_azimuth_deg = 75;
+  const double a1 = 75 * kDegree, a2 = 95 * kDegree;
+  const double be = 160 * std::sin(a1), bn = 160 * std::cos(a1);
+  s.route = {at(0, 0, "start"), at(be, bn, "bend"),
+             at(be + 160 * std::sin(a2), bn + 160 * std::cos(a2), "end")};
+  // A point `along` metres down the street, `left` metres to its left, `up` above the ground.
+  auto street = [&](double along, double left, double up) {
+    const double az = along < 160 ? a1 : a2;
+    const double base_e = along < 160 ? along * std::sin(a1) : be + (along - 160) * std::sin(a2);
+    const double base_n = along < 160 ? along * std::cos(a1) : bn + (along - 160) * std::cos(a2);
+    return Vec3{base_e - left * std::cos(az), base_n + left * std::sin(az), up};
+  };
+  // Cars: induced and remanent magnetisation, mostly vertical, 150–250 µT·m³ (tens of µT when
+  // passing at 2 m, under 2 µT at 5 m).
+  const struct {
+    double along, left;
+    Vec3 moment;
+  } cars[] = {{40, -2.0, {40, -60, -180}},
+              {45.5, -2.0, {-70, 30, -150}},
+              {110, -2.2, {90, 50, -200}},
+              {205, 2.5, {-50, -90, -170}},
+              {250, -2.0, {60, 40, -220}}};
+  for (const auto& c : cars) s.disturbances.push_back({street(c.along, c.left, 0.6), c.moment});
+  // Tram rails across the street at 185 m: two steel rails 1.435 m apart, magnetised along
+  // their length, as a row of dipoles every metre.
+  const double rail_az = a2 + kPi / 2;
+  for (double rail : {184.28, 185.72})
+    for (double across = -12; across <= 12; across += 1.0)
+      s.disturbances.push_back(
+          {street(rail, across, 0.0), {8 * std::sin(rail_az), 8 * std::cos(rail_az), -4}});
+  s.h_acc_min_m = 4;
+  s.h_acc_max_m = 8;
+  return s;
+}
+
+Script standing() {
+  Script s;
+  s.still_s = 180;
+  s.initial_azimuth_deg = 140;
+  s.final_still_s = 0;
+  s.route = {at(0, 0, "here")};
+  s.handling = {{60, 1.5, 8, 25, 5, 15, 0.15},
+                {120, 1.2, 4, -10, -20, -10, 0.05},
+                {150, 2.0, 2, 8, 0, 30, 0.0}};
+  return s;
+}
+
+Script intermittent_gnss() {
+  // A city walk of 1.5 km on a street grid; satellites only at open crossroads.
+  Script s;
+  s.still_s = 20;
+  s.initial_azimuth_deg = 0;
+  s.spin_deg = 360;
+  s.spin_s = 8;
+  s.settle_s = 3;
+  s.route = {at(0, 0, "W0"),     at(0, 200, "W1"),   at(150, 200, "W2"), at(150, 320, "W3"),
+             at(350, 320, "W4"), at(350, 140, "W5"), at(450, 140, "W6"), at(450, -10, "W7"),
+             at(400, -60, "W8"), at(180, -60, "W9"), at(180, 60, "W10")};
+  for (int i : {0, 3, 6, 9, 10}) s.route[static_cast<std::size_t>(i)].gnss = true;
+  s.route[3].stop_s = 20;  // waiting at a crossing
+  s.route[9].stop_s = 25;
+  s.gnss_everywhere = false;
+  s.gnss_radius_m = 25;
+  s.h_acc_min_m = 3;
+  s.h_acc_max_m = 8;
+  s.hill_m = 8;
+  return s;
+}
+
+struct Entry {
+  ScenarioInfo info;
+  Script (*make)();
+};
+
+const std::vector<Entry>& entries() {
+  static const std::vector<Entry> e = {
+      {{"straight", "200 m in a straight line after 15 s standing"}, straight},
+      {{"loop",
+        "a closed 400 m loop around a block, all four directions, after a turn on the spot;"
+        " control points at the start, the far corner and the return"},
+       loop},
+      {{"disturbed-street",
+        "a 320 m street past parked cars and tram rails (local fields of tens of µT)"},
+       disturbed_street},
+      {{"standing", "3 minutes standing with body sway, the device handled three times: no steps"},
+       standing},
+      {{"intermittent-gnss",
+        "a 20-minute 1.5 km city walk with turns and two stops; GNSS only at the start, three "
+        "crossroads and the end"},
+       intermittent_gnss},
+  };
+  return e;
+}
+
+}  // namespace
+
+const std::vector<ScenarioInfo>& scenario_catalogue() {
+  static const std::vector<ScenarioInfo> c = [] {
+    std::vector<ScenarioInfo> v;
+    for (const Entry& e : entries()) v.push_back(e.info);
+    return v;
+  }();
+  return c;
+}
+
+Script scenario_script(std::string_view name) {
+  std::string known;
+  for (const Entry& e : entries()) {
+    if (e.info.name == name) {
+      Script s = e.make();
+      s.name = e.info.name;
+      s.description = e.info.description;
+      return s;
+    }
+    known += (known.empty() ? "" : ", ") + e.info.name;
+  }
+  throw std::invalid_argument("unknown scenario \"" + std::string(name) +
+                              "\"; expected one of: " + known);
+}
+
+}  // namespace traverse::sim
