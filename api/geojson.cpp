@@ -37,11 +37,21 @@ struct Out {
     s.push_back('"');
     for (char c : v) {
       switch (c) {
-        case '"': s.append("\\\""); break;
-        case '\\': s.append("\\\\"); break;
-        case '\n': s.append("\\n"); break;
-        case '\r': s.append("\\r"); break;
-        case '\t': s.append("\\t"); break;
+        case '"':
+          s.append("\\\"");
+          break;
+        case '\\':
+          s.append("\\\\");
+          break;
+        case '\n':
+          s.append("\\n");
+          break;
+        case '\r':
+          s.append("\\r");
+          break;
+        case '\t':
+          s.append("\\t");
+          break;
         default:
           if (static_cast<unsigned char>(c) < 0x20) {
             char buf[8];
@@ -58,12 +68,26 @@ struct Out {
     str(k);
     s.push_back(':');
   }
-  void kv(std::string_view k, double v) { key(k); num(v); s.push_back(','); }
-  void kv(std::string_view k, std::string_view v) { key(k); str(v); s.push_back(','); }
-  void kvb(std::string_view k, bool v) { key(k); raw(v ? "true" : "false"); s.push_back(','); }
+  void kv(std::string_view k, double v) {
+    key(k);
+    num(v);
+    s.push_back(',');
+  }
+  void kv(std::string_view k, std::string_view v) {
+    key(k);
+    str(v);
+    s.push_back(',');
+  }
+  void kvb(std::string_view k, bool v) {
+    key(k);
+    raw(v ? "true" : "false");
+    s.push_back(',');
+  }
   void close(char c) {  // replaces a trailing comma
-    if (!s.empty() && s.back() == ',') s.back() = c;
-    else s.push_back(c);
+    if (!s.empty() && s.back() == ',')
+      s.back() = c;
+    else
+      s.push_back(c);
   }
 };
 
@@ -79,7 +103,11 @@ void coords(Out& o, const geo::PlacedPoint& p, bool geographic) {
 void array3(Out& o, std::string_view k, Vec3 v) {
   o.key(k);
   o.raw("[");
-  o.num(v.x); o.raw(","); o.num(v.y); o.raw(","); o.num(v.z);
+  o.num(v.x);
+  o.raw(",");
+  o.num(v.y);
+  o.raw(",");
+  o.num(v.z);
   o.raw("],");
 }
 
@@ -139,12 +167,18 @@ void summary_properties(Out& o, const TrajectoryInfo& in) {
   if (s.iron) {
     o.key("offset_ut");
     o.raw("[");
-    for (int i = 0; i < 3; ++i) { o.num(s.iron->offset[i]); o.raw(","); }
+    for (int i = 0; i < 3; ++i) {
+      o.num(s.iron->offset[i]);
+      o.raw(",");
+    }
     o.close(']');
     o.raw(",");
     o.key("soft_iron");
     o.raw("[");
-    for (int i = 0; i < 9; ++i) { o.num(s.iron->soft[i]); o.raw(","); }
+    for (int i = 0; i < 9; ++i) {
+      o.num(s.iron->soft[i]);
+      o.raw(",");
+    }
     o.close(']');
     o.raw(",");
     o.kv("field_ut", s.iron->field_ut);
@@ -202,8 +236,8 @@ void summary_properties(Out& o, const TrajectoryInfo& in) {
 std::string write_trajectory_geojson(const TrajectoryInfo& in) {
   const auto& steps = *in.steps;
   const auto& pl = *in.placement;
-  const bool geographic = pl.georeferenced && (pl.crs == "EPSG:4326" || pl.crs == "OGC:CRS84" ||
-                                               pl.epsg == 4326);
+  const bool geographic =
+      pl.georeferenced && (pl.crs == "EPSG:4326" || pl.crs == "OGC:CRS84" || pl.epsg == 4326);
   Out o;
   o.s.reserve(512 + steps.size() * 420);
   o.raw("{\"type\":\"FeatureCollection\",");

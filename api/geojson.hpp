@@ -12,7 +12,7 @@
 namespace traverse::api {
 
 struct TrajectoryInfo {
-  const Session* session = nullptr;      // metadata (ids, t0)
+  const Session* session = nullptr;  // metadata (ids, t0)
   const EngineSummary* summary = nullptr;
   const std::vector<Step>* steps = nullptr;
   const geo::Placement* placement = nullptr;

@@ -1,9 +1,9 @@
+#include <unistd.h>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <stdexcept>
 #include <string>
-#include <unistd.h>
 
 #include "cli/cli.hpp"
 

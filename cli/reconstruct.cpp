@@ -72,11 +72,13 @@ int reconstruct_main(const Args& args) {
       } else if (take_option(args, i, "--height", value)) {
         height = parse_number("--height", value);
         if (!(*height > 0.5 && *height < 2.5))
-          throw std::invalid_argument("--height: expected metres between 0.5 and 2.5, found " + value);
+          throw std::invalid_argument("--height: expected metres between 0.5 and 2.5, found " +
+                                      value);
       } else if (take_option(args, i, "--leg-length", value)) {
         leg = parse_number("--leg-length", value);
         if (!(*leg > 0.3 && *leg < 1.5))
-          throw std::invalid_argument("--leg-length: expected metres between 0.3 and 1.5, found " + value);
+          throw std::invalid_argument("--leg-length: expected metres between 0.3 and 1.5, found " +
+                                      value);
       } else if (!a.empty() && a[0] == '-' && a != "-") {
         throw std::invalid_argument("unknown option " + a + " (see traverse reconstruct --help)");
       } else if (file.empty()) {

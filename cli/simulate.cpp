@@ -68,7 +68,8 @@ int simulate_main(const Args& args) {
         throw std::invalid_argument("one scenario expected, found a second: " + a);
       }
     }
-    if (scenario.empty()) throw std::invalid_argument("missing SCENARIO (see traverse simulate --help)");
+    if (scenario.empty())
+      throw std::invalid_argument("missing SCENARIO (see traverse simulate --help)");
     if (output.empty()) throw std::invalid_argument("missing -o SESSION.json");
     // The Earth's field the reconstruction will assume: the simulated compass must agree with it.
     bool known = false;
@@ -76,10 +77,11 @@ int simulate_main(const Args& args) {
     if (!known) {
       std::string names;
       for (const auto& n : sim::scenario_names()) names += (names.empty() ? "" : ", ") + n;
-      throw std::invalid_argument("unknown scenario '" + scenario + "' (expected one of " + names + ")");
+      throw std::invalid_argument("unknown scenario '" + scenario + "' (expected one of " + names +
+                                  ")");
     }
-    const auto f = geo::wmm_field(options.lat0, options.lon0, options.h0,
-                                  geo::decimal_year(options.t0_unix));
+    const auto f =
+        geo::wmm_field(options.lat0, options.lon0, options.h0, geo::decimal_year(options.t0_unix));
     options.field = sim::EarthField{f.north_nt, f.east_nt, f.down_nt};
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "traverse simulate: %s\n", e.what());

@@ -64,9 +64,12 @@ constexpr double kRateGateFloorDeg = 15.0;
 
 std::string_view to_string(Anchor::Kind k) {
   switch (k) {
-    case Anchor::Kind::control_point: return "control_point";
-    case Anchor::Kind::gnss: return "gnss";
-    case Anchor::Kind::none: return "none";
+    case Anchor::Kind::control_point:
+      return "control_point";
+    case Anchor::Kind::gnss:
+      return "gnss";
+    case Anchor::Kind::none:
+      return "none";
   }
   return "none";
 }
@@ -129,10 +132,9 @@ struct Engine::Impl {
   EngineSummary sum;
 
   explicit Impl(EngineConfig c) : config(std::move(c)) {
-
-    step_model = config.step_model ? *config.step_model
-                                   : seed_step_model(config.subject.height_m,
-                                                     config.subject.leg_length_m);
+    step_model = config.step_model
+                     ? *config.step_model
+                     : seed_step_model(config.subject.height_m, config.subject.leg_length_m);
     sum.step_model_source = config.step_model ? "subject" : "seeded";
     if (!config.step_model && config.device.placement == "hand") {
       // Walking while holding a phone in front to read it shortens the step by 10–20 % against
@@ -199,14 +201,13 @@ struct Engine::Impl {
   void note_late(StreamId s, double t) {
     ++late_samples;
     if (late_samples == 1)
-      late_issues.push_back({Severity::warning, validators[s].stream(), validators[s].seen() - 1,
-                             "t", t, "late",
-                             validators[s].stream() + "[" +
-                                 std::to_string(validators[s].seen() - 1) + "] at t = " +
-                                 std::to_string(t) +
-                                 " arrived after the engine had processed later samples "
-                                 "(the stream lagged more than max_stream_lag_s); dropped",
-                             1});
+      late_issues.push_back(
+          {Severity::warning, validators[s].stream(), validators[s].seen() - 1, "t", t, "late",
+           validators[s].stream() + "[" + std::to_string(validators[s].seen() - 1) +
+               "] at t = " + std::to_string(t) +
+               " arrived after the engine had processed later samples "
+               "(the stream lagged more than max_stream_lag_s); dropped",
+           1});
     else
       late_issues.front().count = late_samples;
   }
@@ -219,8 +220,7 @@ struct Engine::Impl {
     while (true) {
       int best = -1;
       for (int s = 0; s < kStreams; ++s)
-        if (!queue[s].empty() && (best < 0 || queue[s].front().t < queue[best].front().t))
-          best = s;
+        if (!queue[s].empty() && (best < 0 || queue[s].front().t < queue[best].front().t)) best = s;
       if (best < 0) return;
       const double t = queue[best].front().t;
       if (!all) {
@@ -236,10 +236,17 @@ struct Engine::Impl {
       queue[best].pop_front();
       processed_t = t;
       switch (best) {
-        case kAccel: on_accel(smp.t, smp.v); break;
-        case kGyro: on_gyro(smp.t, smp.v); break;
-        case kMag: on_mag(smp.t, smp.v); break;
-        default: break;
+        case kAccel:
+          on_accel(smp.t, smp.v);
+          break;
+        case kGyro:
+          on_gyro(smp.t, smp.v);
+          break;
+        case kMag:
+          on_mag(smp.t, smp.v);
+          break;
+        default:
+          break;
       }
     }
   }
@@ -346,8 +353,8 @@ struct Engine::Impl {
 
   // What the sensors saw over an interval of the recent history.
   struct Window {
-    double psi_g = 0;     // mean gyro azimuth
-    double z = 0;         // compass − gyro, circular mean
+    double psi_g = 0;  // mean gyro azimuth
+    double z = 0;      // compass − gyro, circular mean
     double sigma_z = 0;
     int compass_samples = 0;
     StepMagnetics mag;
@@ -525,7 +532,9 @@ struct Engine::Impl {
     EngineSummary s = sum;
     s.duration_s = std::isfinite(s.t_first) ? s.t_last - s.t_first : 0;
     s.gyro_bias_rad_s = gyro_bias.bias;
-    s.gyro_bias_source = !gyro_bias.known ? "none" : gyro_bias.from_stored ? "stored" : "still period";
+    s.gyro_bias_source = !gyro_bias.known        ? "none"
+                         : gyro_bias.from_stored ? "stored"
+                                                 : "still period";
     s.still_periods = gyro_bias.still_periods;
     s.heading_bias_residual_deg_s = heading.b / kDeg;
     s.iron = iron;
@@ -566,8 +575,12 @@ void Engine::push_pressure(double t, double hpa) {
   static const char* const kFields[] = {"pressure_hpa"};
   impl_->validators[3].check(t, &hpa, kFields, 1);
 }
-void Engine::push_gnss(const GnssFix& fix) { impl_->on_gnss(fix); }
-void Engine::finish() { impl_->finish_all(); }
+void Engine::push_gnss(const GnssFix& fix) {
+  impl_->on_gnss(fix);
+}
+void Engine::finish() {
+  impl_->finish_all();
+}
 
 std::vector<Step> Engine::take_steps() {
   std::vector<Step> r;
@@ -575,7 +588,9 @@ std::vector<Step> Engine::take_steps() {
   return r;
 }
 
-EngineSummary Engine::summary() const { return impl_->summary(); }
+EngineSummary Engine::summary() const {
+  return impl_->summary();
+}
 
 EngineConfig config_for(const Session& s) {
   EngineConfig c;

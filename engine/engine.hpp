@@ -30,7 +30,7 @@ struct EngineConfig {
   Device device;
   Subject subject;
   StoredCalibration calibration;
-  std::optional<StepModel> step_model;      // the walker's learnt parameters, else seeded
+  std::optional<StepModel> step_model;       // the walker's learnt parameters, else seeded
   std::vector<ControlPoint> control_points;  // known points: the first one is the start
   std::optional<double> t0_unix;
   // The Earth's field where the walk is, from the World Magnetic Model (resolved by the caller:
@@ -46,8 +46,8 @@ struct Anchor {
   enum class Kind { none, control_point, gnss } kind = Kind::none;
   double t = kNaN, lat = kNaN, lon = kNaN, alt = kNaN, sigma_m = 0;
   std::string name;
-  bool resolved = false;       // e/n below are known (the walk has passed t)
-  double e_m = 0, n_m = 0;     // traverse coordinates at t
+  bool resolved = false;    // e/n below are known (the walk has passed t)
+  double e_m = 0, n_m = 0;  // traverse coordinates at t
   double var_e = 0, var_n = 0, cov_en = 0;
 };
 
@@ -66,10 +66,10 @@ struct EngineSummary {
   int still_periods = 0;
   double heading_bias_residual_deg_s = 0;  // what the heading filter still removes
 
-  std::string mag_calibration = "none";   // "ellipsoid", "sphere", "horizontal", "stored", "none"
+  std::string mag_calibration = "none";  // "ellipsoid", "sphere", "horizontal", "stored", "none"
   std::optional<IronCalibration> iron;
   std::optional<HorizontalCalibration> horizontal;
-  double mag_coverage = 0;                 // solid-angle fraction seen by the 3-D collector
+  double mag_coverage = 0;  // solid-angle fraction seen by the 3-D collector
   double declination_deg = 0;
   std::string declination_source = "none";  // "stored", "wmm", "none"
   double misalignment_deg = 0;
@@ -79,7 +79,8 @@ struct EngineSummary {
 
   Anchor anchor;
   std::vector<ValidationIssue> issues;
-  std::size_t samples[4] = {0, 0, 0, 0};  // accepted: accelerometer, gyroscope, magnetometer, barometer
+  std::size_t samples[4] = {0, 0, 0,
+                            0};  // accepted: accelerometer, gyroscope, magnetometer, barometer
 };
 
 class Engine {

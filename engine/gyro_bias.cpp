@@ -41,7 +41,8 @@ void StillDetector::update_gyro(double t, Vec3 w) {
 void StillDetector::judge(double t) {
   const double sa = settings.accel_sigma_mps2, sg = settings.gyro_sigma_rad_s;
   bool at_rest = accel_seen && accel_var < sa * sa;
-  if (gyro_seen) at_rest = at_rest && gyro_var < sg * sg && norm(gyro_mean) < settings.gyro_max_rad_s;
+  if (gyro_seen)
+    at_rest = at_rest && gyro_var < sg * sg && norm(gyro_mean) < settings.gyro_max_rad_s;
   if (!at_rest) {
     still_since = -1;
   } else if (still_since < 0) {

@@ -44,9 +44,13 @@ void HeadingFilter::predict(double dt) {
   p_bb += brw * brw * dt;
 }
 
-double HeadingFilter::innovation(double z) const { return wrap_pi(z - o); }
+double HeadingFilter::innovation(double z) const {
+  return wrap_pi(z - o);
+}
 
-double HeadingFilter::innovation_sigma(double sz) const { return std::sqrt(p_oo + sz * sz); }
+double HeadingFilter::innovation_sigma(double sz) const {
+  return std::sqrt(p_oo + sz * sz);
+}
 
 void HeadingFilter::update(double z, double sz) {
   const double s = p_oo + sz * sz;
@@ -62,6 +66,8 @@ void HeadingFilter::update(double z, double sz) {
   p_bb = pbb;
 }
 
-double HeadingFilter::sigma_offset() const { return std::sqrt(std::max(p_oo, 0.0)); }
+double HeadingFilter::sigma_offset() const {
+  return std::sqrt(std::max(p_oo, 0.0));
+}
 
 }  // namespace traverse

@@ -52,17 +52,17 @@ struct Subject {
 
 // A stored calibration of the device (formats.md §1 "calibration"); every part optional.
 struct StoredCalibration {
-  std::optional<std::array<double, 3>> mag_offset_ut;    // hard iron
-  std::optional<std::array<double, 9>> mag_soft_iron;    // row-major 3x3, applied after offset
+  std::optional<std::array<double, 3>> mag_offset_ut;  // hard iron
+  std::optional<std::array<double, 9>> mag_soft_iron;  // row-major 3x3, applied after offset
   std::optional<std::array<double, 3>> gyro_bias_rad_s;
-  std::optional<double> declination_deg;                 // per-session override of the WMM
-  std::optional<double> misalignment_deg;                // forward axis vs walking direction
+  std::optional<double> declination_deg;   // per-session override of the WMM
+  std::optional<double> misalignment_deg;  // forward axis vs walking direction
 };
 
 struct Session {
-  std::string format;               // "traverse-session/1", "getsensordata", ...
-  std::string id;                   // client id, may be empty
-  std::optional<double> t0_unix;    // UTC instant of t = 0, seconds since 1970 (when known)
+  std::string format;             // "traverse-session/1", "getsensordata", ...
+  std::string id;                 // client id, may be empty
+  std::optional<double> t0_unix;  // UTC instant of t = 0, seconds since 1970 (when known)
   Device device;
   Subject subject;
   Vec3Series accelerometer, gyroscope, magnetometer;

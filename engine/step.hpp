@@ -9,16 +9,16 @@ enum class AzimuthSource { compass, gyro, fused, held };
 std::string_view to_string(AzimuthSource s);
 
 struct Step {
-  int index = 0;               // 0-based, in order of decision
-  double t = 0;                // seconds on the input's clock (end of the step: the foot strike)
-  double frequency_hz = 0;     // 1 / duration of this step
-  double length_m = 0;         // d_i
-  double sigma_length_m = 0;   // σ_d
-  double azimuth_deg = 0;      // α_i, true azimuth of walk (clockwise from true north)
+  int index = 0;              // 0-based, in order of decision
+  double t = 0;               // seconds on the input's clock (end of the step: the foot strike)
+  double frequency_hz = 0;    // 1 / duration of this step
+  double length_m = 0;        // d_i
+  double sigma_length_m = 0;  // σ_d
+  double azimuth_deg = 0;     // α_i, true azimuth of walk (clockwise from true north)
   double sigma_azimuth_deg = 0;
   AzimuthSource azimuth_source = AzimuthSource::held;
-  bool disturbed = false;      // magnetic disturbance detected during this step
-  double e_m = 0, n_m = 0;     // local tangent plane at the traverse origin (east, north)
+  bool disturbed = false;   // magnetic disturbance detected during this step
+  double e_m = 0, n_m = 0;  // local tangent plane at the traverse origin (east, north)
   double var_e = 0, var_n = 0, cov_en = 0;  // full 2x2 covariance of (e, n), m²
 };
 

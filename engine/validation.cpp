@@ -19,9 +19,9 @@ constexpr double kMaxDroppedFraction = 0.1;
 }  // namespace
 
 StreamLimits limits_for(std::string_view stream) {
-  if (stream == "accelerometer") return {160.0, 0, 0, 0.5, "m/s²"};      // 16 g
-  if (stream == "gyroscope") return {35.0, 0, 0, 0.5, "rad/s"};          // 2000 °/s
-  if (stream == "magnetometer") return {5000.0, 0, 0, 1.0, "µT"};        // 100× the Earth's
+  if (stream == "accelerometer") return {160.0, 0, 0, 0.5, "m/s²"};  // 16 g
+  if (stream == "gyroscope") return {35.0, 0, 0, 0.5, "rad/s"};      // 2000 °/s
+  if (stream == "magnetometer") return {5000.0, 0, 0, 1.0, "µT"};    // 100× the Earth's
   if (stream == "barometer") return {0, 250.0, 1150.0, 10.0, "hPa"};
   return {};
 }
@@ -38,8 +38,8 @@ void StreamValidator::report(Severity s, std::string_view kind, std::string_view
       return;
     }
   }
-  issues_.push_back({s, stream_, seen_ - 1, std::string(field), value, std::string(kind),
-                     std::move(message), 1});
+  issues_.push_back(
+      {s, stream_, seen_ - 1, std::string(field), value, std::string(kind), std::move(message), 1});
 }
 
 bool StreamValidator::check(double t, const double* values, const char* const* fields, int n) {
@@ -59,8 +59,9 @@ bool StreamValidator::check(double t, const double* values, const char* const* f
       return false;
     }
     if (t == t_prev_) {
-      report(Severity::warning, "duplicate", "t", t,
-             at() + ".t = " + num(t) + " repeats the previous sample's time; the sample is dropped");
+      report(
+          Severity::warning, "duplicate", "t", t,
+          at() + ".t = " + num(t) + " repeats the previous sample's time; the sample is dropped");
       return false;
     }
     if (limits_.max_gap_s > 0 && t - t_prev_ > limits_.max_gap_s) {
@@ -81,9 +82,9 @@ bool StreamValidator::check(double t, const double* values, const char* const* f
     const bool out_range = (limits_.min_value != 0 || limits_.max_value != 0) &&
                            (v < limits_.min_value || v > limits_.max_value);
     if (out_abs || out_range) {
-      const std::string expected =
-          out_abs ? "|value| ≤ " + num(limits_.max_abs)
-                  : num(limits_.min_value) + " … " + num(limits_.max_value);
+      const std::string expected = out_abs
+                                       ? "|value| ≤ " + num(limits_.max_abs)
+                                       : num(limits_.min_value) + " … " + num(limits_.max_value);
       report(Severity::warning, "impossible", fields[k], v,
              at() + "." + fields[k] + " = " + num(v) + " " + limits_.unit + " at t = " + num(t) +
                  ": impossible for this sensor (expected " + expected + " " + limits_.unit +
@@ -176,10 +177,9 @@ ValidationReport validate(const Session& s) {
   for (std::size_t i = 0; i < s.control_points.size(); ++i) {
     const auto& c = s.control_points[i];
     if (!std::isfinite(c.t) || !std::isfinite(c.lat) || !std::isfinite(c.lon))
-      r.issues.push_back({Severity::error, "control_points", i, "t", c.t, "non_finite",
-                          "control_points[" + std::to_string(i) +
-                              "]: t, lat and lon must be finite numbers",
-                          1});
+      r.issues.push_back(
+          {Severity::error, "control_points", i, "t", c.t, "non_finite",
+           "control_points[" + std::to_string(i) + "]: t, lat and lon must be finite numbers", 1});
   }
   return r;
 }

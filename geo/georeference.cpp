@@ -44,8 +44,8 @@ void set_sigma(PlacedPoint& p, Cov c, double rotate_rad) {
 Placement place(const std::vector<Step>& steps, const Anchor& anchor, const std::string& crs) {
   Placement out;
   out.steps.reserve(steps.size());
-  const bool georef = anchor.kind != Anchor::Kind::none && std::isfinite(anchor.lat) &&
-                      std::isfinite(anchor.lon);
+  const bool georef =
+      anchor.kind != Anchor::Kind::none && std::isfinite(anchor.lat) && std::isfinite(anchor.lon);
   out.georeferenced = georef;
   if (!georef) {
     out.crs = "local";

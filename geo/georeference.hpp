@@ -12,18 +12,18 @@
 namespace traverse::geo {
 
 struct PlacedPoint {
-  double lat = 0, lon = 0, h = 0;    // WGS84 (NaN lat/lon when not georeferenced)
-  double x = 0, y = 0;               // output CRS: easting/longitude, northing/latitude
+  double lat = 0, lon = 0, h = 0;  // WGS84 (NaN lat/lon when not georeferenced)
+  double x = 0, y = 0;             // output CRS: easting/longitude, northing/latitude
   double sigma_e_m = 0, sigma_n_m = 0, rho_en = 0;
-  double azimuth_deg = 0;            // of the step, in the output CRS's north
+  double azimuth_deg = 0;  // of the step, in the output CRS's north
 };
 
 struct Placement {
-  bool georeferenced = false;   // false: x/y are metres in the local frame of the start
-  std::string crs;              // "EPSG:4326" (RFC 7946 lon/lat), or the CRS asked for
+  bool georeferenced = false;  // false: x/y are metres in the local frame of the start
+  std::string crs;             // "EPSG:4326" (RFC 7946 lon/lat), or the CRS asked for
   std::string crs_name;
   int epsg = 0;
-  PlacedPoint start;            // the traverse start (first step's origin)
+  PlacedPoint start;  // the traverse start (first step's origin)
   std::vector<PlacedPoint> steps;
 };
 

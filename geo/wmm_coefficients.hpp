@@ -5,8 +5,8 @@ namespace traverse::geo {
 
 struct WmmCoefficients {
   const char* name;
-  double epoch;   // decimal year the main-field coefficients refer to
-  int count;      // entries in each array, indexed n*(n+1)/2 + m
+  double epoch;  // decimal year the main-field coefficients refer to
+  int count;     // entries in each array, indexed n*(n+1)/2 + m
   const double* g;
   const double* h;
   const double* g_dot;

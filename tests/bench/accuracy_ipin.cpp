@@ -66,8 +66,8 @@ int run_ipin_bench(const std::string& data_dir, const std::string& only) {
   std::sort(files.begin(), files.end());
 
   std::printf("\nIPIN 2023 Track 3, first landmark known (horizontal error at the landmarks)\n");
-  std::printf("%-44s %4s %6s %7s %7s %7s %7s\n", "file", "n", "steps", "p50 m", "p75 m",
-              "max m", "dist m");
+  std::printf("%-44s %4s %6s %7s %7s %7s %7s\n", "file", "n", "steps", "p50 m", "p75 m", "max m",
+              "dist m");
   std::vector<double> pooled;
   std::vector<double> file_p75;
   for (const auto& path : files) {
@@ -102,8 +102,8 @@ int run_ipin_bench(const std::string& data_dir, const std::string& only) {
     }
     pooled.insert(pooled.end(), errors.begin(), errors.end());
     file_p75.push_back(percentile(errors, 75));
-    std::printf("%-44s %4zu %6d %7.2f %7.2f %7.2f %7.1f\n", path.filename().c_str(),
-                errors.size(), r.summary.steps, percentile(errors, 50), percentile(errors, 75),
+    std::printf("%-44s %4zu %6d %7.2f %7.2f %7.2f %7.1f\n", path.filename().c_str(), errors.size(),
+                r.summary.steps, percentile(errors, 50), percentile(errors, 75),
                 *std::max_element(errors.begin(), errors.end()), r.summary.distance_m);
   }
   std::printf("%-44s %4zu %6s %7.2f %7.2f %7.2f\n", "POOLED", pooled.size(), "",

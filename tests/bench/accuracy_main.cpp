@@ -12,17 +12,23 @@ int main(int argc, char** argv) {
   std::string dir, only, which = "all";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--only" && i + 1 < argc) only = argv[++i];
-    else if (a == "--ipin") which = "ipin";
-    else if (a == "--oxford") which = "oxford";
+    if (a == "--only" && i + 1 < argc)
+      only = argv[++i];
+    else if (a == "--ipin")
+      which = "ipin";
+    else if (a == "--oxford")
+      which = "oxford";
     else if (a == "-h" || a == "--help") {
       std::puts("usage: accuracy_bench [DATA_DIR] [--ipin|--oxford] [--only FILE-SUBSTRING]");
       return 0;
-    } else dir = a;
+    } else
+      dir = a;
   }
   if (dir.empty()) {
-    if (const char* env = std::getenv("TRAVERSE_DATA"); env && *env) dir = env;
-    else dir = std::string(TRAVERSE_SOURCE_DIR) + "/../shared/data";
+    if (const char* env = std::getenv("TRAVERSE_DATA"); env && *env)
+      dir = env;
+    else
+      dir = std::string(TRAVERSE_SOURCE_DIR) + "/../shared/data";
   }
   if (!std::filesystem::is_directory(dir)) {
     std::fprintf(stderr, "accuracy_bench: no data directory %s (give one, or set TRAVERSE_DATA)\n",

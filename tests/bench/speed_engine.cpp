@@ -25,8 +25,9 @@ void run_engine_speed_bench() {
     steps = r.summary.steps;
   }
   std::sort(rates.begin(), rates.end());
-  std::printf("engine: %.0f IMU samples (%d steps, %.0f s walk) -> median %.2f M samples/s "
-              "(min %.2f, max %.2f) over %zu runs, one core\n",
-              samples, steps, s.accelerometer.t.back(), rates[rates.size() / 2] / 1e6,
-              rates.front() / 1e6, rates.back() / 1e6, rates.size());
+  std::printf(
+      "engine: %.0f IMU samples (%d steps, %.0f s walk) -> median %.2f M samples/s "
+      "(min %.2f, max %.2f) over %zu runs, one core\n",
+      samples, steps, s.accelerometer.t.back(), rates[rates.size() / 2] / 1e6, rates.front() / 1e6,
+      rates.back() / 1e6, rates.size());
 }

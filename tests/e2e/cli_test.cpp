@@ -101,8 +101,8 @@ std::vector<double> step_errors(const Walk& w) {
       ++j;
     const auto& c = (*f)["geometry"]["coordinates"];
     const auto enu = ltp.to_local(c[1], c[0], w.truth["h0"]);
-    errs.push_back(std::hypot(enu.e_m - ts["e_m"][j].get<double>(),
-                              enu.n_m - ts["n_m"][j].get<double>()));
+    errs.push_back(
+        std::hypot(enu.e_m - ts["e_m"][j].get<double>(), enu.n_m - ts["n_m"][j].get<double>()));
   }
   return errs;
 }

@@ -1,0 +1,167 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <numbers>
+
+#include "engine/gyro_bias.hpp"
+
+namespace traverse {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+// SplitMix64 and Box–Muller: deterministic sensor noise.
+struct Normal {
+  std::uint64_t state;
+  double operator()() {
+    const double u1 = uniform(), u2 = uniform();
+    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2 * kPi * u2);
+  }
+  double uniform() {  // (0, 1]
+    std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    z ^= z >> 31;
+    return (static_cast<double>(z >> 11) + 1.0) / 9007199254740992.0;
+  }
+};
+
+// A device on a table or on a walker, sampled at 100 Hz; each call feeds [t0, t1).
+struct Rig {
+  StillDetector still;
+  GyroBias bias;
+  Normal noise{7};
+  Vec3 true_bias{0.01, -0.02, 0.005};
+  int still_samples = 0;
+
+  void run(double t0, double t1, bool moving) {
+    for (int i = 0; t0 + i * 0.01 < t1 - 1e-9; ++i) {
+      const double t = t0 + i * 0.01;
+      Vec3 f{0.02 * noise(), 0.02 * noise(), 9.81 + 0.02 * noise()};
+      Vec3 w = true_bias + Vec3{0.005 * noise(), 0.005 * noise(), 0.005 * noise()};
+      if (moving) {  // a walking gait and the body's sway
+        const double ph = 2 * kPi * 1.8 * t;
+        f = f + Vec3{0.8 * std::sin(ph), 1.2 * std::cos(ph), 2.5 * std::sin(ph)};
+        w = w + Vec3{0.6 * std::sin(ph), 0.4 * std::cos(ph), 0.3 * std::sin(0.5 * ph)};
+      }
+      still.update_accel(t, f);
+      still.update_gyro(t, w);
+      const bool s = still.still(t);
+      still_samples += s;
+      bias.update(t, w, s);
+    }
+  }
+};
+
+TEST(StillDetector, TableIsStillAfterSettlingAndWalkingIsNot) {
+  Rig rig;
+  rig.run(0, 0.5, false);
+  EXPECT_FALSE(rig.still.still(0.49));  // the settling time has not passed yet
+  rig.run(0.5, 3, false);
+  EXPECT_TRUE(rig.still.still(2.99));
+  rig.run(3, 4, true);
+  EXPECT_FALSE(rig.still.still(3.99));
+  EXPECT_LT(rig.still.still_since, 0);
+}
+
+TEST(StillDetector, SteadyTurnIsNotStill) {
+  // A noiseless turn at 0.5 rad/s: no fluctuation at all, but the device is rotating.
+  StillDetector s;
+  for (int i = 0; i < 500; ++i) {
+    const double t = i * 0.01;
+    s.update_accel(t, {0, 0, 9.81});
+    s.update_gyro(t, {0, 0, 0.5});
+  }
+  EXPECT_FALSE(s.still(4.99));
+}
+
+TEST(StillDetector, AccelerometerAloneCanJudge) {
+  StillDetector s;
+  for (int i = 0; i < 300; ++i) s.update_accel(i * 0.01, {0, 0, 9.81});
+  EXPECT_TRUE(s.still(2.99));
+}
+
+TEST(GyroBias, StillPeriodRecoversTheBias) {
+  Rig rig;
+  rig.run(0, 5, false);
+  EXPECT_FALSE(rig.bias.known);  // the period is still open
+  rig.run(5, 6, true);           // moving again closes it
+  ASSERT_TRUE(rig.bias.known);
+  EXPECT_FALSE(rig.bias.from_stored);
+  EXPECT_EQ(rig.bias.still_periods, 1);
+  EXPECT_NEAR(rig.bias.bias.x, 0.01, 1e-3);
+  EXPECT_NEAR(rig.bias.bias.y, -0.02, 1e-3);
+  EXPECT_NEAR(rig.bias.bias.z, 0.005, 1e-3);
+  // Still from ≈ 1.4 s (variance settling + 0.8 s) to 5 s.
+  EXPECT_GT(rig.bias.still_time_s, 2.0);
+  EXPECT_LT(rig.bias.still_time_s, 4.2);
+  EXPECT_NEAR(rig.bias.still_time_s, (rig.still_samples - 1) * 0.01, 1e-6);
+}
+
+TEST(GyroBias, MovingPeriodDoesNotChangeIt) {
+  Rig rig;
+  rig.run(0, 5, false);
+  rig.run(5, 5.5, true);
+  ASSERT_TRUE(rig.bias.known);
+  const Vec3 b = rig.bias.bias;
+  rig.run(5.5, 20, true);
+  EXPECT_EQ(rig.bias.bias, b);
+  EXPECT_EQ(rig.bias.still_periods, 1);
+}
+
+TEST(GyroBias, ShortStillPeriodIsIgnored) {
+  // Still from ≈ 1.4 s to 3 s: 1.6 s < min_still_s.
+  Rig rig;
+  rig.run(0, 3, false);
+  rig.run(3, 5, true);
+  EXPECT_FALSE(rig.bias.known);
+  EXPECT_EQ(rig.bias.still_periods, 0);
+  EXPECT_EQ(rig.bias.bias, Vec3{});
+}
+
+TEST(GyroBias, LongStillPeriodClosesWithoutMoving) {
+  // A session that ends standing still: the period closes after 4·min_still_s = 8 s.
+  Rig rig;
+  rig.run(0, 12, false);
+  ASSERT_TRUE(rig.bias.known);
+  EXPECT_NEAR(rig.bias.bias.y, -0.02, 1e-3);
+}
+
+TEST(GyroBias, LaterPeriodsAreBlendedWithTheRunningEstimate) {
+  // Noiseless periods at b1 then b2; period_weight 0.5 gives (b1 + b2) / 2.
+  GyroBias g;
+  const Vec3 b1{0.01, 0.02, 0.03}, b2{0.03, 0.0, -0.01};
+  for (int i = 0; i <= 300; ++i) g.update(i * 0.01, b1, true);
+  g.update(3.01, {1, 1, 1}, false);
+  ASSERT_TRUE(g.known);
+  EXPECT_NEAR(g.bias.x, 0.01, 1e-15);
+  for (int i = 0; i <= 300; ++i) g.update(10 + i * 0.01, b2, true);
+  g.update(13.01, {1, 1, 1}, false);
+  EXPECT_EQ(g.still_periods, 2);
+  EXPECT_NEAR(g.bias.x, 0.02, 1e-12);
+  EXPECT_NEAR(g.bias.y, 0.01, 1e-12);
+  EXPECT_NEAR(g.bias.z, 0.01, 1e-12);
+  EXPECT_NEAR(g.still_time_s, 6.0, 1e-9);
+}
+
+TEST(GyroBias, StoredBiasIsReportedAsStoredUntilAStillPeriodReplacesIt) {
+  Rig rig;
+  rig.bias.set_stored({0.1, 0.2, 0.3});
+  EXPECT_TRUE(rig.bias.known);
+  EXPECT_TRUE(rig.bias.from_stored);
+  EXPECT_EQ(rig.bias.bias, (Vec3{0.1, 0.2, 0.3}));
+  rig.run(0, 4, true);  // walking does not touch it
+  EXPECT_TRUE(rig.bias.from_stored);
+  EXPECT_EQ(rig.bias.bias, (Vec3{0.1, 0.2, 0.3}));
+  EXPECT_EQ(rig.bias.still_periods, 0);
+  // A still period replaces the stored value outright (not blended with it).
+  rig.run(4, 11, false);
+  rig.run(11, 12, true);
+  EXPECT_FALSE(rig.bias.from_stored);
+  EXPECT_NEAR(rig.bias.bias.x, 0.01, 1e-3);
+  EXPECT_NEAR(rig.bias.bias.z, 0.005, 1e-3);
+}
+
+}  // namespace
+}  // namespace traverse

@@ -1,0 +1,143 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <numbers>
+#include <vector>
+
+#include "engine/traverse.hpp"
+
+namespace traverse {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kDeg = kPi / 180.0;
+
+TEST(TraverseLeg, EmptyTraverseIsAtTheOriginWithoutUncertainty) {
+  const Traverse t;
+  EXPECT_EQ(t.e, 0.0);
+  EXPECT_EQ(t.n, 0.0);
+  EXPECT_EQ(t.var_e, 0.0);
+  EXPECT_EQ(t.var_n, 0.0);
+  EXPECT_EQ(t.cov_en, 0.0);
+  EXPECT_EQ(t.distance_m, 0.0);
+}
+
+TEST(TraverseLeg, OneMetreDueEast) {
+  Traverse t;
+  t.add({1.0, 0.0, 90 * kDeg, 0.0});
+  EXPECT_NEAR(t.e, 1.0, 1e-15);
+  EXPECT_NEAR(t.n, 0.0, 1e-15);
+  EXPECT_DOUBLE_EQ(t.distance_m, 1.0);
+}
+
+TEST(TraverseLeg, CardinalLegsCloseTheSquare) {
+  // North 3, east 3, south 3, west 3: back at the start, 12 m walked.
+  Traverse t;
+  for (double az : {0.0, 90.0, 180.0, 270.0}) t.add({3.0, 0.0, az * kDeg, 0.0});
+  EXPECT_NEAR(t.e, 0.0, 1e-12);
+  EXPECT_NEAR(t.n, 0.0, 1e-12);
+  EXPECT_DOUBLE_EQ(t.distance_m, 12.0);
+}
+
+TEST(TraverseLeg, VarianceLawHandComputed) {
+  // d = 2 m at α = 30°, σd = 0.1 m, σα = 0.1 rad; sin α = 1/2, cos α = √3/2:
+  //   σE² = sin²α σd² + d² cos²α σα² = 0.25·0.01 + 4·0.75·0.01 = 0.0325
+  //   σN² = cos²α σd² + d² sin²α σα² = 0.75·0.01 + 4·0.25·0.01 = 0.0175
+  //   σEN = s·c·σd² − d²·s·c·σα² = (√3/4)(0.01 − 0.04) = −0.0129903811
+  Traverse t;
+  t.add({2.0, 0.1, 30 * kDeg, 0.1});
+  EXPECT_NEAR(t.e, 1.0, 1e-12);
+  EXPECT_NEAR(t.n, std::sqrt(3.0), 1e-12);
+  EXPECT_NEAR(t.var_e, 0.0325, 1e-12);
+  EXPECT_NEAR(t.var_n, 0.0175, 1e-12);
+  EXPECT_NEAR(t.cov_en, -0.0129903811, 1e-10);
+
+  // A second leg, 1 m due south with σd = 0.2 and a perfect azimuth, adds 0.04 to σN² only:
+  // the variances accumulate (σ² = σ²_prev + ...).
+  t.add({1.0, 0.2, 180 * kDeg, 0.0});
+  EXPECT_NEAR(t.n, std::sqrt(3.0) - 1.0, 1e-12);
+  EXPECT_NEAR(t.var_e, 0.0325, 1e-12);
+  EXPECT_NEAR(t.var_n, 0.0575, 1e-12);
+  EXPECT_NEAR(t.cov_en, -0.0129903811, 1e-10);
+  EXPECT_DOUBLE_EQ(t.distance_m, 3.0);
+}
+
+TEST(TraverseLeg, AzimuthErrorGrowsAcrossTheLegWithItsLength) {
+  // A leg due north with only an azimuth error spreads east by d·σα: 5 m · 0.02 rad = 0.1 m.
+  Traverse t;
+  t.add({5.0, 0.0, 0.0, 0.02});
+  EXPECT_NEAR(t.var_e, 0.01, 1e-12);
+  EXPECT_NEAR(t.var_n, 0.0, 1e-15);
+  EXPECT_NEAR(t.cov_en, 0.0, 1e-15);
+}
+
+// SplitMix64 and Box–Muller: a deterministic normal generator independent of the library.
+struct Normal {
+  std::uint64_t state;
+  double spare = 0;
+  bool has_spare = false;
+
+  double uniform() {  // (0, 1]
+    std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    z ^= z >> 31;
+    return (static_cast<double>(z >> 11) + 1.0) / 9007199254740992.0;
+  }
+  double operator()() {
+    if (has_spare) {
+      has_spare = false;
+      return spare;
+    }
+    const double r = std::sqrt(-2.0 * std::log(uniform()));
+    const double phi = 2 * kPi * uniform();
+    spare = r * std::sin(phi);
+    has_spare = true;
+    return r * std::cos(phi);
+  }
+};
+
+TEST(TraverseMonteCarlo, SampleCovarianceMatchesPropagation) {
+  Normal rng{20240611};
+  // 20 legs at random azimuths; σα = 2° keeps the first-order propagation valid.
+  std::vector<TraverseLeg> legs;
+  for (int i = 0; i < 20; ++i)
+    legs.push_back({0.6 + 0.4 * rng.uniform(), 0.05, 2 * kPi * rng.uniform(), 2 * kDeg});
+  Traverse propagated;
+  for (const auto& l : legs) propagated.add(l);
+
+  constexpr int kRuns = 20000;
+  double se = 0, sn = 0, see = 0, snn = 0, sen = 0;
+  for (int r = 0; r < kRuns; ++r) {
+    double e = 0, n = 0;
+    for (const auto& l : legs) {
+      const double d = l.length_m + l.sigma_length_m * rng();
+      const double a = l.azimuth_rad + l.sigma_azimuth_rad * rng();
+      e += d * std::sin(a);
+      n += d * std::cos(a);
+    }
+    se += e;
+    sn += n;
+    see += e * e;
+    snn += n * n;
+    sen += e * n;
+  }
+  const double me = se / kRuns, mn = sn / kRuns;
+  const double var_e = (see - kRuns * me * me) / (kRuns - 1);
+  const double var_n = (snn - kRuns * mn * mn) / (kRuns - 1);
+  const double cov_en = (sen - kRuns * me * mn) / (kRuns - 1);
+
+  // The mean end point is the nominal one (bias of order σα²/2 · distance, ≈ 0.6 mm here).
+  EXPECT_NEAR(me, propagated.e, 0.02);
+  EXPECT_NEAR(mn, propagated.n, 0.02);
+  // Sampling error of a variance from 20000 runs is ≈ 1 %.
+  EXPECT_NEAR(var_e / propagated.var_e, 1.0, 0.05);
+  EXPECT_NEAR(var_n / propagated.var_n, 1.0, 0.05);
+  EXPECT_NEAR(cov_en, propagated.cov_en, 0.05 * std::sqrt(propagated.var_e * propagated.var_n));
+  // The covariance is not negligible for this traverse, so the last check has teeth.
+  EXPECT_GT(std::abs(propagated.cov_en), 0.05 * std::sqrt(propagated.var_e * propagated.var_n));
+}
+
+}  // namespace
+}  // namespace traverse
