@@ -12,6 +12,7 @@
 #include "engine/disturbance.hpp"
 #include "engine/gyro_bias.hpp"
 #include "engine/heading_filter.hpp"
+#include "engine/heading_smoother.hpp"
 #include "engine/step_detector.hpp"
 #include "engine/traverse.hpp"
 
@@ -45,9 +46,10 @@ constexpr std::size_t kHistoryMax = 8192;
 
 // The compass's error on one step, once calibrated: indoors it is dominated by slowly varying
 // local fields the disturbance tests do not catch, so one step's compass is weak evidence and
-// the heading filter averages many (tuned on the IPIN 2023 recordings: 20° per step).
-constexpr double kCompassSigmaCalibratedDeg = 20.0;
-constexpr double kCompassSigmaUncalibratedDeg = 25.0;
+// the heading filter averages many (tuned on the IPIN 2023 recordings: 15° per step, 40° before any
+// calibration).
+constexpr double kCompassSigmaCalibratedDeg = 15.0;
+constexpr double kCompassSigmaUncalibratedDeg = 40.0;
 // Attitude errors from gravity sensing while walking, for Eq. 4.
 constexpr double kAttitudeSigmaWithGyroDeg = 1.5;
 constexpr double kAttitudeSigmaAccelOnlyDeg = 3.0;
@@ -121,6 +123,7 @@ struct Engine::Impl {
 
   // step bookkeeping
   std::vector<Step> out;
+  std::vector<HeadingRecord> records;  // aligned with out
   int step_index = 0;
   double last_step_t = kNaN;
   double last_good_azimuth = kNaN, last_good_sigma = kNaN;
@@ -398,6 +401,7 @@ struct Engine::Impl {
 
   void on_step(const StepEvent& ev) {
     const Window w = window(ev.t_start, ev.t);
+    HeadingRecord rec;
     const double psi_g = w.psi_g;
     const bool have_gyro = gravity.gyro_seen;
     const bool have_compass = w.compass_samples > 0;
@@ -410,6 +414,7 @@ struct Engine::Impl {
     if (have_compass) {
       const double z = w.z, sz = w.sigma_z;
       if (have_gyro && heading.initialised) predict_heading(dt);
+      record_prediction(rec, dt);
       disturbed = !compass_usable(w);
       if (have_gyro) {
         if (!heading.initialised) {
@@ -437,6 +442,7 @@ struct Engine::Impl {
     } else if (have_gyro) {
       if (!heading.initialised) heading.initialise(0, std::numbers::pi, gyro_bias.known);
       predict_heading(dt);
+      record_prediction(rec, dt);
       azimuth = psi_g + heading.o;
       sigma = std::min(heading.sigma_offset(), std::numbers::pi);
       source = AzimuthSource::gyro;
@@ -462,6 +468,22 @@ struct Engine::Impl {
     s.var_n = traverse.var_n;
     s.cov_en = traverse.cov_en;
     out.push_back(s);
+    if (have_gyro && heading.initialised) {
+      rec.valid = true;
+      rec.psi_g = psi_g;
+      rec.o = heading.o;
+      rec.b = heading.b;
+      rec.p[0] = heading.p_oo;
+      rec.p[1] = heading.p_ob;
+      rec.p[2] = heading.p_bb;
+      if (!rec_predicted) {  // the filter started at this step: nothing was predicted
+        rec.o_pred = rec.o;
+        rec.b_pred = rec.b;
+        for (int i = 0; i < 3; ++i) rec.p_pred[i] = rec.p[i];
+      }
+    }
+    rec_predicted = false;
+    records.push_back(rec);
 
     ++sum.steps;
     sum.distance_m = traverse.distance_m;
@@ -469,6 +491,18 @@ struct Engine::Impl {
     sum.t_last = ev.t;
     sum.disturbed_steps += disturbed;
     ++sum.steps_by_source[static_cast<int>(source)];
+  }
+
+  bool rec_predicted = false;
+  void record_prediction(HeadingRecord& rec, double dt) {
+    if (!heading.initialised) return;
+    rec.dt = dt;
+    rec.o_pred = heading.o;
+    rec.b_pred = heading.b;
+    rec.p_pred[0] = heading.p_oo;
+    rec.p_pred[1] = heading.p_ob;
+    rec.p_pred[2] = heading.p_bb;
+    rec_predicted = true;
   }
 
   void predict_heading(double dt) {
@@ -582,9 +616,11 @@ void Engine::finish() {
   impl_->finish_all();
 }
 
-std::vector<Step> Engine::take_steps() {
+std::vector<Step> Engine::take_steps(std::vector<HeadingRecord>* records) {
   std::vector<Step> r;
   r.swap(impl_->out);
+  if (records) records->insert(records->end(), impl_->records.begin(), impl_->records.end());
+  impl_->records.clear();
   return r;
 }
 
@@ -602,9 +638,28 @@ EngineConfig config_for(const Session& s) {
   return c;
 }
 
-Reconstruction reconstruct(const Session& s, const EngineConfig& config) {
+namespace {
+
+// After post-processing moved the summits, the traverse coordinates at the anchor's time move too.
+void reanchor(Anchor& a, const std::vector<Step>& steps) {
+  if (a.kind == Anchor::Kind::none) return;
+  a.e_m = a.n_m = a.var_e = a.var_n = a.cov_en = 0;
+  for (const auto& s : steps) {
+    if (s.t > a.t) break;
+    a.e_m = s.e_m;
+    a.n_m = s.n_m;
+    a.var_e = s.var_e;
+    a.var_n = s.var_n;
+    a.cov_en = s.cov_en;
+  }
+}
+
+}  // namespace
+
+Reconstruction reconstruct(const Session& s, const EngineConfig& config, Mode mode) {
   Engine engine(config);
   Reconstruction r;
+  std::vector<HeadingRecord> records;
   // A k-way merge by time: the core sees the samples as a live device would have sent them.
   std::size_t ia = 0, ig = 0, im = 0, ip = 0, in = 0, fed = 0;
   const auto& a = s.accelerometer;
@@ -639,14 +694,18 @@ Reconstruction reconstruct(const Session& s, const EngineConfig& config) {
       ++in;
     }
     if ((++fed & 4095) == 0) {
-      auto st = engine.take_steps();
+      auto st = engine.take_steps(&records);
       r.steps.insert(r.steps.end(), st.begin(), st.end());
     }
   }
   engine.finish();
-  auto st = engine.take_steps();
+  auto st = engine.take_steps(&records);
   r.steps.insert(r.steps.end(), st.begin(), st.end());
   r.summary = engine.summary();
+  if (mode == Mode::post) {
+    smooth_headings(r.steps, records);
+    reanchor(r.summary.anchor, r.steps);
+  }
   return r;
 }
 

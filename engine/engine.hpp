@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/heading_smoother.hpp"
 #include "engine/mag_calibration.hpp"
 #include "engine/session.hpp"
 #include "engine/step.hpp"
@@ -98,8 +99,9 @@ class Engine {
   // End of input: processes what is buffered and decides pending steps.
   void finish();
 
-  // Steps decided since the last call, in order.
-  std::vector<Step> take_steps();
+  // Steps decided since the last call, in order; with `records`, the heading filter's state
+  // around each of them is appended there too (for post-processing).
+  std::vector<Step> take_steps(std::vector<HeadingRecord>* records = nullptr);
   EngineSummary summary() const;
 
  private:
@@ -115,7 +117,12 @@ struct Reconstruction {
   EngineSummary summary;
 };
 
+// realtime: every step as it was decided live, from the past only; post: the same pass, then
+// the headings smoothed with the whole walk (heading_smoother.hpp).
+enum class Mode { realtime, post };
+
 // A whole session through the incremental core, samples merged in time order.
-Reconstruction reconstruct(const Session& session, const EngineConfig& config);
+Reconstruction reconstruct(const Session& session, const EngineConfig& config,
+                           Mode mode = Mode::post);
 
 }  // namespace traverse

@@ -92,7 +92,7 @@ TEST(DisturbanceDetector, RecoversOnlyWhenTheWindowIsCleanForLongEnough) {
   DisturbanceDetector d;
   std::vector<bool> got;
   for (int k = 0; k < 10; ++k) got.push_back(d.update(steady_step(k == 3 ? 56 : 48, 60), false));
-  const std::vector<bool> expected = {false, false, false, true, true,
+  const std::vector<bool> expected = {false, false, false, true,  true,
                                       true,  true,  false, false, false};
   EXPECT_EQ(got, expected);
 }
@@ -120,7 +120,7 @@ TEST(DisturbanceDetector, SettingsChangeWindowAndRecovery) {
   e.settings.clean_steps_to_recover = 4;
   got.clear();
   for (int k = 0; k < 10; ++k) got.push_back(e.update(steady_step(48, 60), k == 1));
-  const std::vector<bool> expected = {false, true, true, true, true,
+  const std::vector<bool> expected = {false, true,  true,  true,  true,
                                       false, false, false, false, false};
   EXPECT_EQ(got, expected);
 }
