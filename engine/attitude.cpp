@@ -18,8 +18,10 @@ void GravityEstimate::update_gyro(double t, Vec3 w) {
     return;
   }
   if (!initialised || dt <= 0 || dt > kMaxDt) return;
-  const Vec3 u = up - dt * cross(w, up);
-  up = u / norm(u);
+  // A small rotation keeps |u| = 1 to second order (|u|² grows by dt²|ω×u|²): renormalising
+  // every eighth sample bounds that below 1e-3 for any turn a walker makes.
+  up = up - dt * cross(w, up);
+  if ((++rotations_ & 7) == 0) up = up / norm(up);
 }
 
 void GravityEstimate::update_accel(double t, Vec3 f) {

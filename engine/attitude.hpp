@@ -20,6 +20,7 @@ struct GravityEstimate {
   bool initialised = false;
   double t_accel = 0, t_gyro = 0;
   bool gyro_seen = false;
+  unsigned rotations_ = 0;
 
   // Rotates the up vector with the device: a world-fixed vector seen from a frame turning at ω
   // changes as du/dt = −ω × u.

@@ -10,7 +10,8 @@ namespace traverse {
 
 Attitude attitude_from_gravity(Vec3 f_body) {
   // From f = g·(sinϕ, −cosϕ·sinθ, −cosϕ·cosθ); atan2 keeps both angles defined at any tilt.
-  return {std::atan2(f_body.x, std::hypot(f_body.y, f_body.z)), std::atan2(-f_body.y, -f_body.z)};
+  return {std::atan2(f_body.x, std::sqrt(f_body.y * f_body.y + f_body.z * f_body.z)),
+          std::atan2(-f_body.y, -f_body.z)};
 }
 
 namespace {

@@ -27,7 +27,7 @@ double magnetic_azimuth(HorizontalField h) {
 
 double magnetic_dip(Vec3 b_body, Attitude a) {
   const Vec3 h = level(b_body, a);
-  return std::atan2(h.z, std::hypot(h.x, h.y));
+  return std::atan2(h.z, std::sqrt(h.x * h.x + h.y * h.y));
 }
 
 namespace {

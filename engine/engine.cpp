@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <deque>
 #include <numbers>
 
 #include "engine/attitude.hpp"
@@ -33,12 +32,42 @@ struct Sample {
 // One entry of the short history the step decisions look back into (bounded in time).
 struct HistoryEntry {
   double t = 0;
-  double psi_gyro = 0;     // integrated gyro azimuth, rad, unwrapped
-  bool compass = false;    // the fields below are valid
-  double psi_compass = 0;  // true azimuth of the forward axis from the compass, rad
+  double psi_gyro = 0;   // integrated gyro azimuth, rad, unwrapped
+  bool compass = false;  // the fields below are valid
+  double rc = 0,
+         rs = 0;  // compass − gyro azimuth as a unit vector (true azimuth of the forward axis)
   double sigma_compass = 0;
   double magnitude_ut = 0;  // of the calibrated field
   double dip_deg = 0;
+};
+
+// A first-in first-out queue on a power-of-two ring that grows when full; it stays small (the
+// streams' lag and the history are bounded in time).
+template <class T>
+class Fifo {
+ public:
+  bool empty() const { return head_ == tail_; }
+  std::size_t size() const { return tail_ - head_; }
+  const T& front() const { return ring_[head_ & mask_]; }
+  // i = 0 is the newest element.
+  const T& from_back(std::size_t i) const { return ring_[(tail_ - 1 - i) & mask_]; }
+  void pop_front() { ++head_; }
+  void push_back(const T& v) {
+    if (size() == ring_.size()) grow();
+    ring_[tail_++ & mask_] = v;
+  }
+
+ private:
+  void grow() {
+    std::vector<T> bigger(ring_.empty() ? 64 : 2 * ring_.size());
+    for (std::size_t i = head_; i != tail_; ++i) bigger[i - head_] = ring_[i & mask_];
+    tail_ -= head_;
+    head_ = 0;
+    ring_.swap(bigger);
+    mask_ = ring_.size() - 1;
+  }
+  std::vector<T> ring_;
+  std::size_t head_ = 0, tail_ = 0, mask_ = 0;
 };
 
 constexpr double kHistorySeconds = 12.0;
@@ -90,7 +119,7 @@ struct Engine::Impl {
   std::size_t late_samples = 0;
 
   // time-ordered merge of the IMU streams
-  std::deque<Sample> queue[kStreams];
+  Fifo<Sample> queue[kStreams];
   double last_pushed[kStreams] = {-1e300, -1e300, -1e300};
   bool active[kStreams] = {false, false, false};
   double processed_t = -1e300;
@@ -115,11 +144,12 @@ struct Engine::Impl {
 
   std::optional<BodyFrame> body;
   std::uint64_t mag_count = 0;
+  double cos_offset = 1, sin_offset = 0;  // of declination + misalignment
   double compass_sigma = 0;
   double psi_gyro = 0, t_gyro = kNaN;
   double tilt_rotation_rad = 0, vertical_rotation_rad = 0;  // since the last step
   double declination_rad = 0, misalignment_rad = 0;
-  std::deque<HistoryEntry> history;
+  Fifo<HistoryEntry> history;
 
   // step bookkeeping
   std::vector<Step> out;
@@ -170,6 +200,8 @@ struct Engine::Impl {
       misalignment_rad = *cal.misalignment_deg * kDeg;
       sum.misalignment_source = "stored";
     }
+    cos_offset = std::cos(declination_rad + misalignment_rad);
+    sin_offset = std::sin(declination_rad + misalignment_rad);
     // The first known point, whatever its time, is the start of the traverse.
     const ControlPoint* first = nullptr;
     for (const auto& cp : config.control_points)
@@ -218,8 +250,7 @@ struct Engine::Impl {
   // Processes queued samples in time order as far as every active stream allows; a stream that
   // lags the newest sample by more than max_stream_lag_s no longer holds the others back.
   void drain(bool all) {
-    double newest = -1e300;
-    for (int s = 0; s < kStreams; ++s) newest = std::max(newest, last_pushed[s]);
+    const double newest = std::max({last_pushed[0], last_pushed[1], last_pushed[2]});
     while (true) {
       int best = -1;
       for (int s = 0; s < kStreams; ++s)
@@ -311,9 +342,18 @@ struct Engine::Impl {
     HistoryEntry e{t, psi_gyro};
     e.compass = true;
     const double dip = magnetic_dip(mb, att);
-    const double alpha = magnetic_azimuth(h);
-    e.psi_compass = wrap_2pi(alpha + declination_rad + misalignment_rad);
+    // Eq. 2 as a unit vector (cos α, sin α) = (Hx, −Hy)/H: the step's mean azimuth is taken on
+    // the circle, so no angle is needed per sample. Turned by the declination and misalignment,
+    // then by −ψ_g.
+    const double hn = std::sqrt(h.x * h.x + h.y * h.y);
+    if (!(hn > 0)) return;
+    const double ca = h.x / hn, sa_ = -h.y / hn;
+    const double c1 = ca * cos_offset - sa_ * sin_offset, s1 = sa_ * cos_offset + ca * sin_offset;
+    const double cg = std::cos(psi_gyro), sg = std::sin(psi_gyro);
+    e.rc = c1 * cg + s1 * sg;
+    e.rs = s1 * cg - c1 * sg;
     if (collect) {
+      const double alpha = magnetic_azimuth(h);
       const bool calibrated = iron || horizontal;
       const double sa =
           (gravity.gyro_seen ? kAttitudeSigmaWithGyroDeg : kAttitudeSigmaAccelOnlyDeg) * kDeg;
@@ -367,14 +407,14 @@ struct Engine::Impl {
     Window w;
     double sum_psi_g = 0, rc = 0, rs = 0, sum_sigma = 0;
     int n = 0;
-    for (auto it = history.rbegin(); it != history.rend() && it->t >= t0; ++it) {
+    for (std::size_t i = 0; i < history.size() && history.from_back(i).t >= t0; ++i) {
+      const HistoryEntry* it = &history.from_back(i);
       if (it->t > t1) continue;
       sum_psi_g += it->psi_gyro;
       ++n;
       if (it->compass) {
-        const double r = it->psi_compass - it->psi_gyro;
-        rc += std::cos(r);
-        rs += std::sin(r);
+        rc += it->rc;
+        rs += it->rs;
         sum_sigma += it->sigma_compass;
         w.mag.add(it->magnitude_ut, it->dip_deg);
         ++w.compass_samples;
