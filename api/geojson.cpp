@@ -202,6 +202,8 @@ void summary_properties(Out& o, const TrajectoryInfo& in) {
   o.raw("{");
   o.kv("deg", s.misalignment_deg);
   o.kv("source", s.misalignment_source);
+  o.kv("estimate_deg", s.misalignment_estimate_deg);
+  o.kv("axis_ratio", s.misalignment_axis_ratio);
   o.close('}');
   o.raw(",");
   o.key("step_model");

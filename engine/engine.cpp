@@ -12,6 +12,7 @@
 #include "engine/gyro_bias.hpp"
 #include "engine/heading_filter.hpp"
 #include "engine/heading_smoother.hpp"
+#include "engine/misalignment.hpp"
 #include "engine/step_detector.hpp"
 #include "engine/traverse.hpp"
 
@@ -144,11 +145,15 @@ struct Engine::Impl {
 
   std::optional<BodyFrame> body;
   std::uint64_t mag_count = 0;
-  double cos_offset = 1, sin_offset = 0;  // of declination + misalignment
+  double cos_offset = 1, sin_offset = 0;  // of the declination
   double compass_sigma = 0;
-  double psi_gyro = 0, t_gyro = kNaN;
+  double psi_gyro = 0, t_gyro = kNaN, t_accel = kNaN;
   double tilt_rotation_rad = 0, vertical_rotation_rad = 0;  // since the last step
   double declination_rad = 0, misalignment_rad = 0;
+  MisalignmentEstimator misalignment;
+  // Belt units and phones held in front point their declared axis along the walk to within a
+  // few degrees, so the estimate is used only when it is confident; pockets and bags, always.
+  bool estimate_misalignment_freely = false;
   Fifo<HistoryEntry> history;
 
   // step bookkeeping
@@ -200,8 +205,10 @@ struct Engine::Impl {
       misalignment_rad = *cal.misalignment_deg * kDeg;
       sum.misalignment_source = "stored";
     }
-    cos_offset = std::cos(declination_rad + misalignment_rad);
-    sin_offset = std::sin(declination_rad + misalignment_rad);
+    cos_offset = std::cos(declination_rad);
+    sin_offset = std::sin(declination_rad);
+    const auto& pl = config.device.placement;
+    estimate_misalignment_freely = !cal.misalignment_deg && pl != "belt" && pl != "hand";
     // The first known point, whatever its time, is the start of the traverse.
     const ControlPoint* first = nullptr;
     for (const auto& cp : config.control_points)
@@ -288,8 +295,20 @@ struct Engine::Impl {
   // ---- per-sample estimators --------------------------------------------------------------
 
   void on_accel(double t, Vec3 f) {
+    const double dt = t - t_accel;
+    t_accel = t;
     still.update_accel(t, f);
     gravity.update_accel(t, f);
+    if (steps.walking() && !config.calibration.misalignment_deg && ensure_body()) {
+      const Vec3& up = gravity.up;
+      const Vec3 lin = f - kGravity * up;
+      Vec3 forward = body->x_axis - dot(body->x_axis, up) * up;
+      const double nf = norm(forward);
+      if (nf > 0.2) {  // the forward axis is not near the vertical
+        forward = forward / nf;
+        misalignment.add(dot(lin, forward), dot(lin, cross(forward, up)), dt);
+      }
+    }
     steps.update(t, f.x, f.y, f.z);
     for (const auto& ev : steps.take_steps()) on_step(ev);
   }
@@ -316,15 +335,19 @@ struct Engine::Impl {
     if (!active[kMag]) remember({t, psi_gyro});
   }
 
-  void on_mag(double t, Vec3 raw) {
-    if (!gravity.initialised) return;
-    if (!body) {
-      try {
-        body = BodyFrame::from_forward_axis(config.device.forward_axis, gravity.up);
-      } catch (const std::invalid_argument&) {
-        return;  // gravity along the forward axis for now: undetermined, try the next sample
-      }
+  bool ensure_body() {
+    if (body) return true;
+    if (!gravity.initialised) return false;
+    try {
+      body = BodyFrame::from_forward_axis(config.device.forward_axis, gravity.up);
+    } catch (const std::invalid_argument&) {
+      return false;  // gravity along the forward axis for now: undetermined, try the next sample
     }
+    return true;
+  }
+
+  void on_mag(double t, Vec3 raw) {
+    if (!ensure_body()) return;
     // Eq. 4 varies slowly with azimuth, dip and pitch: evaluated on every fourth sample.
     const bool collect = (mag_count++ & 3) == 0;
     if (!stored_mag) {
@@ -488,6 +511,14 @@ struct Engine::Impl {
       source = AzimuthSource::gyro;
     }
 
+    // The walking direction: the forward axis's azimuth turned by the misalignment.
+    if (!config.calibration.misalignment_deg &&
+        (misalignment.confident() ||
+         (estimate_misalignment_freely && misalignment.estimate_rad()))) {
+      misalignment_rad = *misalignment.estimate_rad();
+      sum.misalignment_source = "estimated";
+    }
+    azimuth += misalignment_rad;
     const StepLength len = step_length(step_model, ev.frequency_hz);
     resolve_anchor_before(ev.t);
     traverse.add({len.length_m, len.sigma_m, azimuth, sigma});
@@ -511,6 +542,7 @@ struct Engine::Impl {
     if (have_gyro && heading.initialised) {
       rec.valid = true;
       rec.psi_g = psi_g;
+      rec.offset = misalignment_rad;
       rec.o = heading.o;
       rec.b = heading.b;
       rec.p[0] = heading.p_oo;
@@ -620,6 +652,8 @@ struct Engine::Impl {
     s.mag_coverage = iron_collector.coverage();
     s.declination_deg = declination_rad / kDeg;
     s.misalignment_deg = misalignment_rad / kDeg;
+    if (const auto m = misalignment.estimate_rad()) s.misalignment_estimate_deg = *m / kDeg;
+    s.misalignment_axis_ratio = misalignment.estimate_rad() ? misalignment.axis_ratio() : 0;
     s.step_model = step_model;
     s.anchor = anchor;
     for (const auto& v : validators) {

@@ -72,9 +72,11 @@ struct EngineSummary {
   std::optional<HorizontalCalibration> horizontal;
   double mag_coverage = 0;  // solid-angle fraction seen by the 3-D collector
   double declination_deg = 0;
-  std::string declination_source = "none";  // "stored", "wmm", "none"
-  double misalignment_deg = 0;
-  std::string misalignment_source = "none";
+  std::string declination_source = "none";   // "stored", "wmm", "none"
+  double misalignment_deg = 0;               // applied to the walking direction
+  std::string misalignment_source = "none";  // "stored", "estimated", "none"
+  double misalignment_estimate_deg = kNaN;   // from the acceleration pattern, used or not
+  double misalignment_axis_ratio = 0;        // its confidence (principal / minor variance)
   StepModel step_model{};
   std::string step_model_source;
 

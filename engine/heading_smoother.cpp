@@ -69,7 +69,7 @@ void smooth_headings(std::vector<Step>& steps, const std::vector<HeadingRecord>&
   for (std::size_t k = 0; k < n; ++k) {
     Step& s = steps[k];
     if (r[k].valid) {
-      s.azimuth_deg = wrap_2pi(r[k].psi_g + o_s[k]) / kDeg;
+      s.azimuth_deg = wrap_2pi(r[k].psi_g + o_s[k] + r[k].offset) / kDeg;
       s.sigma_azimuth_deg = std::sqrt(std::max(p_s[k], 0.0)) / kDeg;
     }
     tr.add({s.length_m, s.sigma_length_m, s.azimuth_deg * kDeg, s.sigma_azimuth_deg * kDeg});

@@ -15,6 +15,7 @@ namespace traverse {
 struct HeadingRecord {
   bool valid = false;  // the step's azimuth came from the filter (a gyroscope was there)
   double psi_g = 0;    // mean gyro azimuth over the step, rad
+  double offset = 0;   // added to the filter's azimuth: the misalignment, rad
   double dt = 0;       // time since the previous record, s
   double o_pred = 0, b_pred = 0, p_pred[3] = {0, 0, 0};  // before the compass update (oo, ob, bb)
   double o = 0, b = 0, p[3] = {0, 0, 0};                 // after it
