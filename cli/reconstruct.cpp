@@ -35,8 +35,12 @@ options:
                     azimuths are then grid azimuths (meridian convergence applied)
   -o, --output OUT  write to OUT (default: standard output)
   --declination DEG magnetic declination to use instead of the World Magnetic Model's
+  --mode M          post (default): the headings are smoothed with the whole walk after the
+                    real-time pass; realtime: every step exactly as it was decided live
   --height M        the walker's height, seeds the step-length model
   --leg-length M    the walker's leg length (preferred to the height when both are given)
+  --step-model A,B  the walker's own step model, length = A + B * frequency (metres, Hz),
+                    e.g. learnt from an earlier session with GNSS (overrides height/leg)
   -q, --quiet       no summary line on standard error
   -h, --help        this text
 
@@ -49,6 +53,8 @@ where); 1 any other failure.
 int reconstruct_main(const Args& args) {
   std::string file, format = "auto", crs, output = "-", value;
   std::optional<double> declination, height, leg;
+  std::optional<StepModel> step_model;
+  Mode mode = Mode::post;
   bool quiet = false;
   try {
     for (std::size_t i = 0; i < args.size(); ++i) {
@@ -63,6 +69,22 @@ int reconstruct_main(const Args& args) {
           throw std::invalid_argument("--format: expected auto, native or getsensordata, found '" +
                                       value + "'");
         format = value;
+      } else if (take_option(args, i, "--mode", value)) {
+        if (value != "post" && value != "realtime")
+          throw std::invalid_argument("--mode: expected post or realtime, found '" + value + "'");
+        mode = value == "post" ? Mode::post : Mode::realtime;
+      } else if (take_option(args, i, "--step-model", value)) {
+        const auto comma = value.find(',');
+        if (comma == std::string::npos)
+          throw std::invalid_argument("--step-model: expected A,B (metres, metres per Hz), found '" +
+                                      value + "'");
+        StepModel m = seed_step_model(kNaN, kNaN);  // keeps the seeded scatter
+        m.a_m = parse_number("--step-model A", value.substr(0, comma));
+        m.b_m_per_hz = parse_number("--step-model B", value.substr(comma + 1));
+        if (!(m.a_m + 1.8 * m.b_m_per_hz > 0.2 && m.a_m + 1.8 * m.b_m_per_hz < 1.5))
+          throw std::invalid_argument("--step-model: A + 1.8 B (the step at 1.8 Hz) must be between "
+                                      "0.2 and 1.5 m, found " + value);
+        step_model = m;
       } else if (take_option(args, i, "--crs", value)) {
         crs = value;
       } else if (take_option(args, i, "-o", value) || take_option(args, i, "--output", value)) {
@@ -120,9 +142,10 @@ int reconstruct_main(const Args& args) {
   if (height) session.subject.height_m = *height;
   if (leg) session.subject.leg_length_m = *leg;
   EngineConfig config = config_for(session);
+  config.step_model = step_model;
   const std::string field_note = geo::resolve_earth_field(session, config);
 
-  const Reconstruction r = reconstruct(session, config);
+  const Reconstruction r = reconstruct(session, config, mode);
   geo::Placement placement;
   try {
     placement = geo::place(r.steps, r.summary.anchor, crs);
@@ -130,7 +153,8 @@ int reconstruct_main(const Args& args) {
     std::fprintf(stderr, "traverse reconstruct: --crs: %s\n", e.what());
     return kExitBadInput;
   }
-  api::TrajectoryInfo info{&session, &r.summary, &r.steps, &placement, "post"};
+  api::TrajectoryInfo info{&session, &r.summary, &r.steps, &placement,
+                           mode == Mode::post ? "post" : "realtime"};
   write_file(output, api::write_trajectory_geojson(info));
 
   if (!quiet) {

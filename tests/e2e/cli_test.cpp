@@ -262,3 +262,26 @@ TEST(Cli, RealGetSensorDataLogIsReconstructed) {
   EXPECT_GT(l["properties"]["steps"].get<int>(), 100);
   EXPECT_NE(r.err.find("AHRS"), std::string::npos);  // what was skipped is said
 }
+
+TEST(Cli, RealtimeAndPostDecideTheSameSteps) {
+  const fs::path s = scratch() / "modes.session.json";
+  ASSERT_EQ(run("simulate disturbed-street -o " + s.string()).status, 0);
+  const Outcome rt = run("reconstruct " + s.string() + " -q --mode realtime");
+  const Outcome post = run("reconstruct " + s.string() + " -q --mode post");
+  ASSERT_EQ(rt.status, 0) << rt.err;
+  ASSERT_EQ(post.status, 0) << post.err;
+  const json a = json::parse(rt.out), b = json::parse(post.out);
+  EXPECT_EQ(line(a)["properties"]["mode"], "realtime");
+  EXPECT_EQ(line(b)["properties"]["mode"], "post");
+  const auto pa = points(a), pb = points(b);
+  ASSERT_EQ(pa.size(), pb.size());
+  int moved = 0;
+  for (std::size_t i = 0; i < pa.size(); ++i) {
+    EXPECT_EQ((*pa[i])["properties"]["t"], (*pb[i])["properties"]["t"]);
+    EXPECT_EQ((*pa[i])["properties"]["length_m"], (*pb[i])["properties"]["length_m"]);
+    moved += (*pa[i])["geometry"] != (*pb[i])["geometry"];
+  }
+  EXPECT_GT(moved, 0);  // smoothing moved summits
+  EXPECT_EQ(run("reconstruct " + s.string() + " --mode sideways").status, 2);
+  EXPECT_EQ(run("reconstruct " + s.string() + " --step-model 0.3").status, 2);
+}
