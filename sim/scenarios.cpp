@@ -50,6 +50,9 @@ Script disturbed_street() {
   Script s;
   s.still_s = 12;
   s.initial_azimuth_deg = 75;
+  s.spin_deg = 360;  // the walker calibrates the compass first, clear of the cars
+  s.spin_s = 8;
+  s.settle_s = 3;
   const double a1 = 75 * kDegree, a2 = 95 * kDegree;
   const double be = 160 * std::sin(a1), bn = 160 * std::cos(a1);
   s.route = {at(0, 0, "start"), at(be, bn, "bend"),
@@ -131,7 +134,8 @@ const std::vector<Entry>& entries() {
         " control points at the start, the far corner and the return"},
        loop},
       {{"disturbed-street",
-        "a 320 m street past parked cars and tram rails (local fields of tens of µT)"},
+        "a 320 m street past parked cars and tram rails (local fields of tens of µT), after a "
+        "turn on the spot"},
        disturbed_street},
       {{"standing", "3 minutes standing with body sway, the device handled three times: no steps"},
        standing},

@@ -195,6 +195,17 @@ TEST(Cli, DisturbancesAreFlaggedWhereTheyAre) {
   }
   EXPECT_GT(flagged, 5);
   EXPECT_GE(flagged_inside, 0.8 * flagged);  // flags fall on the true disturbances
+  // The gyroscope bridged them: the walking azimuth stays within a few degrees of the truth.
+  const auto& ta = w.truth["steps"]["azimuth_deg"];
+  const auto pts = points(w.geojson);
+  ASSERT_EQ(pts.size(), ta.size());
+  double sum = 0;
+  for (std::size_t i = 0; i < pts.size(); ++i)
+    sum += std::abs(std::remainder((*pts[i])["properties"]["azimuth_deg"].get<double>() -
+                                       ta[i].get<double>(),
+                                   360.0));
+  EXPECT_LT(sum / pts.size(), 3.0);
+  EXPECT_LT(percentile(step_errors(w), 95), 20.0);  // mostly the start fix's own error
 }
 
 TEST(Cli, ProjectedCrsAgreesWithCs2cs) {
