@@ -122,7 +122,9 @@ struct Engine::Impl {
   // time-ordered merge of the IMU streams
   Fifo<Sample> queue[kStreams];
   double last_pushed[kStreams] = {-1e300, -1e300, -1e300};
-  bool active[kStreams] = {false, false, false};
+  bool started = false;
+  bool seen[kStreams] = {false, false, false};
+  std::size_t late_by_stream[kStreams] = {0, 0, 0};
   double processed_t = -1e300;
   bool finished = false;
 
@@ -230,18 +232,25 @@ struct Engine::Impl {
     static const char* const kFields[] = {"x", "y", "z"};
     const double xyz[3] = {v.x, v.y, v.z};
     if (!validators[s].check(t, xyz, kFields, 3)) return;
+    if (!started) {
+      // Every IMU stream is expected from the first sample of any: one not seen yet holds the
+      // others back for up to max_stream_lag_s, then counts as absent (stalled).
+      started = true;
+      for (double& lp : last_pushed) lp = t;
+    }
+    seen[s] = true;
     if (t < processed_t) {  // behind a stream treated as stalled: too late to use
       note_late(s, t);
       return;
     }
-    active[s] = true;
-    last_pushed[s] = t;
+    last_pushed[s] = std::max(last_pushed[s], t);
     queue[s].push_back({t, v});
     drain(false);
   }
 
   void note_late(StreamId s, double t) {
     ++late_samples;
+    ++late_by_stream[s];
     if (late_samples == 1)
       late_issues.push_back(
           {Severity::warning, validators[s].stream(), validators[s].seen() - 1, "t", t, "late",
@@ -267,7 +276,7 @@ struct Engine::Impl {
       if (!all) {
         bool ready = true;
         for (int s = 0; s < kStreams; ++s) {
-          if (s == best || !active[s] || !queue[s].empty()) continue;
+          if (s == best || !queue[s].empty()) continue;
           if (last_pushed[s] < t && newest - last_pushed[s] <= config.max_stream_lag_s)
             ready = false;
         }
@@ -332,7 +341,7 @@ struct Engine::Impl {
       }
     }
     t_gyro = t;
-    if (!active[kMag]) remember({t, psi_gyro});
+    if (!seen[kMag]) remember({t, psi_gyro});
   }
 
   bool ensure_body() {
@@ -660,7 +669,8 @@ struct Engine::Impl {
       s.issues.insert(s.issues.end(), v.issues().begin(), v.issues().end());
     }
     s.issues.insert(s.issues.end(), late_issues.begin(), late_issues.end());
-    for (int i = 0; i < 4; ++i) s.samples[i] = validators[i].accepted();
+    for (int i = 0; i < 4; ++i)
+      s.samples[i] = validators[i].accepted() - (i < kStreams ? late_by_stream[i] : 0);
     return s;
   }
 };

@@ -7,7 +7,8 @@ namespace traverse {
 
 void StillDetector::update_accel(double t, Vec3 f) {
   const double m = norm(f);
-  const double dt = std::clamp(t - t_last, 0.0, 0.5);
+  const double dt = std::clamp(t - t_accel, 0.0, 0.5);
+  t_accel = t;
   if (!accel_seen) {
     accel_seen = true;
     accel_mean = m;
@@ -18,12 +19,12 @@ void StillDetector::update_accel(double t, Vec3 f) {
     accel_mean += k * d;
     accel_var += k * (d * d - accel_var);
   }
-  t_last = std::max(t_last, t);
   judge(t);
 }
 
 void StillDetector::update_gyro(double t, Vec3 w) {
-  const double dt = std::clamp(t - t_last, 0.0, 0.5);
+  const double dt = std::clamp(t - t_gyro, 0.0, 0.5);
+  t_gyro = t;
   if (!gyro_seen) {
     gyro_seen = true;
     gyro_mean = w;
@@ -34,7 +35,6 @@ void StillDetector::update_gyro(double t, Vec3 w) {
     gyro_mean = gyro_mean + k * d;
     gyro_var += k * (dot(d, d) - gyro_var);
   }
-  t_last = std::max(t_last, t);
   judge(t);
 }
 

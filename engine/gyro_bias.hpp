@@ -21,7 +21,7 @@ struct StillSettings {
 // Is the device at rest? Exponential statistics only: bounded and constant-time.
 struct StillDetector {
   StillSettings settings;
-  double t_last = 0;
+  double t_accel = 0, t_gyro = 0;  // each stream's own clock: loggers often stamp both alike
   double accel_mean = 0, accel_var = 1;
   Vec3 gyro_mean{};
   double gyro_var = 1;

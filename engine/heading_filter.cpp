@@ -17,7 +17,8 @@ double wrap_pi(double a) {
 
 double wrap_2pi(double a) {
   a = std::fmod(a, 2 * std::numbers::pi);
-  return a < 0 ? a + 2 * std::numbers::pi : a;
+  if (a < 0) a += 2 * std::numbers::pi;
+  return a >= 2 * std::numbers::pi ? 0.0 : a;  // −1e−17 + 2π rounds to 2π
 }
 
 void HeadingFilter::initialise(double offset_rad, double sigma_rad, bool bias_known) {

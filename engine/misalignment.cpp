@@ -28,6 +28,10 @@ double MisalignmentEstimator::axis_ratio() const {
   return minor > 0 ? (mean + d) / minor : 1e9;
 }
 
+bool MisalignmentEstimator::usable() const {
+  return estimate_rad().has_value() && axis_ratio() >= settings.usable_ratio;
+}
+
 bool MisalignmentEstimator::confident() const {
   return estimate_rad().has_value() && axis_ratio() >= settings.confident_ratio;
 }

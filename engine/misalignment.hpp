@@ -14,6 +14,7 @@ struct MisalignmentSettings {
   double memory_s = 60.0;        // time constant of the statistics, of walking
   double min_walking_s = 10.0;   // before this, no estimate
   double confident_ratio = 4.0;  // principal / minor variance: the axis is well defined
+  double usable_ratio = 1.5;     // below this there is no preferred axis at all
 };
 
 struct MisalignmentEstimator {
@@ -31,6 +32,7 @@ struct MisalignmentEstimator {
   // Principal to minor variance ratio (1: no preferred axis).
   double axis_ratio() const;
   bool confident() const;
+  bool usable() const;  // an axis at all (used where the declared axis is only a rough guess)
 };
 
 }  // namespace traverse

@@ -40,9 +40,10 @@ void push(Vec3Series& s, double t, Vec3 v) {
 
 // A device lying flat (up = +z device), +y forward, heading magnetic north: the field
 // (0, 20, −40) µT is 20 µT horizontal along +y and 40 µT downwards. The walker stands still for
-// `still_s`, walks for `walk_s` at 1.8 steps/s (vertical specific force 9.81 + 2.5·sin(2π·1.8·t)),
-// then stands still for `still_s` again. Accelerometer and gyroscope at 100 Hz, magnetometer at
-// 50 Hz, each on its own slightly offset clock.
+// `still_s`, walks for `walk_s` at 1.8 steps/s (vertical specific force 9.81 + 2.5·sin(2π·1.8·t),
+// with a forward surge so that the walking direction is the +y axis), then stands still for
+// `still_s` again. Accelerometer and gyroscope at 100 Hz, magnetometer at 50 Hz, each on its own
+// slightly offset clock.
 Session walk_north(double still_s, double walk_s) {
   Session s;
   s.format = "test";
@@ -52,8 +53,13 @@ Session walk_north(double still_s, double walk_s) {
   auto walking = [&](double t) { return t >= still_s && t < still_s + walk_s; };
   for (int i = 0; i * 0.01 < end; ++i) {
     const double t = i * 0.01;
-    const double gait = walking(t) ? 2.5 * std::sin(2 * kPi * kGait_hz * (t - still_s)) : 0.0;
-    push(s.accelerometer, t, {0.03 * noise(), 0.03 * noise(), 9.81 + gait + 0.03 * noise()});
+    // The body surges forwards (+y) at every step and sways sideways (x) at every stride.
+    const double ph = 2 * kPi * kGait_hz * (t - still_s);
+    const bool w = walking(t);
+    const double gait = w ? 2.5 * std::sin(ph) : 0.0;
+    const double surge = w ? 1.5 * std::cos(ph) : 0.0, sway = w ? 0.4 * std::sin(ph / 2) : 0.0;
+    push(s.accelerometer, t,
+         {sway + 0.03 * noise(), surge + 0.03 * noise(), 9.81 + gait + 0.03 * noise()});
     push(s.gyroscope, t + 0.004,
          gyro_bias + Vec3{0.002 * noise(), 0.002 * noise(), 0.002 * noise()});
   }
@@ -121,7 +127,7 @@ TEST(EngineCore, DeclinationTurnsTheAzimuth) {
 // Feeds a session stream by stream in chunks of `chunk_s`: the accelerometer's chunk first,
 // then the gyroscope's, then the magnetometer's.
 std::vector<Step> push_in_chunks(const Session& s, const EngineConfig& c, double chunk_s,
-                                 bool prime) {
+                                 bool prime, EngineSummary* summary = nullptr) {
   Engine e(c);
   std::vector<Step> out;
   std::size_t ia = 0, ig = 0, im = 0;
@@ -148,6 +154,7 @@ std::vector<Step> push_in_chunks(const Session& s, const EngineConfig& c, double
   e.finish();
   auto st = e.take_steps();
   out.insert(out.end(), st.begin(), st.end());
+  if (summary) *summary = e.summary();
   return out;
 }
 
@@ -165,9 +172,10 @@ void expect_same_steps(const std::vector<Step>& got, const std::vector<Step>& ex
 }
 
 TEST(EngineCore, ChunkedPushGivesTheSameStepsAsReconstruct) {
+  // The live core against reconstruct()'s real-time pass (the post pass smooths the headings).
   const Session s = walk_north(3.0, 12.0);
   const EngineConfig c = config_for(s);
-  const Reconstruction r = reconstruct(s, c);
+  const Reconstruction r = reconstruct(s, c, Mode::realtime);
   ASSERT_GT(r.steps.size(), 15u);
   expect_same_steps(push_in_chunks(s, c, 0.3, true), r.steps);
 }
@@ -177,17 +185,27 @@ TEST(EngineCore, ChunkedPushFromTheVeryFirstSample) {
   // sample, so the core cannot yet know that those streams exist.
   const Session s = walk_north(3.0, 12.0);
   const EngineConfig c = config_for(s);
-  const Reconstruction r = reconstruct(s, c);
-  const std::vector<Step> chunked = push_in_chunks(s, c, 0.3, false);
-  bool same = chunked.size() == r.steps.size();
-  for (std::size_t i = 0; same && i < chunked.size(); ++i)
-    same = chunked[i].t == r.steps[i].t && chunked[i].azimuth_deg == r.steps[i].azimuth_deg &&
-           chunked[i].e_m == r.steps[i].e_m && chunked[i].n_m == r.steps[i].n_m;
-  if (!same)
-    GTEST_SKIP() << "known bug: engine/engine.cpp Impl::drain processes the first accelerometer "
-                    "chunk before the other streams are active, so their first 0.3 s is "
-                    "dropped as 'late' and the steps differ from reconstruct()";
+  const Reconstruction r = reconstruct(s, c, Mode::realtime);
+  EngineSummary sum;
+  const std::vector<Step> chunked = push_in_chunks(s, c, 0.3, false, &sum);
+  std::size_t late = 0;
+  for (const auto& i : sum.issues)
+    if (i.kind == "late") late = i.count;
+  EXPECT_EQ(late, 0u);
   expect_same_steps(chunked, r.steps);
+}
+
+TEST(EngineCore, PostProcessingKeepsTheStepsAndOnlyMovesTheSummits) {
+  const Session s = walk_north(3.0, 12.0);
+  const Reconstruction live = reconstruct(s, config_for(s), Mode::realtime);
+  const Reconstruction post = reconstruct(s, config_for(s), Mode::post);
+  ASSERT_EQ(live.steps.size(), post.steps.size());
+  for (std::size_t i = 0; i < live.steps.size(); ++i) {
+    EXPECT_EQ(post.steps[i].t, live.steps[i].t);
+    EXPECT_EQ(post.steps[i].length_m, live.steps[i].length_m);
+    EXPECT_LT(azimuth_error_deg(post.steps[i].azimuth_deg, 0.0), 3.0) << "step " << i;
+  }
+  EXPECT_NEAR(post.summary.distance_m, live.summary.distance_m, 1e-9);
 }
 
 TEST(EngineCore, StandingStillGivesNoSteps) {

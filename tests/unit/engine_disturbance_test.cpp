@@ -37,29 +37,44 @@ TEST(DisturbanceDetector, ConstantFieldIsClean) {
 }
 
 TEST(DisturbanceDetector, MagnitudeVaryingWithinAStep) {
-  // Magnitudes alternating 44/52 µT: RMS about the mean 4 µT > 3 µT.
+  // Magnitudes alternating 40/56 µT: RMS about the mean 8 µT, above the threshold.
   StepMagnetics bad;
-  for (int i = 0; i < 20; ++i) bad.add(i % 2 ? 52 : 44, 60);
+  for (int i = 0; i < 20; ++i) bad.add(i % 2 ? 56 : 40, 60);
   DisturbanceDetector d;
+  ASSERT_LT(d.settings.magnitude_rms_ut, 8.0);
   EXPECT_TRUE(d.update(bad, false));
-  EXPECT_NEAR(d.last_magnitude_rms_ut, 4.0, 1e-9);
+  EXPECT_NEAR(d.last_magnitude_rms_ut, 8.0, 1e-9);
 
-  // 46/50 µT: RMS 2 µT, below the threshold.
+  // 46/50 µT: RMS 2 µT, below it (a walking phone's clean field varies by 1–2 µT).
   StepMagnetics fine;
   for (int i = 0; i < 20; ++i) fine.add(i % 2 ? 50 : 46, 60);
   DisturbanceDetector e;
+  ASSERT_GT(e.settings.magnitude_rms_ut, 2.0);
   EXPECT_FALSE(e.update(fine, false));
   EXPECT_NEAR(e.last_magnitude_rms_ut, 2.0, 1e-9);
 }
 
 TEST(DisturbanceDetector, MagnitudeStepAcrossTheThreeStepWindow) {
-  // Two steps at 48 µT and one at 56 µT (20 samples each): deviations −8/3 (2/3 of samples)
-  // and +16/3 (1/3): RMS = √(384/27) = 3.7712 µT > 3 µT.
+  // Two steps at 48 µT and one at 60 µT (20 samples each): deviations −4 (2/3 of the samples)
+  // and +8 (1/3): RMS = √(2/3·16 + 1/3·64) = √32 = 5.657 µT.
   DisturbanceDetector d;
+  ASSERT_LT(d.settings.magnitude_rms_ut, std::sqrt(32.0));
   EXPECT_FALSE(d.update(steady_step(48, 60), false));
   EXPECT_FALSE(d.update(steady_step(48, 60), false));
-  EXPECT_TRUE(d.update(steady_step(56, 60), false));
-  EXPECT_NEAR(d.last_magnitude_rms_ut, std::sqrt(384.0 / 27.0), 1e-9);
+  EXPECT_TRUE(d.update(steady_step(60, 60), false));
+  EXPECT_NEAR(d.last_magnitude_rms_ut, std::sqrt(32.0), 1e-9);
+}
+
+TEST(DisturbanceDetector, ThresholdIsTheSetting) {
+  // 48, 48, 56 µT: RMS √(384/27) = 3.7712 µT. Disturbed with the seed's 3 µT, not with 4 µT.
+  for (double threshold : {3.0, 4.0}) {
+    DisturbanceDetector d;
+    d.settings.magnitude_rms_ut = threshold;
+    d.update(steady_step(48, 60), false);
+    d.update(steady_step(48, 60), false);
+    EXPECT_EQ(d.update(steady_step(56, 60), false), threshold < 3.7712) << threshold;
+    EXPECT_NEAR(d.last_magnitude_rms_ut, std::sqrt(384.0 / 27.0), 1e-9);
+  }
 }
 
 TEST(DisturbanceDetector, DipVariationAboveFiveDegrees) {
@@ -86,12 +101,12 @@ TEST(DisturbanceDetector, RateDisagreementAloneIsADisturbance) {
 }
 
 TEST(DisturbanceDetector, RecoversOnlyWhenTheWindowIsCleanForLongEnough) {
-  // window_steps = 3, clean_steps_to_recover = 2. The 56 µT step k = 3 stays in the window for
+  // window_steps = 3, clean_steps_to_recover = 2. The 60 µT step k = 3 stays in the window for
   // steps 3, 4, 5; steps 6 and 7 are clean windows, and only after the second is the compass
   // trusted again.
   DisturbanceDetector d;
   std::vector<bool> got;
-  for (int k = 0; k < 10; ++k) got.push_back(d.update(steady_step(k == 3 ? 56 : 48, 60), false));
+  for (int k = 0; k < 10; ++k) got.push_back(d.update(steady_step(k == 3 ? 60 : 48, 60), false));
   const std::vector<bool> expected = {false, false, false, true,  true,
                                       true,  true,  false, false, false};
   EXPECT_EQ(got, expected);
@@ -112,8 +127,8 @@ TEST(DisturbanceDetector, SettingsChangeWindowAndRecovery) {
   d.settings.window_steps = 1;
   d.settings.clean_steps_to_recover = 1;
   std::vector<bool> got;
-  for (int k = 0; k < 5; ++k) got.push_back(d.update(steady_step(k == 2 ? 56 : 48, 60), false));
-  // With a one-step window a constant 56 µT step is itself steady: nothing is detected.
+  for (int k = 0; k < 5; ++k) got.push_back(d.update(steady_step(k == 2 ? 60 : 48, 60), false));
+  // With a one-step window a constant 60 µT step is itself steady: nothing is detected.
   EXPECT_EQ(got, std::vector<bool>(5, false));
 
   DisturbanceDetector e;

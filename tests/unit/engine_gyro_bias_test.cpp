@@ -27,8 +27,10 @@ struct Normal {
   }
 };
 
-// A device on a table or on a walker, sampled at 100 Hz; each call feeds [t0, t1).
+// A device on a table or on a walker, sampled at 100 Hz; each call feeds [t0, t1). The
+// gyroscope's clock is `gyro_lag_s` behind the accelerometer's, as on most phones.
 struct Rig {
+  double gyro_lag_s = 0.005;
   StillDetector still;
   GyroBias bias;
   Normal noise{7};
@@ -45,11 +47,12 @@ struct Rig {
         f = f + Vec3{0.8 * std::sin(ph), 1.2 * std::cos(ph), 2.5 * std::sin(ph)};
         w = w + Vec3{0.6 * std::sin(ph), 0.4 * std::cos(ph), 0.3 * std::sin(0.5 * ph)};
       }
+      const double tg = t + gyro_lag_s;
       still.update_accel(t, f);
-      still.update_gyro(t, w);
-      const bool s = still.still(t);
+      still.update_gyro(tg, w);
+      const bool s = still.still(tg);
       still_samples += s;
-      bias.update(t, w, s);
+      bias.update(tg, w, s);
     }
   }
 };
@@ -65,13 +68,21 @@ TEST(StillDetector, TableIsStillAfterSettlingAndWalkingIsNot) {
   EXPECT_LT(rig.still.still_since, 0);
 }
 
+TEST(StillDetector, SharedTimestampsAreStillToo) {
+  // Many loggers stamp an accelerometer and a gyroscope sample with the same time.
+  Rig rig;
+  rig.gyro_lag_s = 0;
+  rig.run(0, 5, false);
+  EXPECT_TRUE(rig.still.still(4.99));
+}
+
 TEST(StillDetector, SteadyTurnIsNotStill) {
   // A noiseless turn at 0.5 rad/s: no fluctuation at all, but the device is rotating.
   StillDetector s;
   for (int i = 0; i < 500; ++i) {
     const double t = i * 0.01;
     s.update_accel(t, {0, 0, 9.81});
-    s.update_gyro(t, {0, 0, 0.5});
+    s.update_gyro(t + 0.005, {0, 0, 0.5});
   }
   EXPECT_FALSE(s.still(4.99));
 }
@@ -156,8 +167,8 @@ TEST(GyroBias, StoredBiasIsReportedAsStoredUntilAStillPeriodReplacesIt) {
   EXPECT_EQ(rig.bias.bias, (Vec3{0.1, 0.2, 0.3}));
   EXPECT_EQ(rig.bias.still_periods, 0);
   // A still period replaces the stored value outright (not blended with it).
-  rig.run(4, 11, false);
-  rig.run(11, 12, true);
+  rig.run(4, 14, false);  // the walk's variance takes a few seconds to fade
+  rig.run(14, 15, true);
   EXPECT_FALSE(rig.bias.from_stored);
   EXPECT_NEAR(rig.bias.bias.x, 0.01, 1e-3);
   EXPECT_NEAR(rig.bias.bias.z, 0.005, 1e-3);

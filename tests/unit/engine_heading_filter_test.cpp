@@ -156,9 +156,6 @@ TEST(WrapAngle, Wrap2PiEdgeCases) {
 TEST(WrapAngle, Wrap2PiOfATinyNegativeAngleIsBelowTwoPi) {
   // fmod(−1e−17, 2π) = −1e−17, and −1e−17 + 2π rounds to 2π exactly: outside [0, 2π).
   const double w = wrap_2pi(-1e-17);
-  if (w >= 2 * kPi)
-    GTEST_SKIP() << "known bug: engine/heading_filter.cpp wrap_2pi(-1e-17) returns " << w
-                 << " = 2π, outside the documented [0, 2π) (a step azimuth of 360°)";
   EXPECT_LT(w, 2 * kPi);
   EXPECT_GE(w, 0.0);
 }

@@ -98,12 +98,9 @@ struct Normal {
   }
 };
 
-TEST(TraverseMonteCarlo, SampleCovarianceMatchesPropagation) {
-  Normal rng{20240611};
-  // 20 legs at random azimuths; σα = 2° keeps the first-order propagation valid.
-  std::vector<TraverseLeg> legs;
-  for (int i = 0; i < 20; ++i)
-    legs.push_back({0.6 + 0.4 * rng.uniform(), 0.05, 2 * kPi * rng.uniform(), 2 * kDeg});
+// Simulates `runs` noisy traverses over `legs` and compares the end point's sample mean and
+// covariance with the propagated ones.
+void expect_monte_carlo_matches(const std::vector<TraverseLeg>& legs, Normal& rng) {
   Traverse propagated;
   for (const auto& l : legs) propagated.add(l);
 
@@ -128,15 +125,35 @@ TEST(TraverseMonteCarlo, SampleCovarianceMatchesPropagation) {
   const double var_n = (snn - kRuns * mn * mn) / (kRuns - 1);
   const double cov_en = (sen - kRuns * me * mn) / (kRuns - 1);
 
-  // The mean end point is the nominal one (bias of order σα²/2 · distance, ≈ 0.6 mm here).
+  // The mean end point is the nominal one (bias of order σα²/2 · distance, ≈ 1 mm here).
   EXPECT_NEAR(me, propagated.e, 0.02);
   EXPECT_NEAR(mn, propagated.n, 0.02);
-  // Sampling error of a variance from 20000 runs is ≈ 1 %.
+  // The sampling error of a variance from 20000 runs is ≈ 1 %.
   EXPECT_NEAR(var_e / propagated.var_e, 1.0, 0.05);
   EXPECT_NEAR(var_n / propagated.var_n, 1.0, 0.05);
   EXPECT_NEAR(cov_en, propagated.cov_en, 0.05 * std::sqrt(propagated.var_e * propagated.var_n));
-  // The covariance is not negligible for this traverse, so the last check has teeth.
-  EXPECT_GT(std::abs(propagated.cov_en), 0.05 * std::sqrt(propagated.var_e * propagated.var_n));
+}
+
+TEST(TraverseMonteCarlo, RandomAzimuthsMatchThePropagatedCovariance) {
+  // 20 legs at random azimuths; σα = 2° keeps the first-order propagation valid.
+  Normal rng{20240611};
+  std::vector<TraverseLeg> legs;
+  for (int i = 0; i < 20; ++i)
+    legs.push_back({0.6 + 0.4 * rng.uniform(), 0.05, 2 * kPi * rng.uniform(), 2 * kDeg});
+  expect_monte_carlo_matches(legs, rng);
+}
+
+TEST(TraverseMonteCarlo, CorrelatedTraverseMatchesThePropagatedCovariance) {
+  // All legs towards the north-east (20°–70°): E and N errors are strongly correlated, so the
+  // covariance term is tested with a value far from zero.
+  Normal rng{77};
+  std::vector<TraverseLeg> legs;
+  for (int i = 0; i < 20; ++i)
+    legs.push_back({0.6 + 0.4 * rng.uniform(), 0.08, (20 + 50 * rng.uniform()) * kDeg, 2 * kDeg});
+  Traverse t;
+  for (const auto& l : legs) t.add(l);
+  ASSERT_GT(t.cov_en, 0.3 * std::sqrt(t.var_e * t.var_n));
+  expect_monte_carlo_matches(legs, rng);
 }
 
 }  // namespace

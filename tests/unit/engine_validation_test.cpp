@@ -69,7 +69,8 @@ TEST(Validation, NaNValueIsAWarningNamingStreamIndexAndField) {
 TEST(Validation, InfinityIsNonFiniteToo) {
   Session s = clean_session();
   s.magnetometer.z[50] = -std::numeric_limits<double>::infinity();
-  const ValidationIssue* i = find(validate(s), "magnetometer", "non_finite");
+  const ValidationReport r = validate(s);
+  const ValidationIssue* i = find(r, "magnetometer", "non_finite");
   ASSERT_NE(i, nullptr);
   EXPECT_NE(i->message.find("magnetometer[50].z"), std::string::npos) << i->message;
 }
