@@ -88,6 +88,7 @@ constexpr double kRateGateSigma = 3.0;
 // Heading error per radian turned about horizontal axes (attitude error ~3°), and the gyroscope
 // scale factor's uncertainty.
 constexpr double kTiltLeak = 0.05;
+constexpr double kSteadyTiltRateRadS = 0.3;
 constexpr double kReadingStepFactor = 0.85;
 constexpr double kScaleFactorSigma = 0.01;
 constexpr double kRateGateFloorDeg = 15.0;
@@ -151,6 +152,7 @@ struct Engine::Impl {
   double compass_sigma = 0;
   double psi_gyro = 0, t_gyro = kNaN, t_accel = kNaN;
   double tilt_rotation_rad = 0, vertical_rotation_rad = 0;  // since the last step
+  double tilt_rate_rad_s = 0;  // rotation about horizontal axes, smoothed over ½ s
   double declination_rad = 0, misalignment_rad = 0;
   MisalignmentEstimator misalignment;
   // Belt units and phones held in front point their declared axis along the walk to within a
@@ -337,6 +339,7 @@ struct Engine::Impl {
         // about the vertical carry the scale factor's error (seed §4.2: ~1 %).
         const double across = norm(wc - vertical * gravity.up);
         tilt_rotation_rad += across * dt;
+        tilt_rate_rad_s += (dt / (0.5 + dt)) * (across - tilt_rate_rad_s);
         vertical_rotation_rad += std::abs(vertical) * dt;
       }
     }
@@ -368,7 +371,10 @@ struct Engine::Impl {
     const Vec3 mb = body->to_body(m);
     HorizontalField h = tilt_compensate(mb, att);
     if (!iron) {
-      horizontal_collector.add(h);
+      // The 4-parameter model holds for a unit whose attitude stays put (seed §3: worn vertical
+      // at the belt) while it turns about the vertical: samples taken while the device is being
+      // tilted (a calibration gesture, handling) would bend its ellipse.
+      if (tilt_rate_rad_s < kSteadyTiltRateRadS) horizontal_collector.add(h);
       if (horizontal) h = horizontal->apply(h);
     }
     HistoryEntry e{t, psi_gyro};
