@@ -201,9 +201,8 @@ TEST(Cli, DisturbancesAreFlaggedWhereTheyAre) {
   ASSERT_EQ(pts.size(), ta.size());
   double sum = 0;
   for (std::size_t i = 0; i < pts.size(); ++i)
-    sum += std::abs(std::remainder((*pts[i])["properties"]["azimuth_deg"].get<double>() -
-                                       ta[i].get<double>(),
-                                   360.0));
+    sum += std::abs(std::remainder(
+        (*pts[i])["properties"]["azimuth_deg"].get<double>() - ta[i].get<double>(), 360.0));
   EXPECT_LT(sum / pts.size(), 3.0);
   EXPECT_LT(percentile(step_errors(w), 95), 20.0);  // mostly the start fix's own error
 }

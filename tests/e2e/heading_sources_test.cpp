@@ -1,0 +1,126 @@
+// The compass and the gyroscope covering for each other on simulated walks with known truth
+// (seed §4): the gyroscope bridges a compass outage of two minutes; without a gyroscope the last
+// good azimuth is held through disturbances; without any known point the walk stays local.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "engine/engine.hpp"
+#include "geo/georeference.hpp"
+#include "sim/simulator.hpp"
+
+namespace {
+
+using traverse::AzimuthSource;
+
+// Mean |azimuth error| of the steps in [t0, t1] against the true steps (matched by time).
+double mean_azimuth_error(const traverse::Reconstruction& r, const traverse::sim::Truth& truth,
+                          double t0, double t1, int* count = nullptr) {
+  double sum = 0;
+  int n = 0;
+  std::size_t j = 0;
+  for (const auto& s : r.steps) {
+    if (s.t < t0 || s.t > t1) continue;
+    while (j + 1 < truth.steps.size() &&
+           std::abs(truth.steps[j + 1].t - s.t) < std::abs(truth.steps[j].t - s.t))
+      ++j;
+    sum += std::abs(std::remainder(s.azimuth_deg - truth.steps[j].azimuth_deg, 360.0));
+    ++n;
+  }
+  if (count) *count = n;
+  return n ? sum / n : NAN;
+}
+
+void drop_between(traverse::Vec3Series& s, double t0, double t1) {
+  traverse::Vec3Series kept;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (s.t[i] >= t0 && s.t[i] <= t1) continue;
+    kept.t.push_back(s.t[i]);
+    kept.x.push_back(s.x[i]);
+    kept.y.push_back(s.y[i]);
+    kept.z.push_back(s.z[i]);
+  }
+  s = std::move(kept);
+}
+
+}  // namespace
+
+TEST(HeadingSources, GyroscopeBridgesATwoMinuteCompassOutage) {
+  const auto sim = traverse::sim::simulate("intermittent-gnss");
+  traverse::Session s = sim.session;
+  auto config = traverse::config_for(s);
+  traverse::geo::resolve_earth_field(s, config);
+  const auto intact = traverse::reconstruct(s, config, traverse::Mode::realtime);
+  const double baseline = mean_azimuth_error(intact, sim.truth, 300, 420);
+  drop_between(s.magnetometer, 300, 420);  // the compass is out for two minutes while walking
+  for (const auto mode : {traverse::Mode::realtime, traverse::Mode::post}) {
+    const auto r = traverse::reconstruct(s, config, mode);
+    int n = 0, gyro = 0;
+    for (const auto& st : r.steps)
+      if (st.t > 302 && st.t < 420) {
+        ++n;
+        gyro += st.azimuth_source == AzimuthSource::gyro;
+      }
+    ASSERT_GT(n, 150);
+    EXPECT_EQ(gyro, n);  // nothing else was there to give the azimuth
+    // Within a degree and a half of what the walk gets with its compass (the device swings a few
+    // degrees about the walking direction at every step, for both).
+    const double bridged = mean_azimuth_error(r, sim.truth, 300, 420);
+    EXPECT_LT(bridged, baseline + 1.5) << "with the compass: " << baseline;
+    std::printf("compass out 300-420 s: mean |azimuth error| %.2f deg (%.2f with it)\n", bridged,
+                baseline);
+    // The uncertainty grows while bridging and is reported.
+    double sigma_before = 0, sigma_end = 0;
+    for (const auto& st : r.steps) {
+      if (st.t < 300) sigma_before = st.sigma_azimuth_deg;
+      if (st.t < 420) sigma_end = st.sigma_azimuth_deg;
+    }
+    if (mode == traverse::Mode::realtime) {
+      EXPECT_GT(sigma_end, sigma_before);
+    }
+  }
+}
+
+TEST(HeadingSources, WithoutAGyroscopeTheLastGoodAzimuthIsHeld) {
+  const auto sim = traverse::sim::simulate("disturbed-street");
+  traverse::Session s = sim.session;
+  s.gyroscope = {};
+  auto config = traverse::config_for(s);
+  traverse::geo::resolve_earth_field(s, config);
+  const auto r = traverse::reconstruct(s, config);
+  int held = 0, compass = 0, other = 0;
+  for (const auto& st : r.steps) {
+    if (st.azimuth_source == AzimuthSource::held) {
+      ++held;
+      EXPECT_TRUE(st.disturbed);
+    } else if (st.azimuth_source == AzimuthSource::compass) {
+      ++compass;
+    } else {
+      ++other;
+    }
+  }
+  EXPECT_GT(held, 2);
+  EXPECT_GT(compass, held);
+  EXPECT_EQ(other, 0);
+  EXPECT_EQ(r.summary.gyro_bias_source, "none");
+  EXPECT_LT(mean_azimuth_error(r, sim.truth, 0, 1e9), 6.0);
+}
+
+TEST(HeadingSources, WithoutKnownPointsTheWalkIsLocal) {
+  const auto sim = traverse::sim::simulate("loop");
+  traverse::Session s = sim.session;
+  s.control_points.clear();
+  s.gnss = {};
+  auto config = traverse::config_for(s);
+  const std::string note = traverse::geo::resolve_earth_field(s, config);
+  EXPECT_NE(note.find("declination not applied"), std::string::npos);
+  const auto r = traverse::reconstruct(s, config);
+  EXPECT_EQ(r.summary.anchor.kind, traverse::Anchor::Kind::none);
+  const auto placed = traverse::geo::place(r.steps, r.summary.anchor, "");
+  EXPECT_FALSE(placed.georeferenced);
+  EXPECT_EQ(placed.crs, "local");
+  ASSERT_FALSE(placed.steps.empty());
+  // Metres from the start: the loop closes near where it began.
+  EXPECT_LT(std::hypot(placed.steps.back().x, placed.steps.back().y), 10.0);
+}
