@@ -11,7 +11,7 @@ $(DEPS_STAMP): scripts/install-deps.sh geo/wmm/package-lock.json
 
 build: deps
 	cmake --preset release >/dev/null
-	cmake --build --preset release -j $(JOBS)
+	cmake --build --preset release -j $(JOBS) --target traverse accuracy_bench speed_bench
 
 ## run: the main job. Until the server exists, reconstruct a simulated walk.
 run: build

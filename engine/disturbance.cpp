@@ -36,8 +36,9 @@ bool DisturbanceDetector::update(const StepMagnetics& m, bool rate_disagrees) {
   }
   last_magnitude_rms_ut = rms_about_mean(all.sum_magnitude, all.sum_sq_magnitude, all.samples);
   last_dip_rms_deg = rms_about_mean(all.sum_dip, all.sum_sq_dip, all.samples);
-  const bool bad = rate_disagrees || last_magnitude_rms_ut > settings.magnitude_rms_ut ||
-                   last_dip_rms_deg > settings.dip_rms_deg;
+  field_disturbed =
+      last_magnitude_rms_ut > settings.magnitude_rms_ut || last_dip_rms_deg > settings.dip_rms_deg;
+  const bool bad = rate_disagrees || field_disturbed;
   if (bad) {
     disturbed = true;
     clean_run_ = 0;

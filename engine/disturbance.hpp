@@ -40,10 +40,16 @@ struct StepMagnetics {
 struct DisturbanceDetector {
   DisturbanceSettings settings;
   bool disturbed = false;
+  bool field_disturbed = false;  // the last decision's field tests alone (strength, dip)
   double last_magnitude_rms_ut = 0, last_dip_rms_deg = 0;
 
   // Decides one step; `rate_disagrees` is the compass–gyroscope comparison.
   bool update(const StepMagnetics& m, bool rate_disagrees);
+  // Forgets the disturbed state (the window's statistics stay).
+  void clear() {
+    disturbed = false;
+    clean_run_ = 0;
+  }
 
  private:
   std::array<StepMagnetics, 8> window_{};

@@ -89,6 +89,7 @@ constexpr double kRateGateSigma = 3.0;
 // scale factor's uncertainty.
 constexpr double kTiltLeak = 0.05;
 constexpr double kSteadyTiltRateRadS = 0.3;
+constexpr int kRateLockoutSteps = 10;
 constexpr double kReadingStepFactor = 0.85;
 constexpr double kScaleFactorSigma = 0.01;
 constexpr double kRateGateFloorDeg = 15.0;
@@ -474,8 +475,21 @@ struct Engine::Impl {
           std::max(kRateGateSigma * heading.innovation_sigma(w.sigma_z), kRateGateFloorDeg * kDeg);
       rate_disagrees = std::abs(heading.innovation(w.z)) > gate;
     }
-    return !disturbance.update(w.mag, rate_disagrees);
+    const bool disturbed = disturbance.update(w.mag, rate_disagrees);
+    // A field that stays clean while only the rate test keeps failing means the filter, not the
+    // compass, has gone wrong (a wrong bias, a missed turn): after a few such steps the filter is
+    // told it is that uncertain, and the compass is heard again.
+    rate_only_run = rate_disagrees && !disturbance.field_disturbed ? rate_only_run + 1 : 0;
+    if (rate_only_run >= kRateLockoutSteps) {
+      const double v = heading.innovation(w.z);
+      heading.add_offset_variance(v * v);
+      disturbance.clear();
+      rate_only_run = 0;
+      return true;
+    }
+    return !disturbed;
   }
+  int rate_only_run = 0;
 
   void on_step(const StepEvent& ev) {
     const Window w = window(ev.t_start, ev.t);

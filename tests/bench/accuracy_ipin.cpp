@@ -51,7 +51,7 @@ std::pair<double, double> position_at(const std::vector<traverse::Step>& steps, 
 
 }  // namespace
 
-int run_ipin_bench(const std::string& data_dir, const std::string& only) {
+int run_ipin_bench(const std::string& data_dir, const std::string& only, bool realtime) {
   namespace fs = std::filesystem;
   const fs::path dir = fs::path(data_dir) / "ipin2023-t3";
   if (!fs::is_directory(dir)) {
@@ -65,7 +65,9 @@ int run_ipin_bench(const std::string& data_dir, const std::string& only) {
       files.push_back(e.path());
   std::sort(files.begin(), files.end());
 
-  std::printf("\nIPIN 2023 Track 3, first landmark known (horizontal error at the landmarks)\n");
+  std::printf(
+      "\nIPIN 2023 Track 3, first landmark known, mode %s (horizontal error at the landmarks)\n",
+      realtime ? "realtime" : "post");
   std::printf("%-44s %4s %6s %7s %7s %7s %7s\n", "file", "n", "steps", "p50 m", "p75 m", "max m",
               "dist m");
   std::vector<double> pooled;
@@ -80,7 +82,8 @@ int run_ipin_bench(const std::string& data_dir, const std::string& only) {
     s.control_points = {landmarks.front()};  // the protocol: the first landmark only
     traverse::EngineConfig config = traverse::config_for(s);
     traverse::geo::resolve_earth_field(s, config);
-    const auto r = traverse::reconstruct(s, config);
+    const auto r = traverse::reconstruct(
+        s, config, realtime ? traverse::Mode::realtime : traverse::Mode::post);
     const auto& a = r.summary.anchor;
     traverse::geo::LocalTangentPlane ltp(a.lat, a.lon, 0);
     std::vector<double> errors;

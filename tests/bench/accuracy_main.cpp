@@ -10,16 +10,21 @@
 
 int main(int argc, char** argv) {
   std::string dir, only, which = "all";
+  bool realtime = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--only" && i + 1 < argc)
       only = argv[++i];
     else if (a == "--ipin")
       which = "ipin";
+    else if (a == "--realtime")
+      realtime = true;
     else if (a == "--oxford")
       which = "oxford";
     else if (a == "-h" || a == "--help") {
-      std::puts("usage: accuracy_bench [DATA_DIR] [--ipin|--oxford] [--only FILE-SUBSTRING]");
+      std::puts(
+          "usage: accuracy_bench [DATA_DIR] [--ipin|--oxford] [--realtime] [--only "
+          "FILE-SUBSTRING]");
       return 0;
     } else
       dir = a;
@@ -36,7 +41,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   int rc = 0;
-  if (which != "oxford") rc |= run_ipin_bench(dir, only);
+  if (which != "oxford") rc |= run_ipin_bench(dir, only, realtime);
   if (which != "ipin") rc |= run_oxford_bench(dir);
   return rc;
 }
