@@ -247,6 +247,11 @@ struct Engine::Impl {
       return;
     }
     last_pushed[s] = std::max(last_pushed[s], t);
+    if (config.time_ordered_input) {
+      processed_t = t;
+      process(s, {t, v});
+      return;
+    }
     queue[s].push_back({t, v});
     drain(false);
   }
@@ -288,19 +293,23 @@ struct Engine::Impl {
       const Sample smp = queue[best].front();
       queue[best].pop_front();
       processed_t = t;
-      switch (best) {
-        case kAccel:
-          on_accel(smp.t, smp.v);
-          break;
-        case kGyro:
-          on_gyro(smp.t, smp.v);
-          break;
-        case kMag:
-          on_mag(smp.t, smp.v);
-          break;
-        default:
-          break;
-      }
+      process(best, smp);
+    }
+  }
+
+  void process(int stream, const Sample& smp) {
+    switch (stream) {
+      case kAccel:
+        on_accel(smp.t, smp.v);
+        break;
+      case kGyro:
+        on_gyro(smp.t, smp.v);
+        break;
+      case kMag:
+        on_mag(smp.t, smp.v);
+        break;
+      default:
+        break;
     }
   }
 
@@ -761,7 +770,9 @@ void reanchor(Anchor& a, const std::vector<Step>& steps) {
 }  // namespace
 
 Reconstruction reconstruct(const Session& s, const EngineConfig& config, Mode mode) {
-  Engine engine(config);
+  EngineConfig ordered = config;
+  ordered.time_ordered_input = true;  // merged below
+  Engine engine(std::move(ordered));
   Reconstruction r;
   std::vector<HeadingRecord> records;
   // A k-way merge by time: the core sees the samples as a live device would have sent them.

@@ -39,6 +39,9 @@ struct EngineConfig {
   std::optional<double> declination_deg;
   std::optional<double> field_strength_ut, field_dip_deg;
   double max_stream_lag_s = 1.0;  // a stream this far behind the others is treated as stalled
+  // The caller merges the streams itself and pushes every sample in time order (as
+  // reconstruct() does): the core then needs no buffer to wait for the slower streams.
+  bool time_ordered_input = false;
 };
 
 // Where the traverse is tied to the Earth (seed §5: "the two start and end points that need

@@ -265,6 +265,20 @@ std::optional<IronCalibration> fit_sphere(std::span<const Vec3> samples,
 namespace {
 
 // Sectors per 15° latitude band (south to north): round(24·cos(band centre)).
+// Binning needs the direction to a fraction of a bin (10° and more), not to the last digit: a
+// rational approximation of atan2 (error below 0.3°) keeps the per-sample cost of the
+// collectors low.
+double coarse_atan2(double y, double x) {
+  const double ax = std::abs(x), ay = std::abs(y);
+  const double mx = std::max(ax, ay);
+  if (mx == 0) return 0;
+  const double a = std::min(ax, ay) / mx;      // [0, 1]
+  double r = a * (kPi / 4 + 0.273 * (1 - a));  // atan(a) to within 0.0038 rad
+  if (ay > ax) r = kPi / 2 - r;
+  if (x < 0) r = kPi - r;
+  return y < 0 ? -r : r;
+}
+
 constexpr std::array<int, MagCalibrationCollector::kBands> kSectors{3,  9,  15, 19, 22, 24,
                                                                     24, 22, 19, 15, 9,  3};
 constexpr std::array<int, MagCalibrationCollector::kBands + 1> kFirstBin = [] {
@@ -309,11 +323,17 @@ void accumulate(HorizontalField& mean, std::uint64_t& count, HorizontalField x,
 int MagCalibrationCollector::bin_of(Vec3 raw) const {
   const Vec3 u = raw - centre_;
   const double r = norm(u);
-  const double latitude = r > 0 ? std::asin(std::clamp(u.z / r, -1.0, 1.0)) : 0.0;
-  const int band =
-      std::clamp(static_cast<int>((latitude + kPi / 2) / (kPi / kBands)), 0, kBands - 1);
+  static const std::array<double, kBands + 1> edges = [] {
+    std::array<double, kBands + 1> e{};
+    for (int b = 0; b <= kBands; ++b)
+      e[static_cast<std::size_t>(b)] = std::sin(-kPi / 2 + b * kPi / kBands);
+    return e;
+  }();
+  const double sz = r > 0 ? u.z / r : 0.0;
+  int band = 0;
+  while (band < kBands - 1 && sz >= edges[static_cast<std::size_t>(band + 1)]) ++band;
   const int sectors = kSectors[static_cast<std::size_t>(band)];
-  const double longitude = std::atan2(u.y, u.x) + kPi;  // [0, 2π]
+  const double longitude = coarse_atan2(u.y, u.x) + kPi;  // [0, 2π]
   const int sector = std::clamp(static_cast<int>(longitude / (2 * kPi) * sectors), 0, sectors - 1);
   return kFirstBin[static_cast<std::size_t>(band)] + sector;
 }
@@ -384,7 +404,7 @@ std::optional<IronCalibration> MagCalibrationCollector::fit(std::optional<double
 }
 
 int HorizontalCalibrationCollector::bin_of(HorizontalField h) const {
-  const double angle = std::atan2(h.y - centre_.y, h.x - centre_.x) + kPi;  // [0, 2π]
+  const double angle = coarse_atan2(h.y - centre_.y, h.x - centre_.x) + kPi;  // [0, 2π]
   return std::clamp(static_cast<int>(angle / (2 * kPi) * kBins), 0, kBins - 1);
 }
 
