@@ -89,7 +89,7 @@ constexpr double kRateGateSigma = 3.0;
 // scale factor's uncertainty.
 constexpr double kTiltLeak = 0.05;
 constexpr double kSteadyTiltRateRadS = 0.3;
-constexpr int kRateLockoutSteps = 10;
+constexpr int kRateLockoutSteps = 50;  // ≈ 30 m of walking: a compass consistently off that long is rare
 constexpr double kReadingStepFactor = 0.85;
 constexpr double kScaleFactorSigma = 0.01;
 constexpr double kRateGateFloorDeg = 15.0;

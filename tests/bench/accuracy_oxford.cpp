@@ -7,6 +7,8 @@
 #include <string>
 
 #include "tests/bench/accuracy.hpp"
+
+#include "engine/engine.hpp"
 #include "tests/bench/oxford_trace.hpp"
 
 namespace {
@@ -41,8 +43,14 @@ int run_oxford_bench(const std::string& data_dir) {
   for (const auto& file : files) {
     try {
       const auto trace = traverse::testing::read_oxford_trace(file);
-      const auto steps = traverse::testing::detect_steps(trace);
-      const long n = static_cast<long>(steps.size());
+      // Through the whole engine, as `traverse reconstruct` would: an accelerometer-only session.
+      traverse::Session session;
+      session.accelerometer.t = trace.t;
+      session.accelerometer.x = trace.ax;
+      session.accelerometer.y = trace.ay;
+      session.accelerometer.z = trace.az;
+      const auto r = traverse::reconstruct(session, traverse::config_for(session));
+      const long n = static_cast<long>(r.steps.size());
       const double err = error_pct(n, trace.truth_steps);
       worst = std::max(worst, std::abs(err));
       std::printf("%-12s %6ld  %6ld %+7.2f%%", trace.name.c_str(), trace.truth_steps, n, err);
@@ -67,9 +75,3 @@ int run_oxford_bench(const std::string& data_dir) {
   std::printf("  %7.2f%%\n", worst);
   return 0;
 }
-
-#ifdef OXFORD_BENCH_MAIN
-int main(int argc, char** argv) {
-  return run_oxford_bench(argc > 1 ? argv[1] : "/work/shared/data");
-}
-#endif

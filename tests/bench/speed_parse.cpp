@@ -98,9 +98,3 @@ void run_parse_speed_bench() {
   std::snprintf(what, sizeof what, "parse getsensordata (%zu logs)", files);
   report(what, logs.size(), gsd_s);
 }
-
-#ifdef SPEED_PARSE_MAIN
-int main() {
-  run_parse_speed_bench();
-}
-#endif
