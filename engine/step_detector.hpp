@@ -22,7 +22,7 @@ namespace traverse {
 struct StepDetectorSettings {
   double rate_hz = 100.0;            // internal resampling grid
   double lowpass_hz = 2.5;           // the step fundamental (1–2.5 Hz) passes, jolts do not
-  double min_amplitude_mps2 = 0.6;   // peak-to-valley floor: sway and handling stay below it
+  double min_amplitude_mps2 = 1.2;   // peak-to-valley floor: sway, shuffling, handling stay below
   double amplitude_ratio = 0.35;     // a step reaches at least this share of recent steps
   double amplitude_tau_steps = 8.0;  // memory of the recent step amplitude, in steps
   double amplitude_memory_s = 5.0;   // after a walk, that memory fades with this time constant
