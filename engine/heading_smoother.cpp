@@ -23,12 +23,17 @@ void smooth_headings(std::vector<Step>& steps, const std::vector<HeadingRecord>&
   for (std::size_t k = n - 1; k-- > 0;) {
     const HeadingRecord& a = r[k];
     const HeadingRecord& nx = r[k + 1];
-    if (!a.valid || !nx.valid) {
+    // Where the chain is broken (no filter, or a singular prediction) the smoothed state starts
+    // again from the filtered one.
+    auto restart = [&] {
       so = a.o;
       sb = a.b;
       s_oo = a.p[0];
       s_ob = a.p[1];
       s_bb = a.p[2];
+    };
+    if (!a.valid || !nx.valid) {
+      restart();
     } else {
       const double dt = nx.dt;
       // P Fᵀ
@@ -38,11 +43,7 @@ void smooth_headings(std::vector<Step>& steps, const std::vector<HeadingRecord>&
       const double q00 = nx.p_pred[0], q01 = nx.p_pred[1], q11 = nx.p_pred[2];
       const double det = q00 * q11 - q01 * q01;
       if (!(det > 0)) {
-        so = a.o;
-        sb = a.b;
-        s_oo = a.p[0];
-        s_ob = a.p[1];
-        s_bb = a.p[2];
+        restart();
       } else {
         const double i00 = q11 / det, i01 = -q01 / det, i11 = q00 / det;
         const double c00 = pf00 * i00 + pf01 * i01, c01 = pf00 * i01 + pf01 * i11;

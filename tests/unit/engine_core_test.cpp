@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include "tests/unit/test_normal.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -15,21 +17,7 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 constexpr double kGait_hz = 1.8;
 
-// SplitMix64 and Box–Muller: deterministic sensor noise.
-struct Normal {
-  std::uint64_t state;
-  double uniform() {  // (0, 1]
-    std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    z ^= z >> 31;
-    return (static_cast<double>(z >> 11) + 1.0) / 9007199254740992.0;
-  }
-  double operator()() {
-    const double u1 = uniform(), u2 = uniform();
-    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2 * kPi * u2);
-  }
-};
+using traverse::testing::Normal;
 
 void push(Vec3Series& s, double t, Vec3 v) {
   s.t.push_back(t);

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include "tests/unit/test_normal.hpp"
+
 #include <cmath>
 #include <cstdint>
 #include <numbers>
@@ -72,31 +74,7 @@ TEST(TraverseLeg, AzimuthErrorGrowsAcrossTheLegWithItsLength) {
   EXPECT_NEAR(t.cov_en, 0.0, 1e-15);
 }
 
-// SplitMix64 and Box–Muller: a deterministic normal generator independent of the library.
-struct Normal {
-  std::uint64_t state;
-  double spare = 0;
-  bool has_spare = false;
-
-  double uniform() {  // (0, 1]
-    std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    z ^= z >> 31;
-    return (static_cast<double>(z >> 11) + 1.0) / 9007199254740992.0;
-  }
-  double operator()() {
-    if (has_spare) {
-      has_spare = false;
-      return spare;
-    }
-    const double r = std::sqrt(-2.0 * std::log(uniform()));
-    const double phi = 2 * kPi * uniform();
-    spare = r * std::sin(phi);
-    has_spare = true;
-    return r * std::cos(phi);
-  }
-};
+using traverse::testing::Normal;
 
 // Simulates `runs` noisy traverses over `legs` and compares the end point's sample mean and
 // covariance with the propagated ones.
