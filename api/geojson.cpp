@@ -164,6 +164,8 @@ void summary_properties(Out& o, const TrajectoryInfo& in) {
   o.raw("{");
   o.kv("method", s.mag_calibration);
   o.kv("orientation_coverage", s.mag_coverage);
+  o.kv("wmm_field_ut", s.wmm_field_ut);
+  o.kv("wmm_dip_deg", s.wmm_dip_deg);
   if (s.iron) {
     o.key("offset_ut");
     o.raw("[");

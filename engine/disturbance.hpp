@@ -7,23 +7,21 @@
 // and the comparison of compass and gyroscope turn rates (the heading filter's innovation, given
 // by the caller). Past a threshold the compass is not used until the field is stable again.
 //
-// The thresholds. The seed's "3 mT" cannot be meant literally (the Earth's field is ~0.05 mT).
-// Indoors the field's strength itself is not the World Magnetic Model's (steel structures give
-// anything from 20 to 60 µT), so we test its stability, not its value: an RMS about the mean
-// above 5 µT over three steps. Why: a clean field seen by a phone carried by a walking person
-// varies by ~1–3 µT (noise, attitude errors while walking, calibration residuals), so a lower
-// threshold declares most of an indoor walk disturbed and leaves the gyroscope alone for minutes;
-// what passes the test unseen (a source of a few µT turns a ~20 µT horizontal field by up to
-// ~10–15°) is caught by the gyroscope comparison or averaged out by the heading filter, which
-// weighs one step's compass at only 15°. The dip is tested alike (5° RMS: the attitude from
-// gravity on a walking person is good to a few degrees). Values checked on the IPIN 2023
-// recordings (a museum of heavy machinery) at 2, 3, 5 µT and 3, 5, 8°: 5 µT and 5° did best.
+// The thresholds. The seed's "3 mT" cannot be meant literally (the Earth's field is ~0.05 mT);
+// we read it as 3 µT. Indoors the field's strength itself is not the World Magnetic Model's
+// (steel structures give anything from 20 to 60 µT), so its stability is tested, not its value:
+// an RMS about the mean above 3 µT over three steps. A 3 µT source at the worst angle turns a
+// horizontal field of ~20 µT by ~9°; smaller, slower perturbations are caught by the gyroscope
+// comparison or averaged out by the heading filter, which weighs one step's compass at only 15°.
+// The dip is tested alike (5° RMS: the attitude from gravity on a walking person is good to a
+// few degrees). On the IPIN 2023 recordings (a museum of heavy machinery) the result hardly
+// moves for strength thresholds from 3 to 8 µT; dip thresholds below 4° or above 7° do worse.
 #include <array>
 
 namespace traverse {
 
 struct DisturbanceSettings {
-  double magnitude_rms_ut = 5.0;
+  double magnitude_rms_ut = 3.0;
   double dip_rms_deg = 5.0;
   int window_steps = 3;            // the seed's "during three steps"
   int clean_steps_to_recover = 2;  // stable again for this many steps before trusting

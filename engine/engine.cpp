@@ -89,7 +89,8 @@ constexpr double kRateGateSigma = 3.0;
 // scale factor's uncertainty.
 constexpr double kTiltLeak = 0.05;
 constexpr double kSteadyTiltRateRadS = 0.3;
-constexpr int kRateLockoutSteps = 50;  // ≈ 30 m of walking: a compass consistently off that long is rare
+constexpr int kRateLockoutSteps =
+    50;  // ≈ 30 m of walking: a compass consistently off that long is rare
 constexpr double kReadingStepFactor = 0.85;
 constexpr double kScaleFactorSigma = 0.01;
 constexpr double kRateGateFloorDeg = 15.0;
@@ -421,9 +422,9 @@ struct Engine::Impl {
     const double cov = iron_collector.coverage();
     if (!iron || (iron->model == IronModel::sphere && cov > fitted_coverage + 0.05) ||
         (iron->model == IronModel::ellipsoid && cov > fitted_coverage + 0.1)) {
-      std::optional<double> f;
-      if (config.field_strength_ut) f = *config.field_strength_ut;
-      if (auto fit = iron_collector.fit(f)) {
+      // The sphere's radius is fitted, not taken from the World Magnetic Model: indoors the
+      // field's strength is rarely the Earth's, and the disturbance tests want real µT.
+      if (auto fit = iron_collector.fit()) {
         iron = fit;
         fitted_coverage = cov;
       }
@@ -688,6 +689,8 @@ struct Engine::Impl {
                         : horizontal ? "horizontal"
                                      : "none";
     s.mag_coverage = iron_collector.coverage();
+    s.wmm_field_ut = config.field_strength_ut.value_or(kNaN);
+    s.wmm_dip_deg = config.field_dip_deg.value_or(kNaN);
     s.declination_deg = declination_rad / kDeg;
     s.misalignment_deg = misalignment_rad / kDeg;
     if (const auto m = misalignment.estimate_rad()) s.misalignment_estimate_deg = *m / kDeg;

@@ -37,7 +37,7 @@ struct EngineConfig {
   // The Earth's field where the walk is, from the World Magnetic Model (resolved by the caller:
   // the core does no geodesy). The stored calibration's declination overrides this one.
   std::optional<double> declination_deg;
-  std::optional<double> field_strength_ut, field_dip_deg;
+  std::optional<double> field_strength_ut, field_dip_deg;  // reported beside the fitted field
   double max_stream_lag_s = 1.0;  // a stream this far behind the others is treated as stalled
   // The caller merges the streams itself and pushes every sample in time order (as
   // reconstruct() does): the core then needs no buffer to wait for the slower streams.
@@ -73,7 +73,8 @@ struct EngineSummary {
   std::string mag_calibration = "none";  // "ellipsoid", "sphere", "horizontal", "stored", "none"
   std::optional<IronCalibration> iron;
   std::optional<HorizontalCalibration> horizontal;
-  double mag_coverage = 0;  // solid-angle fraction seen by the 3-D collector
+  double mag_coverage = 0;                         // solid-angle fraction seen by the 3-D collector
+  double wmm_field_ut = kNaN, wmm_dip_deg = kNaN;  // the Earth's field there, for comparison
   double declination_deg = 0;
   std::string declination_source = "none";   // "stored", "wmm", "none"
   double misalignment_deg = 0;               // applied to the walking direction
