@@ -14,6 +14,25 @@ Attitude attitude_from_gravity(Vec3 f_body) {
           std::atan2(-f_body.y, -f_body.z)};
 }
 
+AttitudeTrig attitude_trig_from_gravity(Vec3 f) {
+  // f = g·(sinϕ, −cosϕ·sinθ, −cosϕ·cosθ): cosϕ ≥ 0 as atan2 above makes it.
+  const double yz = std::sqrt(f.y * f.y + f.z * f.z);
+  const double g = std::sqrt(f.x * f.x + yz * yz);
+  if (!(g > 0)) return {};
+  AttitudeTrig t;
+  t.sin_pitch = f.x / g;
+  t.cos_pitch = yz / g;
+  if (yz > 0) {
+    t.sin_roll = -f.y / yz;
+    t.cos_roll = -f.z / yz;
+  }
+  return t;
+}
+
+Attitude AttitudeTrig::angles() const {
+  return {std::atan2(sin_pitch, cos_pitch), std::atan2(sin_roll, cos_roll)};
+}
+
 namespace {
 
 Vec3 parse_axis(std::string_view axis) {

@@ -20,6 +20,14 @@ struct Attitude {
 // −cosϕ·cosθ).
 Attitude attitude_from_gravity(Vec3 f_body);
 
+// The same attitude as the sines and cosines Eq. 1 uses, read straight off the gravity vector
+// (no angle in between: the per-sample path of the compass needs no trigonometry).
+struct AttitudeTrig {
+  double sin_pitch = 0, cos_pitch = 1, sin_roll = 0, cos_roll = 1;
+  Attitude angles() const;
+};
+AttitudeTrig attitude_trig_from_gravity(Vec3 f_body);
+
 // A signed permutation of the device axes: each body axis is a ± device axis.
 struct BodyFrame {
   Vec3 x_axis{0, 1, 0};  // body axes expressed in device coordinates

@@ -6,8 +6,12 @@
 namespace traverse {
 
 Vec3 level(Vec3 b, Attitude a) {
-  const double cp = std::cos(a.pitch), sp = std::sin(a.pitch);
-  const double cr = std::cos(a.roll), sr = std::sin(a.roll);
+  return level(
+      b, AttitudeTrig{std::sin(a.pitch), std::cos(a.pitch), std::sin(a.roll), std::cos(a.roll)});
+}
+
+Vec3 level(Vec3 b, const AttitudeTrig& t) {
+  const double cp = t.cos_pitch, sp = t.sin_pitch, cr = t.cos_roll, sr = t.sin_roll;
   // Rx(θ) first (undo the roll), then Ry(ϕ) (undo the pitch).
   const double y = b.y * cr - b.z * sr;
   const double z_rolled = b.y * sr + b.z * cr;
@@ -26,7 +30,10 @@ double magnetic_azimuth(HorizontalField h) {
 }
 
 double magnetic_dip(Vec3 b_body, Attitude a) {
-  const Vec3 h = level(b_body, a);
+  return dip_of(level(b_body, a));
+}
+
+double dip_of(Vec3 h) {
   return std::atan2(h.z, std::sqrt(h.x * h.x + h.y * h.y));
 }
 

@@ -17,15 +17,20 @@ struct HorizontalField {  // the levelled field's horizontal components, µT
 
 // The whole levelled field: x, y are Eq. 1; z is the vertical (down) component.
 Vec3 level(Vec3 b_body, Attitude a);
+Vec3 level(Vec3 b_body, const AttitudeTrig& t);
 
 // Eq. 1: Hx = bx·cosϕ + by·sinθ·sinϕ + bz·cosθ·sinϕ, Hy = by·cosθ − bz·sinθ.
 HorizontalField tilt_compensate(Vec3 b_body, Attitude a);
+inline HorizontalField horizontal_of(Vec3 levelled) {
+  return {levelled.x, levelled.y};
+}
 
 // Eq. 2: α = arctan(−Hy / Hx), quadrant resolved, rad in [0, 2π), clockwise from magnetic north.
 double magnetic_azimuth(HorizontalField h);
 
 // The dip δ (inclination, positive downwards) seen by the sensor, rad: atan(Hz / |H|).
 double magnetic_dip(Vec3 b_body, Attitude a);
+double dip_of(Vec3 levelled);
 
 // Eq. 4, the first-order azimuth error (rad) when the attitude used for tilt compensation is
 // wrong by d_roll = Δθ and d_pitch = Δϕ (estimate minus truth, rad), at azimuth α and dip δ:

@@ -153,6 +153,20 @@ struct Engine::Impl {
   double cos_offset = 1, sin_offset = 0;  // of the declination
   double compass_sigma = 0;
   double psi_gyro = 0, t_gyro = kNaN, t_accel = kNaN;
+  double cos_psi_gyro = 1, sin_psi_gyro = 0;  // of psi_gyro, kept by small rotations
+  unsigned psi_turns = 0;
+
+  void turn_unit_vector(double d) {
+    if ((++psi_turns & 63) == 0) {  // re-synchronised now and then: no drift accumulates
+      cos_psi_gyro = std::cos(psi_gyro);
+      sin_psi_gyro = std::sin(psi_gyro);
+      return;
+    }
+    const double c = 1 - 0.5 * d * d;  // cos and sin of a small angle to second order
+    const double c2 = cos_psi_gyro * c - sin_psi_gyro * d;
+    sin_psi_gyro = sin_psi_gyro * c + cos_psi_gyro * d;
+    cos_psi_gyro = c2;
+  }
   double tilt_rotation_rad = 0, vertical_rotation_rad = 0;  // since the last step
   double tilt_rate_rad_s = 0;  // rotation about horizontal axes, smoothed over ½ s
   double declination_rad = 0, misalignment_rad = 0;
@@ -346,6 +360,7 @@ struct Engine::Impl {
       if (dt > 0 && dt < 0.5 && gravity.initialised) {
         const double vertical = dot(wc, gravity.up);
         psi_gyro -= vertical * dt;
+        turn_unit_vector(-vertical * dt);
         // Rotation about horizontal axes leaks into ψ_g through the up vector's error; turns
         // about the vertical carry the scale factor's error (seed §4.2: ~1 %).
         const double across = norm(wc - vertical * gravity.up);
@@ -378,9 +393,10 @@ struct Engine::Impl {
       maybe_fit(t);
     }
     const Vec3 m = iron ? iron->apply(raw) : raw;
-    const Attitude att = attitude_from_gravity(body->to_body(kGravity * gravity.up));
+    const AttitudeTrig att = attitude_trig_from_gravity(body->to_body(gravity.up));
     const Vec3 mb = body->to_body(m);
-    HorizontalField h = tilt_compensate(mb, att);
+    const Vec3 levelled = level(mb, att);  // Eq. 1 (its z: the vertical component)
+    HorizontalField h = horizontal_of(levelled);
     if (!iron) {
       // The 4-parameter model holds for a unit whose attitude stays put (seed §3: worn vertical
       // at the belt) while it turns about the vertical: samples taken while the device is being
@@ -390,7 +406,7 @@ struct Engine::Impl {
     }
     HistoryEntry e{t, psi_gyro};
     e.compass = true;
-    const double dip = magnetic_dip(mb, att);
+    const double dip = dip_of(levelled);
     // Eq. 2 as a unit vector (cos α, sin α) = (Hx, −Hy)/H: the step's mean azimuth is taken on
     // the circle, so no angle is needed per sample. Turned by the declination and misalignment,
     // then by −ψ_g.
@@ -398,7 +414,7 @@ struct Engine::Impl {
     if (!(hn > 0)) return;
     const double ca = h.x / hn, sa_ = -h.y / hn;
     const double c1 = ca * cos_offset - sa_ * sin_offset, s1 = sa_ * cos_offset + ca * sin_offset;
-    const double cg = std::cos(psi_gyro), sg = std::sin(psi_gyro);
+    const double cg = cos_psi_gyro, sg = sin_psi_gyro;
     e.rc = c1 * cg + s1 * sg;
     e.rs = s1 * cg - c1 * sg;
     if (collect) {
@@ -408,7 +424,7 @@ struct Engine::Impl {
           (gravity.gyro_seen ? kAttitudeSigmaWithGyroDeg : kAttitudeSigmaAccelOnlyDeg) * kDeg;
       const double floor =
           (calibrated ? kCompassSigmaCalibratedDeg : kCompassSigmaUncalibratedDeg) * kDeg;
-      compass_sigma = std::hypot(azimuth_sigma(sa, sa, alpha, dip, att.pitch), floor);
+      compass_sigma = std::hypot(azimuth_sigma(sa, sa, alpha, dip, att.angles().pitch), floor);
     }
     e.sigma_compass = compass_sigma;
     e.dip_deg = dip / kDeg;
