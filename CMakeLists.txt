@@ -5,6 +5,8 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# Release builds inline across translation units (the engine's hot path spans several files).
+set(CMAKE_INTERPROCEDURAL_OPTIMIZATION_RELEASE ON)
 
 option(TRAVERSE_TESTS "Build the tests" ON)
 option(TRAVERSE_BENCH "Build the benchmarks" ON)
@@ -18,6 +20,9 @@ find_package(simdjson REQUIRED CONFIG)
 add_library(traverse_warnings INTERFACE)
 target_compile_options(traverse_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
                        -Wnon-virtual-dtor -Wconversion-null -Werror)
+# GCC 12's link-time optimiser reports a false -Wstringop-overflow inside libstdc++'s
+# char_traits (GCC bug 105651); the same code compiles clean without LTO.
+target_link_options(traverse_warnings INTERFACE $<$<CONFIG:Release>:-Wno-stringop-overflow>)
 
 # Every folder builds one library; sources are globbed so adding a file needs no CMake edit.
 function(traverse_library name dir)

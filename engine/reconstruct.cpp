@@ -1,0 +1,95 @@
+// A whole session through the incremental core: the samples merged in time order, as a live
+// device would have sent them, then (post mode) the headings smoothed with the whole walk.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "engine/engine.hpp"
+#include "engine/heading_smoother.hpp"
+
+namespace traverse {
+
+EngineConfig config_for(const Session& s) {
+  EngineConfig c;
+  c.device = s.device;
+  c.subject = s.subject;
+  c.calibration = s.calibration;
+  c.control_points = s.control_points;
+  c.t0_unix = s.t0_unix;
+  return c;
+}
+
+namespace {
+
+// After post-processing moved the summits, the traverse coordinates at the anchor's time move too.
+void reanchor(Anchor& a, const std::vector<Step>& steps) {
+  if (a.kind == Anchor::Kind::none) return;
+  a.e_m = a.n_m = a.var_e = a.var_n = a.cov_en = 0;
+  for (const auto& s : steps) {
+    if (s.t > a.t) break;
+    a.e_m = s.e_m;
+    a.n_m = s.n_m;
+    a.var_e = s.var_e;
+    a.var_n = s.var_n;
+    a.cov_en = s.cov_en;
+  }
+}
+
+}  // namespace
+
+Reconstruction reconstruct(const Session& s, const EngineConfig& config, Mode mode) {
+  EngineConfig ordered = config;
+  ordered.time_ordered_input = true;  // merged below
+  Engine engine(std::move(ordered));
+  Reconstruction r;
+  std::vector<HeadingRecord> records;
+  // A k-way merge by time: the core sees the samples as a live device would have sent them.
+  std::size_t ia = 0, ig = 0, im = 0, ip = 0, in = 0, fed = 0;
+  const auto& a = s.accelerometer;
+  const auto& g = s.gyroscope;
+  const auto& m = s.magnetometer;
+  const auto& p = s.barometer;
+  const auto& n = s.gnss;
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  // A non-finite time sorts first, so that the validator sees (and reports) it at once.
+  auto at = [](const std::vector<double>& t, std::size_t i) {
+    return i >= t.size() ? kInf : std::isfinite(t[i]) ? t[i] : -kInf;
+  };
+  while (true) {
+    const double ta = at(a.t, ia), tg = at(g.t, ig), tm = at(m.t, im), tp = at(p.t, ip),
+                 tn = at(n.t, in);
+    const double tmin = std::min({ta, tg, tm, tp, tn});
+    if (tmin == kInf) break;
+    if (ta == tmin) {
+      engine.push_accelerometer(a.t[ia], a.x[ia], a.y[ia], a.z[ia]);
+      ++ia;
+    } else if (tg == tmin) {
+      engine.push_gyroscope(g.t[ig], g.x[ig], g.y[ig], g.z[ig]);
+      ++ig;
+    } else if (tm == tmin) {
+      engine.push_magnetometer(m.t[im], m.x[im], m.y[im], m.z[im]);
+      ++im;
+    } else if (tp == tmin) {
+      engine.push_pressure(p.t[ip], p.pressure_hpa[ip]);
+      ++ip;
+    } else {
+      engine.push_gnss({n.t[in], n.lat[in], n.lon[in], n.alt[in], n.h_acc_m[in]});
+      ++in;
+    }
+    if ((++fed & 4095) == 0) {
+      auto st = engine.take_steps(&records);
+      r.steps.insert(r.steps.end(), st.begin(), st.end());
+    }
+  }
+  engine.finish();
+  auto st = engine.take_steps(&records);
+  r.steps.insert(r.steps.end(), st.begin(), st.end());
+  r.summary = engine.summary();
+  if (mode == Mode::post) {
+    smooth_headings(r.steps, records);
+    reanchor(r.summary.anchor, r.steps);
+  }
+  return r;
+}
+
+}  // namespace traverse
