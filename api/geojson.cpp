@@ -83,6 +83,23 @@ struct Out {
     raw(v ? "true" : "false");
     s.push_back(',');
   }
+  void open(std::string_view k) {  // "k":{
+    key(k);
+    s.push_back('{');
+  }
+  void end() {  // closes an object opened with open(), and separates it from what follows
+    close('}');
+    s.push_back(',');
+  }
+  void array(std::string_view k, const double* v, int n) {
+    key(k);
+    s.push_back('[');
+    for (int i = 0; i < n; ++i) {
+      if (i) s.push_back(',');
+      num(v[i]);
+    }
+    s.append("],");
+  }
   void close(char c) {  // replaces a trailing comma
     if (!s.empty() && s.back() == ',')
       s.back() = c;
@@ -98,17 +115,6 @@ void coords(Out& o, const geo::PlacedPoint& p, bool geographic) {
   o.raw(",");
   o.fixed(p.y, geographic ? 9 : 4);
   o.raw("]");
-}
-
-void array3(Out& o, std::string_view k, Vec3 v) {
-  o.key(k);
-  o.raw("[");
-  o.num(v.x);
-  o.raw(",");
-  o.num(v.y);
-  o.raw(",");
-  o.num(v.z);
-  o.raw("],");
 }
 
 void summary_properties(Out& o, const TrajectoryInfo& in) {
@@ -130,15 +136,12 @@ void summary_properties(Out& o, const TrajectoryInfo& in) {
     o.kv("end_time", format_iso8601_utc(*ses.t0_unix + s.t_last));
   }
   o.kv("disturbed_steps", s.disturbed_steps);
-  o.key("steps_by_azimuth_source");
-  o.raw("{");
+  o.open("steps_by_azimuth_source");
   for (int i = 0; i < 4; ++i) o.kv(to_string(static_cast<AzimuthSource>(i)), s.steps_by_source[i]);
-  o.close('}');
-  o.raw(",");
+  o.end();
   o.kvb("georeferenced", in.placement->georeferenced);
   o.kv("crs", in.placement->crs);
-  o.key("start");
-  o.raw("{");
+  o.open("start");
   o.kv("kind", to_string(s.anchor.kind));
   if (s.anchor.kind != Anchor::Kind::none) {
     o.kv("name", s.anchor.name);
@@ -147,42 +150,24 @@ void summary_properties(Out& o, const TrajectoryInfo& in) {
     o.kv("lon", s.anchor.lon);
     o.kv("sigma_m", s.anchor.sigma_m);
   }
-  o.close('}');
-  o.raw(",");
+  o.end();
 
-  o.key("calibration");
-  o.raw("{");
-  o.key("gyro_bias");
-  o.raw("{");
+  o.open("calibration");
+  o.open("gyro_bias");
   o.kv("source", s.gyro_bias_source);
-  array3(o, "rad_s", s.gyro_bias_rad_s);
+  const double bias[3] = {s.gyro_bias_rad_s.x, s.gyro_bias_rad_s.y, s.gyro_bias_rad_s.z};
+  o.array("rad_s", bias, 3);
   o.kv("still_periods", s.still_periods);
   o.kv("residual_vertical_deg_s", s.heading_bias_residual_deg_s);
-  o.close('}');
-  o.raw(",");
-  o.key("magnetometer");
-  o.raw("{");
+  o.end();
+  o.open("magnetometer");
   o.kv("method", s.mag_calibration);
   o.kv("orientation_coverage", s.mag_coverage);
   o.kv("wmm_field_ut", s.wmm_field_ut);
   o.kv("wmm_dip_deg", s.wmm_dip_deg);
   if (s.iron) {
-    o.key("offset_ut");
-    o.raw("[");
-    for (int i = 0; i < 3; ++i) {
-      o.num(s.iron->offset[i]);
-      o.raw(",");
-    }
-    o.close(']');
-    o.raw(",");
-    o.key("soft_iron");
-    o.raw("[");
-    for (int i = 0; i < 9; ++i) {
-      o.num(s.iron->soft[i]);
-      o.raw(",");
-    }
-    o.close(']');
-    o.raw(",");
+    o.array("offset_ut", s.iron->offset.data(), 3);
+    o.array("soft_iron", s.iron->soft.data(), 9);
     o.kv("field_ut", s.iron->field_ut);
     o.kv("residual_ut", s.iron->residual_ut);
   }
@@ -192,31 +177,24 @@ void summary_properties(Out& o, const TrajectoryInfo& in) {
     o.kv("x0_ut", s.horizontal->x0);
     o.kv("y0_ut", s.horizontal->y0);
   }
-  o.close('}');
-  o.raw(",");
-  o.key("declination");
-  o.raw("{");
+  o.end();
+  o.open("declination");
   o.kv("deg", s.declination_deg);
   o.kv("source", s.declination_source);
-  o.close('}');
-  o.raw(",");
-  o.key("misalignment");
-  o.raw("{");
+  o.end();
+  o.open("misalignment");
   o.kv("deg", s.misalignment_deg);
   o.kv("source", s.misalignment_source);
   o.kv("estimate_deg", s.misalignment_estimate_deg);
   o.kv("axis_ratio", s.misalignment_axis_ratio);
-  o.close('}');
-  o.raw(",");
-  o.key("step_model");
-  o.raw("{");
+  o.end();
+  o.open("step_model");
   o.kv("a_m", s.step_model.a_m);
   o.kv("b_m_per_hz", s.step_model.b_m_per_hz);
   o.kv("sigma_k", s.step_model.sigma_k);
   o.kv("source", s.step_model_source);
   o.close('}');
-  o.close('}');
-  o.raw(",");
+  o.end();
 
   o.key("issues");
   o.raw("[");

@@ -76,14 +76,16 @@ int reconstruct_main(const Args& args) {
       } else if (take_option(args, i, "--step-model", value)) {
         const auto comma = value.find(',');
         if (comma == std::string::npos)
-          throw std::invalid_argument("--step-model: expected A,B (metres, metres per Hz), found '" +
-                                      value + "'");
+          throw std::invalid_argument(
+              "--step-model: expected A,B (metres, metres per Hz), found '" + value + "'");
         StepModel m = seed_step_model(kNaN, kNaN);  // keeps the seeded scatter
         m.a_m = parse_number("--step-model A", value.substr(0, comma));
         m.b_m_per_hz = parse_number("--step-model B", value.substr(comma + 1));
         if (!(m.a_m + 1.8 * m.b_m_per_hz > 0.2 && m.a_m + 1.8 * m.b_m_per_hz < 1.5))
-          throw std::invalid_argument("--step-model: A + 1.8 B (the step at 1.8 Hz) must be between "
-                                      "0.2 and 1.5 m, found " + value);
+          throw std::invalid_argument(
+              "--step-model: A + 1.8 B (the step at 1.8 Hz) must be between "
+              "0.2 and 1.5 m, found " +
+              value);
         step_model = m;
       } else if (take_option(args, i, "--crs", value)) {
         crs = value;

@@ -318,6 +318,22 @@ void accumulate(HorizontalField& mean, std::uint64_t& count, HorizontalField x,
   mean = {mean.x + w * (x.x - mean.x), mean.y + w * (x.y - mean.y)};
 }
 
+// Moves every cell's mean into the cell it falls in now (after the centre moved); returns the
+// number of occupied cells.
+template <class Bins, class BinOf>
+int rebin_cells(Bins& bins, BinOf bin_of) {
+  const Bins old = bins;
+  bins = {};
+  int occupied = 0;
+  for (const auto& b : old) {
+    if (b.count == 0) continue;
+    auto& target = bins[static_cast<std::size_t>(bin_of(b.mean))];
+    if (target.count == 0) ++occupied;
+    accumulate(target.mean, target.count, b.mean, b.count);
+  }
+  return occupied;
+}
+
 }  // namespace
 
 int MagCalibrationCollector::bin_of(Vec3 raw) const {
@@ -364,16 +380,8 @@ void MagCalibrationCollector::recentre() {
   const Vec3 offset{cal->offset[0], cal->offset[1], cal->offset[2]};
   // Re-binning merges cells, so move only for a shift worth a good part of a cell.
   if (norm(offset - centre_) <= 0.05 * cal->field_ut) return;
-  const std::array<Bin, kBins> old = bins_;
-  bins_ = {};
   centre_ = offset;
-  occupied_ = 0;
-  for (const Bin& b : old) {
-    if (b.count == 0) continue;
-    Bin& target = bins_[static_cast<std::size_t>(bin_of(b.mean))];
-    if (target.count == 0) ++occupied_;
-    accumulate(target.mean, target.count, b.mean, b.count);
-  }
+  occupied_ = rebin_cells(bins_, [this](auto v) { return bin_of(v); });
 }
 
 double MagCalibrationCollector::coverage() const {
@@ -446,16 +454,8 @@ void HorizontalCalibrationCollector::recentre() {
 }
 
 void HorizontalCalibrationCollector::rebin(HorizontalField centre) {
-  const std::array<Bin, kBins> old = bins_;
-  bins_ = {};
   centre_ = centre;
-  occupied_ = 0;
-  for (const Bin& b : old) {
-    if (b.count == 0) continue;
-    Bin& target = bins_[static_cast<std::size_t>(bin_of(b.mean))];
-    if (target.count == 0) ++occupied_;
-    accumulate(target.mean, target.count, b.mean, b.count);
-  }
+  occupied_ = rebin_cells(bins_, [this](auto v) { return bin_of(v); });
 }
 
 std::optional<HorizontalCalibration> HorizontalCalibrationCollector::fit(
