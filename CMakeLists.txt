@@ -47,7 +47,7 @@ traverse_library(traverse_api api)
 target_link_libraries(traverse_api PUBLIC traverse_engine traverse_geo PRIVATE nlohmann_json::nlohmann_json simdjson::simdjson)
 
 traverse_library(traverse_sim sim)
-target_link_libraries(traverse_sim PUBLIC traverse_engine)
+target_link_libraries(traverse_sim PUBLIC traverse_engine PRIVATE traverse_api)
 
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(traverse ${cli_srcs})

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "api/json_writer.hpp"
 #include "api/native_session.hpp"
 #include "api/utc_time.hpp"
 
@@ -28,29 +29,10 @@ class Writer {
     if (!std::isfinite(d))
       throw std::invalid_argument(std::string(path) + ": " + (std::isnan(d) ? "NaN" : "infinity") +
                                   " cannot be written (JSON numbers are finite)");
-    char buf[kMaxNumber + 8];
-    const auto r = std::to_chars(buf, buf + sizeof buf, d);
-    out.append(buf, r.ptr);
+    JsonWriter::append_number(out, d);
   }
 
-  void string(std::string_view s) {
-    out += '"';
-    for (const char ch : s) {
-      const auto c = static_cast<unsigned char>(ch);
-      if (c == '"' || c == '\\') {
-        out += '\\';
-        out += ch;
-      } else if (c < 0x20) {
-        static constexpr char kHex[] = "0123456789abcdef";
-        out += "\\u00";
-        out += kHex[c >> 4];
-        out += kHex[c & 15];
-      } else {
-        out += ch;
-      }
-    }
-    out += '"';
-  }
+  void string(std::string_view s) { JsonWriter::append_string(out, s); }
 
   void member(std::string_view key) {
     string(key);

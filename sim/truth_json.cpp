@@ -1,134 +1,36 @@
-#include <charconv>
-#include <cmath>
-#include <cstdio>
-
+#include "api/json_writer.hpp"
 #include "sim/simulator.hpp"
 
 namespace traverse::sim {
 
 namespace {
 
-// A JSON writer just big enough for the truth: objects, arrays of numbers, strings.
-class Writer {
- public:
-  void number(double v) {
-    if (!std::isfinite(v)) {
-      out_ += "null";
-      return;
-    }
-    char buffer[32];
-    const auto r = std::to_chars(buffer, buffer + sizeof buffer, v);  // shortest round trip
-    out_.append(buffer, r.ptr);
-  }
+using api::JsonWriter;
 
-  void string(std::string_view s) {
-    out_ += '"';
-    for (const char c : s) {
-      switch (c) {
-        case '"':
-          out_ += "\\\"";
-          break;
-        case '\\':
-          out_ += "\\\\";
-          break;
-        case '\n':
-          out_ += "\\n";
-          break;
-        case '\t':
-          out_ += "\\t";
-          break;
-        case '\r':
-          out_ += "\\r";
-          break;
-        default:
-          if (static_cast<unsigned char>(c) < 0x20) {
-            char u[8];
-            std::snprintf(u, sizeof u, "\\u%04x", static_cast<unsigned>(c));
-            out_ += u;
-          } else {
-            out_ += c;
-          }
-      }
-    }
-    out_ += '"';
-  }
+template <class Items, class Get>
+void column(JsonWriter& w, std::string_view k, const Items& items, Get get) {
+  w.key(k);
+  w.open('[');
+  for (const auto& item : items) w.value(get(item));
+  w.close(']');
+}
 
-  void key(std::string_view k) {
-    separator();
-    string(k);
-    out_ += ':';
-    fresh_ = true;
+void intervals(JsonWriter& w, std::string_view k, const Intervals& v) {
+  w.key(k);
+  w.open('[');
+  for (const auto& [a, b] : v) {
+    w.open('[');
+    w.value(a);
+    w.value(b);
+    w.close(']');
   }
-
-  void open(char bracket) {
-    separator();
-    out_ += bracket;
-    fresh_ = true;
-  }
-  void close(char bracket) {
-    out_ += bracket;
-    fresh_ = false;
-  }
-
-  void field(std::string_view k, double v) {
-    key(k);
-    value(v);
-  }
-  void field(std::string_view k, std::string_view v) {
-    key(k);
-    separator();
-    string(v);
-  }
-  void value(double v) {
-    separator();
-    number(v);
-  }
-
-  template <class Range>
-  void numbers(std::string_view k, const Range& values) {
-    key(k);
-    open('[');
-    for (const double v : values) value(v);
-    close(']');
-  }
-
-  template <class Items, class Get>
-  void column(std::string_view k, const Items& items, Get get) {
-    key(k);
-    open('[');
-    for (const auto& item : items) value(get(item));
-    close(']');
-  }
-
-  void intervals(std::string_view k, const Intervals& v) {
-    key(k);
-    open('[');
-    for (const auto& [a, b] : v) {
-      open('[');
-      value(a);
-      value(b);
-      close(']');
-    }
-    close(']');
-  }
-
-  std::string take() { return std::move(out_); }
-
- private:
-  // A comma before every element but the first of its container and the value after a key.
-  void separator() {
-    if (!fresh_) out_ += ',';
-    fresh_ = false;
-  }
-
-  std::string out_;
-  bool fresh_ = true;
-};
+  w.close(']');
+}
 
 }  // namespace
 
 std::string truth_to_json(const Truth& t) {
-  Writer w;
+  JsonWriter w;
   w.open('{');
   w.field("scenario", t.scenario);
   w.field("lat0", t.lat0);
@@ -156,25 +58,25 @@ std::string truth_to_json(const Truth& t) {
   w.numbers("accel_bias_m_s2", t.accel_bias_m_s2);
   w.numbers("hard_iron_ut", t.hard_iron_ut);
   w.numbers("soft_iron", t.soft_iron);
-  w.intervals("disturbed", t.disturbed);
-  w.intervals("gnss_outages", t.gnss_outages);
-  w.intervals("still", t.still);
+  intervals(w, "disturbed", t.disturbed);
+  intervals(w, "gnss_outages", t.gnss_outages);
+  intervals(w, "still", t.still);
   w.key("steps");  // columnar, like the session streams
   w.open('{');
-  w.column("t", t.steps, [](const TruthStep& s) { return s.t; });
-  w.column("e_m", t.steps, [](const TruthStep& s) { return s.e_m; });
-  w.column("n_m", t.steps, [](const TruthStep& s) { return s.n_m; });
-  w.column("length_m", t.steps, [](const TruthStep& s) { return s.length_m; });
-  w.column("azimuth_deg", t.steps, [](const TruthStep& s) { return s.azimuth_deg; });
-  w.column("frequency_hz", t.steps, [](const TruthStep& s) { return s.frequency_hz; });
+  column(w, "t", t.steps, [](const TruthStep& s) { return s.t; });
+  column(w, "e_m", t.steps, [](const TruthStep& s) { return s.e_m; });
+  column(w, "n_m", t.steps, [](const TruthStep& s) { return s.n_m; });
+  column(w, "length_m", t.steps, [](const TruthStep& s) { return s.length_m; });
+  column(w, "azimuth_deg", t.steps, [](const TruthStep& s) { return s.azimuth_deg; });
+  column(w, "frequency_hz", t.steps, [](const TruthStep& s) { return s.frequency_hz; });
   w.close('}');
   w.key("path");
   w.open('{');
-  w.column("t", t.path, [](const TruthSample& s) { return s.t; });
-  w.column("e_m", t.path, [](const TruthSample& s) { return s.e_m; });
-  w.column("n_m", t.path, [](const TruthSample& s) { return s.n_m; });
-  w.column("u_m", t.path, [](const TruthSample& s) { return s.u_m; });
-  w.column("heading_deg", t.path, [](const TruthSample& s) { return s.heading_deg; });
+  column(w, "t", t.path, [](const TruthSample& s) { return s.t; });
+  column(w, "e_m", t.path, [](const TruthSample& s) { return s.e_m; });
+  column(w, "n_m", t.path, [](const TruthSample& s) { return s.n_m; });
+  column(w, "u_m", t.path, [](const TruthSample& s) { return s.u_m; });
+  column(w, "heading_deg", t.path, [](const TruthSample& s) { return s.heading_deg; });
   w.close('}');
   w.close('}');
   return w.take();
