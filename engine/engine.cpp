@@ -560,11 +560,7 @@ struct Engine::Impl {
     s.sigma_azimuth_deg = sigma / kDeg;
     s.azimuth_source = source;
     s.disturbed = disturbed;
-    s.e_m = traverse.e;
-    s.n_m = traverse.n;
-    s.var_e = traverse.var_e;
-    s.var_n = traverse.var_n;
-    s.cov_en = traverse.cov_en;
+    traverse.store(s);
     out.push_back(s);
     if (have_gyro && heading.initialised) {
       rec.valid = true;
@@ -617,11 +613,7 @@ struct Engine::Impl {
     if (anchor.kind == Anchor::Kind::none || anchor.resolved) return;
     if (t_next_step <= anchor.t) return;
     anchor.resolved = true;
-    anchor.e_m = traverse.e;
-    anchor.n_m = traverse.n;
-    anchor.var_e = traverse.var_e;
-    anchor.var_n = traverse.var_n;
-    anchor.cov_en = traverse.cov_en;
+    traverse.store(anchor);
   }
 
   // Without a control point the first trustworthy fix starts the traverse: three consecutive

@@ -74,11 +74,7 @@ void smooth_headings(std::vector<Step>& steps, const std::vector<HeadingRecord>&
       s.sigma_azimuth_deg = std::sqrt(std::max(p_s[k], 0.0)) / kDeg;
     }
     tr.add({s.length_m, s.sigma_length_m, s.azimuth_deg * kDeg, s.sigma_azimuth_deg * kDeg});
-    s.e_m = tr.e;
-    s.n_m = tr.n;
-    s.var_e = tr.var_e;
-    s.var_n = tr.var_n;
-    s.cov_en = tr.cov_en;
+    tr.store(s);
   }
 }
 

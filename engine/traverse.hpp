@@ -20,6 +20,16 @@ struct Traverse {
   // Adds one leg; the Jacobian of (ΔE, ΔN) w.r.t. (d, α) is [[sin α, d cos α], [cos α, −d sin α]],
   // so J diag(σd², σα²) Jᵀ gives the seed's two variances and also the E–N covariance.
   void add(const TraverseLeg& leg);
+
+  // The current summit into a record that carries one (a step, an anchor).
+  template <class Summit>
+  void store(Summit& s) const {
+    s.e_m = e;
+    s.n_m = n;
+    s.var_e = var_e;
+    s.var_n = var_n;
+    s.cov_en = cov_en;
+  }
 };
 
 }  // namespace traverse
