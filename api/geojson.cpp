@@ -106,6 +106,13 @@ void summary_properties(JsonWriter& w, const TrajectoryInfo& in) {
   w.field("estimate_deg", s.misalignment_estimate_deg);
   w.field("axis_ratio", s.misalignment_axis_ratio);
   w.close('}');
+  if (std::isfinite(s.grid_azimuth_deg)) {
+    w.key("building_grid");
+    w.open('{');
+    w.field("azimuth_deg", s.grid_azimuth_deg);
+    w.field("aligned_steps", s.grid_aligned_steps);
+    w.close('}');
+  }
   w.key("step_model");
   w.open('{');
   w.field("a_m", s.step_model.a_m);

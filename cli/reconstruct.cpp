@@ -35,6 +35,9 @@ options:
                     azimuths are then grid azimuths (meridian convergence applied)
   -o, --output OUT  write to OUT (default: standard output)
   --declination DEG magnetic declination to use instead of the World Magnetic Model's
+  --grid-azimuth DEG the azimuth of the building's walls (true, degrees, any of the four):
+                    straight stretches walked along them hold the heading where the compass
+                    is disturbed (read it off a floor plan; not learnt from the walk)
   --mode M          post (default): the headings are smoothed with the whole walk after the
                     real-time pass; realtime: every step exactly as it was decided live
   --height M        the walker's height, seeds the step-length model
@@ -52,7 +55,7 @@ where); 1 any other failure.
 
 int reconstruct_main(const Args& args) {
   std::string file, format = "auto", crs, output = "-", value;
-  std::optional<double> declination, height, leg;
+  std::optional<double> declination, height, leg, grid;
   std::optional<StepModel> step_model;
   Mode mode = Mode::post;
   bool quiet = false;
@@ -93,6 +96,10 @@ int reconstruct_main(const Args& args) {
         output = value;
       } else if (take_option(args, i, "--declination", value)) {
         declination = parse_number("--declination", value);
+      } else if (take_option(args, i, "--grid-azimuth", value)) {
+        grid = parse_number("--grid-azimuth", value);
+        if (!(*grid >= -360 && *grid <= 360))
+          throw std::invalid_argument("--grid-azimuth: expected degrees, found " + value);
       } else if (take_option(args, i, "--height", value)) {
         height = parse_number("--height", value);
         if (!(*height > 0.5 && *height < 2.5))
@@ -145,6 +152,7 @@ int reconstruct_main(const Args& args) {
   if (leg) session.subject.leg_length_m = *leg;
   EngineConfig config = config_for(session);
   config.step_model = step_model;
+  config.grid_azimuth_deg = grid;
   const std::string field_note = geo::resolve_earth_field(session, config);
 
   const Reconstruction r = reconstruct(session, config, mode);

@@ -7,6 +7,7 @@
 
 #include "engine/attitude.hpp"
 #include "engine/body_frame.hpp"
+#include "engine/building_grid.hpp"
 #include "engine/compass.hpp"
 #include "engine/disturbance.hpp"
 #include "engine/fifo.hpp"
@@ -116,6 +117,8 @@ struct Engine::Impl {
   double next_fit_t = 0;
   double fitted_coverage = 0;
   HeadingFilter heading;
+  BuildingGrid grid;
+  StraightWalk straight_walk;
   DisturbanceDetector disturbance;
   Traverse traverse;
   StepModel step_model;
@@ -197,6 +200,7 @@ struct Engine::Impl {
       misalignment_rad = *cal.misalignment_deg * kDeg;
       sum.misalignment_source = "stored";
     }
+    if (config.grid_azimuth_deg) grid.set_azimuth(*config.grid_azimuth_deg * kDeg);
     cos_offset = std::cos(declination_rad);
     sin_offset = std::sin(declination_rad);
     const auto& pl = config.device.placement;
@@ -498,6 +502,13 @@ struct Engine::Impl {
     const double dt = std::isfinite(last_step_t) ? ev.t - last_step_t : 0;
     last_step_t = ev.t;
 
+    // The walking direction: the forward axis's azimuth turned by the misalignment.
+    if (!config.calibration.misalignment_deg &&
+        (misalignment.confident() ||
+         (estimate_misalignment_freely && misalignment.estimate_rad()))) {
+      misalignment_rad = *misalignment.estimate_rad();
+      sum.misalignment_source = "estimated";
+    }
     AzimuthSource source = AzimuthSource::held;
     bool disturbed = false;
     double azimuth = 0, sigma = std::numbers::pi;
@@ -516,6 +527,7 @@ struct Engine::Impl {
         } else {
           source = AzimuthSource::gyro;
         }
+        align_to_grid(psi_g);
         azimuth = psi_g + heading.o;
         sigma = heading.sigma_offset();
       } else if (!disturbed || !std::isfinite(last_good_azimuth)) {
@@ -533,18 +545,12 @@ struct Engine::Impl {
       if (!heading.initialised) heading.initialise(0, std::numbers::pi, gyro_bias.known);
       predict_heading(dt);
       record_prediction(rec, dt);
+      align_to_grid(psi_g);
       azimuth = psi_g + heading.o;
       sigma = std::min(heading.sigma_offset(), std::numbers::pi);
       source = AzimuthSource::gyro;
     }
 
-    // The walking direction: the forward axis's azimuth turned by the misalignment.
-    if (!config.calibration.misalignment_deg &&
-        (misalignment.confident() ||
-         (estimate_misalignment_freely && misalignment.estimate_rad()))) {
-      misalignment_rad = *misalignment.estimate_rad();
-      sum.misalignment_source = "estimated";
-    }
     azimuth += misalignment_rad;
     const StepLength len = step_length(step_model, ev.frequency_hz);
     resolve_anchor_before(ev.t);
@@ -586,6 +592,19 @@ struct Engine::Impl {
     sum.t_last = ev.t;
     sum.disturbed_steps += disturbed;
     ++sum.steps_by_source[static_cast<int>(source)];
+  }
+
+  // A straight step near a grid direction: the grid measures the walking azimuth, i.e. the
+  // filter's offset o = α − ψ_g − misalignment.
+  bool align_to_grid(double psi_g) {
+    if (!grid.known()) return false;
+    const auto& gs = grid.settings;
+    if (!straight_walk.update(psi_g, gs.straight_steps, gs.straight_deg * kDeg)) return false;
+    const auto g = grid.snap(psi_g + heading.o + misalignment_rad);
+    if (!g) return false;
+    heading.update(wrap_pi(*g - psi_g - misalignment_rad), gs.sigma_deg * kDeg);
+    ++grid.aligned_steps;
+    return true;
   }
 
   bool rec_predicted = false;
@@ -676,6 +695,8 @@ struct Engine::Impl {
     if (const auto m = misalignment.estimate_rad()) s.misalignment_estimate_deg = *m / kDeg;
     s.misalignment_axis_ratio = misalignment.estimate_rad() ? misalignment.axis_ratio() : 0;
     s.step_model = step_model;
+    if (grid.known()) s.grid_azimuth_deg = grid.azimuth_rad / kDeg;
+    s.grid_aligned_steps = grid.aligned_steps;
     s.anchor = anchor;
     for (const auto& v : validators) {
       s.issues.insert(s.issues.end(), v.issues().begin(), v.issues().end());

@@ -38,6 +38,9 @@ struct EngineConfig {
   // the core does no geodesy). The stored calibration's declination overrides this one.
   std::optional<double> declination_deg;
   std::optional<double> field_strength_ut, field_dip_deg;  // reported beside the fitted field
+  // The azimuth of the building's walls (true, degrees, any of the four), when the surveyor
+  // knows it: straight stretches along them hold the heading (building_grid.hpp).
+  std::optional<double> grid_azimuth_deg;
   double max_stream_lag_s = 1.0;  // a stream this far behind the others is treated as stalled
   // The caller merges the streams itself and pushes every sample in time order (as
   // reconstruct() does): the core then needs no buffer to wait for the slower streams.
@@ -83,6 +86,9 @@ struct EngineSummary {
   double misalignment_axis_ratio = 0;        // its confidence (principal / minor variance)
   StepModel step_model{};
   std::string step_model_source;
+
+  double grid_azimuth_deg = kNaN;  // the building's grid, in [0, 90), when given
+  int grid_aligned_steps = 0;      // steps whose azimuth the grid corrected
 
   Anchor anchor;
   std::vector<ValidationIssue> issues;

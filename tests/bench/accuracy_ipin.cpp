@@ -51,7 +51,8 @@ std::pair<double, double> position_at(const std::vector<traverse::Step>& steps, 
 
 }  // namespace
 
-int run_ipin_bench(const std::string& data_dir, const std::string& only, bool realtime) {
+int run_ipin_bench(const std::string& data_dir, const std::string& only, bool realtime,
+                   std::optional<double> grid_azimuth_deg) {
   namespace fs = std::filesystem;
   const fs::path dir = fs::path(data_dir) / "ipin2023-t3";
   if (!fs::is_directory(dir)) {
@@ -66,8 +67,11 @@ int run_ipin_bench(const std::string& data_dir, const std::string& only, bool re
   std::sort(files.begin(), files.end());
 
   std::printf(
-      "\nIPIN 2023 Track 3, first landmark known, mode %s (horizontal error at the landmarks)\n",
-      realtime ? "realtime" : "post");
+      "\nIPIN 2023 Track 3, first landmark known, mode %s%s (horizontal error at the landmarks)\n",
+      realtime ? "realtime" : "post",
+      grid_azimuth_deg
+          ? (", wall azimuth " + std::to_string(*grid_azimuth_deg) + " deg given").c_str()
+          : "");
   std::printf("%-44s %4s %6s %7s %7s %7s %7s\n", "file", "n", "steps", "p50 m", "p75 m", "max m",
               "dist m");
   std::vector<double> pooled;
@@ -82,6 +86,7 @@ int run_ipin_bench(const std::string& data_dir, const std::string& only, bool re
     s.control_points = {landmarks.front()};  // the protocol: the first landmark only
     traverse::EngineConfig config = traverse::config_for(s);
     traverse::geo::resolve_earth_field(s, config);
+    config.grid_azimuth_deg = grid_azimuth_deg;
     const auto r = traverse::reconstruct(
         s, config, realtime ? traverse::Mode::realtime : traverse::Mode::post);
     const auto& a = r.summary.anchor;

@@ -1,9 +1,12 @@
 #pragma once
+#include <optional>
 #include <string>
 
 // The IPIN metric on ../shared/data/ipin2023-t3: the first landmark is given as a known point,
 // the position is estimated at every other landmark's time; prints per file and pooled
 // percentiles of the horizontal error. Returns 0, or 1 when the data is absent.
 // `realtime`: every step from the past only (no smoothing), as a live device would have seen it.
-int run_ipin_bench(const std::string& data_dir, const std::string& only = "",
-                   bool realtime = false);
+// `grid_azimuth_deg`: the building's wall azimuth given to the engine (knowledge beyond the
+// protocol's, reported as a separate figure).
+int run_ipin_bench(const std::string& data_dir, const std::string& only = "", bool realtime = false,
+                   std::optional<double> grid_azimuth_deg = {});

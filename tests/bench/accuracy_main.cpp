@@ -1,8 +1,9 @@
-// accuracy_bench [DATA_DIR] [--only NAME]: the accuracy figures of the engine on real
-// recordings (../shared/data, or DATA_DIR, or $TRAVERSE_DATA).
+// accuracy_bench [DATA_DIR] [--only NAME] [--grid-azimuth DEG]: the accuracy figures of the engine
+// on real recordings (../shared/data, or DATA_DIR, or $TRAVERSE_DATA).
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include "tests/bench/accuracy.hpp"
@@ -11,10 +12,13 @@
 int main(int argc, char** argv) {
   std::string dir, only, which = "all";
   bool realtime = false;
+  std::optional<double> grid;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--only" && i + 1 < argc)
       only = argv[++i];
+    else if (a == "--grid-azimuth" && i + 1 < argc)
+      grid = std::atof(argv[++i]);
     else if (a == "--ipin")
       which = "ipin";
     else if (a == "--realtime")
@@ -24,7 +28,9 @@ int main(int argc, char** argv) {
     else if (a == "-h" || a == "--help") {
       std::puts(
           "usage: accuracy_bench [DATA_DIR] [--ipin|--oxford] [--realtime] [--only "
-          "FILE-SUBSTRING]");
+          "FILE-SUBSTRING] [--grid-azimuth DEG]\n"
+          "  --grid-azimuth DEG  give the engine the building's wall azimuth (the IPIN museum's\n"
+          "                      is 69.5 deg: beyond the protocol, a separate figure)");
       return 0;
     } else
       dir = a;
@@ -41,7 +47,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   int rc = 0;
-  if (which != "oxford") rc |= run_ipin_bench(dir, only, realtime);
+  if (which != "oxford") rc |= run_ipin_bench(dir, only, realtime, grid);
   if (which != "ipin") rc |= run_oxford_bench(dir);
   return rc;
 }

@@ -295,3 +295,20 @@ TEST(Cli, RealtimeAndPostDecideTheSameSteps) {
   EXPECT_EQ(run("reconstruct " + s.string() + " --mode sideways").status, 2);
   EXPECT_EQ(run("reconstruct " + s.string() + " --step-model 0.3").status, 2);
 }
+
+TEST(Cli, GridAzimuthIsTakenAndReported) {
+  const fs::path s = scratch() / "grid.session.json";
+  ASSERT_EQ(run("simulate intermittent-gnss -o " + s.string()).status, 0);
+  const Outcome plain = run("reconstruct " + s.string() + " -q");
+  const Outcome grid = run("reconstruct " + s.string() + " -q --grid-azimuth 90");
+  ASSERT_EQ(plain.status, 0) << plain.err;
+  ASSERT_EQ(grid.status, 0) << grid.err;
+  const json a = json::parse(plain.out), b = json::parse(grid.out);
+  EXPECT_FALSE(line(a)["properties"]["calibration"].contains("building_grid"));
+  const json& g = line(b)["properties"]["calibration"]["building_grid"];
+  EXPECT_NEAR(g["azimuth_deg"].get<double>(), 0.0, 1e-9);
+  EXPECT_GT(g["aligned_steps"].get<int>(), 500);
+  const Outcome bad = run("reconstruct " + s.string() + " --grid-azimuth north");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("--grid-azimuth"), std::string::npos) << bad.err;
+}
