@@ -10,20 +10,21 @@ namespace traverse::api {
 
 namespace {
 
-// Geographic coordinates to 1e-9° (0.1 mm), projected ones to 0.1 mm.
-void coords(JsonWriter& w, const geo::PlacedPoint& p, bool geographic) {
-  char buf[96];
+// Geographic coordinates to 1e-9° (0.1 mm), projected ones to 0.1 mm; the altitude (seed §6:
+// barometric, relative to the start unless a known point gave it) to 1 mm.
+void coords(JsonWriter& w, const geo::PlacedPoint& p, bool geographic, double z) {
+  char buf[128];
   const int d = geographic ? 9 : 4;
-  std::snprintf(buf, sizeof buf, "[%.*f,%.*f]", d, p.x, d, p.y);
+  std::snprintf(buf, sizeof buf, "[%.*f,%.*f,%.3f]", d, p.x, d, p.y, std::isfinite(z) ? z : 0.0);
   w.raw_value(buf);
 }
 
-void point(JsonWriter& w, const geo::PlacedPoint& p, bool geographic) {
+void point(JsonWriter& w, const geo::PlacedPoint& p, bool geographic, double z) {
   w.key("geometry");
   w.open('{');
   w.field("type", "Point");
   w.key("coordinates");
-  coords(w, p, geographic);
+  coords(w, p, geographic, z);
   w.close('}');
 }
 
@@ -113,6 +114,22 @@ void summary_properties(JsonWriter& w, const TrajectoryInfo& in) {
     w.field("aligned_steps", s.grid_aligned_steps);
     w.close('}');
   }
+  w.key("altitude");
+  w.open('{');
+  w.field("barometer", s.barometer);
+  w.field("storey_height_m", s.storey_height_m);
+  w.field("steps_during_rides", s.steps_during_rides);
+  w.key("elevator_rides");
+  w.open('[');
+  for (const auto& ride : s.elevator_rides) {
+    w.open('{');
+    w.field("t_start", ride.t_start);
+    w.field("t_end", ride.t_end);
+    w.field("height_m", ride.height_m);
+    w.close('}');
+  }
+  w.close(']');
+  w.close('}');
   w.key("step_model");
   w.open('{');
   w.field("a_m", s.step_model.a_m);
@@ -166,7 +183,7 @@ std::string write_trajectory_geojson(const TrajectoryInfo& in) {
     const geo::PlacedPoint& p = pl.steps[i];
     w.open('{');
     w.field("type", "Feature");
-    point(w, p, geographic);
+    point(w, p, geographic, s.altitude_m);
     w.key("properties");
     w.open('{');
     w.field("index", s.index);
@@ -182,6 +199,13 @@ std::string write_trajectory_geojson(const TrajectoryInfo& in) {
     w.field("rho_en", p.rho_en);
     w.field("sigma_azimuth_deg", s.sigma_azimuth_deg);
     w.field("sigma_length_m", s.sigma_length_m);
+    w.field("altitude_m", s.altitude_m);
+    w.field("vertical_mode", to_string(s.vertical_mode));
+    w.key("floor");
+    if (s.floor)
+      w.value(*s.floor);
+    else
+      w.raw_value("null");
     w.close('}');
     w.close('}');
   }
@@ -192,10 +216,12 @@ std::string write_trajectory_geojson(const TrajectoryInfo& in) {
   w.field("type", "LineString");
   w.key("coordinates");
   w.open('[');
-  coords(w, pl.start, geographic);
+  const double z0 = steps.empty() ? 0.0 : steps.front().altitude_m;
+  coords(w, pl.start, geographic, z0);
   // A LineString needs two positions: a walk that never left its start repeats it.
-  if (pl.steps.empty()) coords(w, pl.start, geographic);
-  for (const auto& p : pl.steps) coords(w, p, geographic);
+  if (pl.steps.empty()) coords(w, pl.start, geographic, z0);
+  for (std::size_t i = 0; i < pl.steps.size(); ++i)
+    coords(w, pl.steps[i], geographic, steps[i].altitude_m);
   w.close(']');
   w.close('}');
   w.key("properties");

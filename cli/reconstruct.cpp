@@ -19,13 +19,18 @@ constexpr const char* kHelp = R"(usage: traverse reconstruct FILE [options]
 
 Reconstructs the walk recorded in FILE step by step (step detection, step length from the
 step frequency, compass azimuth with tilt compensation and calibration, gyroscope bridging of
-magnetic disturbances) and writes a GeoJSON FeatureCollection: one Point per step with its
-time, length, frequency, azimuth, azimuth source, disturbance flag and error ellipse
-(sigma_e_m, sigma_n_m, rho_en), and one LineString of the whole walk whose properties
-summarise the session and the calibration found.
+magnetic disturbances, barometric altitude with stairs, slopes and elevator rides) and writes
+a GeoJSON FeatureCollection: one Point per step (with the altitude as Z) with its time,
+length, frequency, azimuth, azimuth source, disturbance flag, error ellipse (sigma_e_m,
+sigma_n_m, rho_en), altitude_m, vertical_mode (level, slope, stairs, elevator) and floor, and
+one LineString of the whole walk whose properties summarise the session and the calibration
+found.
 
 The walk starts at the session's first control point, else at its first trustworthy GNSS fix,
-else at a local origin (then coordinates are metres east/north of the start).
+else at a local origin (then coordinates are metres east/north of the start). In post mode
+the walk is adjusted by least squares between all its control points; in real time each
+control point corrects the position when the walk passes it. The altitude is relative to the
+start unless the first control point has one.
 
 options:
   --format F        input format: auto (default), native (traverse-session/1 JSON),
@@ -38,6 +43,8 @@ options:
   --grid-azimuth DEG the azimuth of the building's walls (true, degrees, any of the four):
                     straight stretches walked along them hold the heading where the compass
                     is disturbed (read it off a floor plan; not learnt from the walk)
+  --storey-height M the building's storey height for floor indices (default 3 m); floors
+                    are counted from the first control point's floor
   --mode M          post (default): the headings are smoothed with the whole walk after the
                     real-time pass; realtime: every step exactly as it was decided live
   --height M        the walker's height, seeds the step-length model
@@ -55,7 +62,7 @@ where); 1 any other failure.
 
 int reconstruct_main(const Args& args) {
   std::string file, format = "auto", crs, output = "-", value;
-  std::optional<double> declination, height, leg, grid;
+  std::optional<double> declination, height, leg, grid, storey;
   std::optional<StepModel> step_model;
   Mode mode = Mode::post;
   bool quiet = false;
@@ -100,6 +107,11 @@ int reconstruct_main(const Args& args) {
         grid = parse_number("--grid-azimuth", value);
         if (!(*grid >= -360 && *grid <= 360))
           throw std::invalid_argument("--grid-azimuth: expected degrees, found " + value);
+      } else if (take_option(args, i, "--storey-height", value)) {
+        storey = parse_number("--storey-height", value);
+        if (!(*storey >= 1.5 && *storey <= 10))
+          throw std::invalid_argument(
+              "--storey-height: expected metres between 1.5 and 10, found " + value);
       } else if (take_option(args, i, "--height", value)) {
         height = parse_number("--height", value);
         if (!(*height > 0.5 && *height < 2.5))
@@ -153,6 +165,7 @@ int reconstruct_main(const Args& args) {
   EngineConfig config = config_for(session);
   config.step_model = step_model;
   config.grid_azimuth_deg = grid;
+  config.storey_height_m = storey;
   const std::string field_note = geo::resolve_earth_field(session, config);
 
   const Reconstruction r = reconstruct(session, config, mode);

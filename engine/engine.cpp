@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "engine/altitude.hpp"
 #include "engine/attitude.hpp"
 #include "engine/body_frame.hpp"
 #include "engine/building_grid.hpp"
@@ -14,6 +15,7 @@
 #include "engine/gyro_bias.hpp"
 #include "engine/heading_filter.hpp"
 #include "engine/heading_smoother.hpp"
+#include "engine/local_plane.hpp"
 #include "engine/misalignment.hpp"
 #include "engine/step_detector.hpp"
 #include "engine/traverse.hpp"
@@ -117,6 +119,7 @@ struct Engine::Impl {
   double next_fit_t = 0;
   double fitted_coverage = 0;
   HeadingFilter heading;
+  AltitudeFilter altitude;
   BuildingGrid grid;
   StraightWalk straight_walk;
   DisturbanceDetector disturbance;
@@ -200,6 +203,7 @@ struct Engine::Impl {
       misalignment_rad = *cal.misalignment_deg * kDeg;
       sum.misalignment_source = "stored";
     }
+    if (config.storey_height_m) altitude.set_storey_height(*config.storey_height_m);
     if (config.grid_azimuth_deg) grid.set_azimuth(*config.grid_azimuth_deg * kDeg);
     cos_offset = std::cos(declination_rad);
     sin_offset = std::sin(declination_rad);
@@ -209,6 +213,11 @@ struct Engine::Impl {
     const ControlPoint* first = nullptr;
     for (const auto& cp : config.control_points)
       if (std::isfinite(cp.t) && (!first || cp.t < first->t)) first = &cp;
+    for (const auto& cp : config.control_points)
+      if (&cp != first && std::isfinite(cp.t) && std::isfinite(cp.lat) && std::isfinite(cp.lon))
+        later_points.push_back(&cp);
+    std::sort(later_points.begin(), later_points.end(),
+              [](const ControlPoint* x, const ControlPoint* y) { return x->t < y->t; });
     if (first) {
       anchor.kind = Anchor::Kind::control_point;
       anchor.t = first->t;
@@ -217,6 +226,7 @@ struct Engine::Impl {
       anchor.alt = first->alt;
       anchor.sigma_m = first->sigma_m;
       anchor.name = first->name;
+      if (first->floor) altitude.set_start_floor(*first->floor);
     }
   }
 
@@ -494,6 +504,11 @@ struct Engine::Impl {
   int rate_only_run = 0;
 
   void on_step(const StepEvent& ev) {
+    // Seed §6: what the accelerometer takes for steps during an elevator ride is not walking.
+    if (altitude.riding_at(ev.t)) {
+      ++sum.steps_during_rides;
+      return;
+    }
     const Window w = window(ev.t_start, ev.t);
     HeadingRecord rec;
     const double psi_g = w.psi_g;
@@ -554,14 +569,22 @@ struct Engine::Impl {
     azimuth += misalignment_rad;
     const StepLength len = step_length(step_model, ev.frequency_hz);
     resolve_anchor_before(ev.t);
-    traverse.add({len.length_m, len.sigma_m, azimuth, sigma});
+    pass_control_points_before(ev.t);
+    // Planimetry: a step on stairs or a slope covers less ground than its length.
+    const StepAltitude alt = altitude.on_step(ev.t, len.length_m);
+    const double ground_m = len.length_m * alt.horizontal_factor;
+    traverse.add({ground_m, len.sigma_m, azimuth, sigma});
 
     Step s;
     s.index = step_index++;
     s.t = ev.t;
     s.frequency_hz = ev.frequency_hz;
-    s.length_m = len.length_m;
+    s.length_m = ground_m;
     s.sigma_length_m = len.sigma_m;
+    s.altitude_m = alt.altitude_m;
+    s.vertical_mode = alt.mode;
+    s.floor = alt.floor;
+    for (auto& ride : altitude.take_rides()) sum.elevator_rides.push_back(ride);
     s.azimuth_deg = wrap_2pi(azimuth) / kDeg;
     s.sigma_azimuth_deg = sigma / kDeg;
     s.azimuth_source = source;
@@ -633,6 +656,40 @@ struct Engine::Impl {
     if (t_next_step <= anchor.t) return;
     anchor.resolved = true;
     traverse.store(anchor);
+    if (std::isfinite(anchor.alt) && anchor.kind == Anchor::Kind::control_point)
+      altitude.set_reference(anchor.t, anchor.alt);
+  }
+
+  // A control point passed after the start: the summit there is measured (within its σ and the
+  // anchor's). One the walk cannot have reached (beyond ten standard deviations) is reported and
+  // not used.
+  std::vector<const ControlPoint*> later_points;
+  std::size_t next_point = 0;
+  void pass_control_points_before(double t_next_step) {
+    while (next_point < later_points.size() && later_points[next_point]->t < t_next_step) {
+      const ControlPoint& cp = *later_points[next_point++];
+      if (!anchor.resolved) continue;
+      const LocalPlane plane(anchor.lat, anchor.lon);
+      const double ze = anchor.e_m + plane.east(cp.lon), zn = anchor.n_m + plane.north(cp.lat);
+      const double sigma = std::hypot(cp.sigma_m, anchor.sigma_m);
+      const double var = traverse.var_e + traverse.var_n + 2 * sigma * sigma + 1.0;
+      const double miss = std::hypot(ze - traverse.e, zn - traverse.n);
+      if (miss > 10.0 * std::sqrt(var)) {
+        late_issues.push_back(
+            {Severity::warning, "control_points",
+             static_cast<std::size_t>(&cp - config.control_points.data()), "position", miss,
+             "inconsistent",
+             "control point " +
+                 (cp.name.empty() ? std::string("at t = ") + std::to_string(cp.t) : cp.name) +
+                 " is " + std::to_string(std::lround(miss)) +
+                 " m from where the walk was at its time, beyond ten standard deviations; not "
+                 "used",
+             1});
+        continue;
+      }
+      traverse.update_position(ze, zn, sigma);
+      ++sum.control_points_used;
+    }
   }
 
   // Without a control point the first trustworthy fix starts the traverse: three consecutive
@@ -670,6 +727,7 @@ struct Engine::Impl {
     steps.finish();
     for (const auto& ev : steps.take_steps()) on_step(ev);
     if (anchor.kind != Anchor::Kind::none && !anchor.resolved) resolve_anchor_before(1e300);
+    for (auto& ride : altitude.take_rides()) sum.elevator_rides.push_back(ride);
   }
 
   EngineSummary summary() const {
@@ -695,6 +753,8 @@ struct Engine::Impl {
     if (const auto m = misalignment.estimate_rad()) s.misalignment_estimate_deg = *m / kDeg;
     s.misalignment_axis_ratio = misalignment.estimate_rad() ? misalignment.axis_ratio() : 0;
     s.step_model = step_model;
+    s.barometer = altitude.has_barometer();
+    s.storey_height_m = altitude.settings.storey_m;
     if (grid.known()) s.grid_azimuth_deg = grid.azimuth_rad / kDeg;
     s.grid_aligned_steps = grid.aligned_steps;
     s.anchor = anchor;
@@ -724,7 +784,7 @@ void Engine::push_magnetometer(double t, double x, double y, double z) {
 }
 void Engine::push_pressure(double t, double hpa) {
   static const char* const kFields[] = {"pressure_hpa"};
-  impl_->validators[3].check(t, &hpa, kFields, 1);
+  if (impl_->validators[3].check(t, &hpa, kFields, 1)) impl_->altitude.update_pressure(t, hpa);
 }
 void Engine::push_gnss(const GnssFix& fix) {
   impl_->on_gnss(fix);

@@ -41,6 +41,7 @@ struct EngineConfig {
   // The azimuth of the building's walls (true, degrees, any of the four), when the surveyor
   // knows it: straight stretches along them hold the heading (building_grid.hpp).
   std::optional<double> grid_azimuth_deg;
+  std::optional<double> storey_height_m;  // for floors (altitude.hpp's default otherwise)
   double max_stream_lag_s = 1.0;  // a stream this far behind the others is treated as stalled
   // The caller merges the streams itself and pushes every sample in time order (as
   // reconstruct() does): the core then needs no buffer to wait for the slower streams.
@@ -87,10 +88,15 @@ struct EngineSummary {
   StepModel step_model{};
   std::string step_model_source;
 
+  bool barometer = false;
+  double storey_height_m = 0;
+  std::vector<ElevatorRide> elevator_rides;
+  int steps_during_rides = 0;      // detected by the accelerometer, not counted
   double grid_azimuth_deg = kNaN;  // the building's grid, in [0, 90), when given
   int grid_aligned_steps = 0;      // steps whose azimuth the grid corrected
 
   Anchor anchor;
+  int control_points_used = 0;  // after the start, in real time (post: all, in the adjustment)
   std::vector<ValidationIssue> issues;
   std::size_t samples[4] = {0, 0, 0,
                             0};  // accepted: accelerometer, gyroscope, magnetometer, barometer

@@ -4,8 +4,10 @@
 #include <cmath>
 #include <limits>
 
+#include "engine/adjustment.hpp"
 #include "engine/engine.hpp"
 #include "engine/heading_smoother.hpp"
+#include "engine/local_plane.hpp"
 
 namespace traverse {
 
@@ -33,6 +35,57 @@ void reanchor(Anchor& a, const std::vector<Step>& steps) {
     a.var_n = s.var_n;
     a.cov_en = s.cov_en;
   }
+}
+
+// Seed §5: in post-processing the traverse is adjusted between its known points — here the
+// control points — distributing each misclosure along the path by the steps' covariances.
+// With the start alone there is nothing to adjust. A point the walk cannot have reached (its
+// misclosure beyond ten standard deviations of the traverse and the point together: a wrong
+// time or position) is left out and reported, rather than bending the whole walk to it.
+void adjust_between_known_points(std::vector<Step>& steps, EngineSummary& summary,
+                                 const std::vector<ControlPoint>& control_points) {
+  const Anchor& a = summary.anchor;
+  if (a.kind == Anchor::Kind::none || steps.empty()) return;
+  constexpr double kGate = 10.0;
+  const LocalPlane plane(a.lat, a.lon);
+  std::vector<KnownPoint> known;
+  for (std::size_t i = 0; i < control_points.size(); ++i) {
+    const ControlPoint& cp = control_points[i];
+    if (!std::isfinite(cp.t) || !std::isfinite(cp.lat) || !std::isfinite(cp.lon)) continue;
+    int after = -1;  // the last step at or before the point's time
+    while (after + 1 < static_cast<int>(steps.size()) &&
+           steps[static_cast<std::size_t>(after + 1)].t <= cp.t)
+      ++after;
+    const KnownPoint k{after, a.e_m + plane.east(cp.lon), a.n_m + plane.north(cp.lat), cp.sigma_m};
+    const double e = after >= 0 ? steps[static_cast<std::size_t>(after)].e_m : 0;
+    const double n = after >= 0 ? steps[static_cast<std::size_t>(after)].n_m : 0;
+    const double var = (after >= 0 ? steps[static_cast<std::size_t>(after)].var_e +
+                                         steps[static_cast<std::size_t>(after)].var_n
+                                   : 0) +
+                       2 * (cp.sigma_m * cp.sigma_m + a.sigma_m * a.sigma_m) + 1.0;
+    const double misclosure = std::hypot(k.e_m - e, k.n_m - n);
+    if (misclosure > kGate * std::sqrt(var)) {
+      bool reported = false;  // already, by the real-time pass
+      for (const auto& issue : summary.issues)
+        reported |=
+            issue.kind == "inconsistent" && issue.stream == "control_points" && issue.index == i;
+      if (reported) continue;
+      summary.issues.push_back(
+          {Severity::warning, "control_points", i, "position", misclosure, "inconsistent",
+           "control point " + std::to_string(i) + (cp.name.empty() ? "" : " (" + cp.name + ")") +
+               " is " + std::to_string(static_cast<long>(std::lround(misclosure))) +
+               " m from where the walk was at its time, beyond ten standard deviations; "
+               "not used in the adjustment",
+           1});
+      continue;
+    }
+    known.push_back(k);
+  }
+  if (known.size() < 2) return;
+  const AdjustmentResult r = adjust_traverse(steps, 0, 0, known);
+  for (const double v : r.e)
+    if (!std::isfinite(v)) return;  // never a half-adjusted walk
+  apply_adjustment(steps, r);
 }
 
 }  // namespace
@@ -87,6 +140,8 @@ Reconstruction reconstruct(const Session& s, const EngineConfig& config, Mode mo
   r.summary = engine.summary();
   if (mode == Mode::post) {
     smooth_headings(r.steps, records);
+    reanchor(r.summary.anchor, r.steps);
+    adjust_between_known_points(r.steps, r.summary, config.control_points);
     reanchor(r.summary.anchor, r.steps);
   }
   return r;

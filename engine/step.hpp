@@ -1,7 +1,10 @@
 #pragma once
 // What the engine decides, one record per step.
 #include <array>
+#include <optional>
 #include <string_view>
+
+#include "engine/altitude.hpp"
 
 namespace traverse {
 
@@ -20,6 +23,12 @@ struct Step {
   bool disturbed = false;   // magnetic disturbance detected during this step
   double e_m = 0, n_m = 0;  // local tangent plane at the traverse origin (east, north)
   double var_e = 0, var_n = 0, cov_en = 0;  // full 2x2 covariance of (e, n), m²
+  // Seed §6: the altitude (relative to the start, absolute once a known point gives one), what
+  // changed it, and the floor when the start floor is known. length_m is then the step's
+  // horizontal length (the cosine of the slope applied).
+  double altitude_m = 0;
+  VerticalMode vertical_mode = VerticalMode::level;
+  std::optional<int> floor;
 };
 
 }  // namespace traverse

@@ -17,4 +17,29 @@ void Traverse::add(const TraverseLeg& leg) {
   cov_en += s * c * vd - d * d * s * c * va;
 }
 
+Traverse::Shift Traverse::update_position(double ze, double zn, double sigma_m) {
+  const double r = sigma_m * sigma_m;
+  // S = P + R, its inverse by the 2×2 formula.
+  const double s_ee = var_e + r, s_nn = var_n + r, s_en = cov_en;
+  const double det = s_ee * s_nn - s_en * s_en;
+  if (!(det > 0)) return {};
+  const double i_ee = s_nn / det, i_nn = s_ee / det, i_en = -s_en / det;
+  // K = P S⁻¹
+  const double k_ee = var_e * i_ee + cov_en * i_en, k_en = var_e * i_en + cov_en * i_nn;
+  const double k_ne = cov_en * i_ee + var_n * i_en, k_nn = cov_en * i_en + var_n * i_nn;
+  const double ve = ze - e, vn = zn - n;
+  const Shift shift{k_ee * ve + k_en * vn, k_ne * ve + k_nn * vn};
+  e += shift.e_m;
+  n += shift.n_m;
+  // P = (I − K) P, symmetrised
+  const double p_ee = (1 - k_ee) * var_e - k_en * cov_en;
+  const double p_nn = -k_ne * cov_en + (1 - k_nn) * var_n;
+  const double p_en =
+      0.5 * (((1 - k_ee) * cov_en - k_en * var_n) + (-k_ne * var_e + (1 - k_nn) * cov_en));
+  var_e = p_ee;
+  var_n = p_nn;
+  cov_en = p_en;
+  return shift;
+}
+
 }  // namespace traverse

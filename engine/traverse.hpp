@@ -21,6 +21,14 @@ struct Traverse {
   // so J diag(σd², σα²) Jᵀ gives the seed's two variances and also the E–N covariance.
   void add(const TraverseLeg& leg);
 
+  // A measurement of the current summit (a GNSS fix, a control point passed), isotropic σ:
+  // the Kalman update x += K (z − x), P = (I − K) P with K = P (P + σ²I)⁻¹. The summit moves by
+  // no more than the two covariances support. Returns the shift (east, north).
+  struct Shift {
+    double e_m = 0, n_m = 0;
+  };
+  Shift update_position(double e_m, double n_m, double sigma_m);
+
   // The current summit into a record that carries one (a step, an anchor).
   template <class Summit>
   void store(Summit& s) const {

@@ -29,6 +29,17 @@ double percentile(std::vector<double> v, double p) {
 }
 
 // Position at time t: linear between the summits of the traverse (the start before the first).
+// The floor of the last step at or before t (the start's before the first step).
+std::optional<int> floor_at(const std::vector<traverse::Step>& steps, double t,
+                            std::optional<int> start) {
+  std::optional<int> f = start;
+  for (const auto& s : steps) {
+    if (s.t > t) break;
+    f = s.floor;
+  }
+  return f;
+}
+
 std::pair<double, double> position_at(const std::vector<traverse::Step>& steps, double t) {
   double e0 = 0, n0 = 0, t0 = -1e300;
   for (const auto& s : steps) {
@@ -52,7 +63,7 @@ std::pair<double, double> position_at(const std::vector<traverse::Step>& steps, 
 }  // namespace
 
 int run_ipin_bench(const std::string& data_dir, const std::string& only, bool realtime,
-                   std::optional<double> grid_azimuth_deg) {
+                   std::optional<double> grid_azimuth_deg, bool last_known) {
   namespace fs = std::filesystem;
   const fs::path dir = fs::path(data_dir) / "ipin2023-t3";
   if (!fs::is_directory(dir)) {
@@ -67,15 +78,17 @@ int run_ipin_bench(const std::string& data_dir, const std::string& only, bool re
   std::sort(files.begin(), files.end());
 
   std::printf(
-      "\nIPIN 2023 Track 3, first landmark known, mode %s%s (horizontal error at the landmarks)\n",
-      realtime ? "realtime" : "post",
+      "\nIPIN 2023 Track 3, %s known, mode %s%s (horizontal error at the landmarks, +15 m where "
+      "the floor is wrong)\n",
+      last_known ? "first and last landmarks" : "first landmark", realtime ? "realtime" : "post",
       grid_azimuth_deg
           ? (", wall azimuth " + std::to_string(*grid_azimuth_deg) + " deg given").c_str()
           : "");
-  std::printf("%-44s %4s %6s %7s %7s %7s %7s\n", "file", "n", "steps", "p50 m", "p75 m", "max m",
-              "dist m");
+  std::printf("%-44s %4s %6s %7s %7s %7s %7s %6s\n", "file", "n", "steps", "p50 m", "p75 m",
+              "max m", "dist m", "floor!");
   std::vector<double> pooled;
   std::vector<double> file_p75;
+  int all_floors_wrong = 0;
   for (const auto& path : files) {
     std::ifstream in(path, std::ios::binary);
     std::stringstream ss;
@@ -83,7 +96,9 @@ int run_ipin_bench(const std::string& data_dir, const std::string& only, bool re
     auto parsed = traverse::api::parse_getsensordata(ss.str());
     traverse::Session& s = parsed.session;
     const auto landmarks = s.control_points;
-    s.control_points = {landmarks.front()};  // the protocol: the first landmark only
+    // The protocol: the first landmark only; the post-processing variant adds the last one.
+    s.control_points = {landmarks.front()};
+    if (last_known) s.control_points.push_back(landmarks.back());
     traverse::EngineConfig config = traverse::config_for(s);
     traverse::geo::resolve_earth_field(s, config);
     config.grid_azimuth_deg = grid_azimuth_deg;
@@ -92,10 +107,17 @@ int run_ipin_bench(const std::string& data_dir, const std::string& only, bool re
     const auto& a = r.summary.anchor;
     traverse::geo::LocalTangentPlane ltp(a.lat, a.lon, 0);
     std::vector<double> errors;
-    for (std::size_t k = 1; k < landmarks.size(); ++k) {
+    int floors_wrong = 0;
+    const std::size_t scored_end = last_known ? landmarks.size() - 1 : landmarks.size();
+    for (std::size_t k = 1; k < scored_end; ++k) {
       const auto [e, n] = position_at(r.steps, landmarks[k].t);
       const auto truth = ltp.to_local(landmarks[k].lat, landmarks[k].lon, 0);
-      errors.push_back(std::hypot(e - a.e_m - truth.e_m, n - a.n_m - truth.n_m));
+      // The IPIN metric adds 15 m for a wrong floor.
+      const auto floor = floor_at(r.steps, landmarks[k].t, landmarks.front().floor);
+      const bool floor_wrong = landmarks[k].floor && floor != landmarks[k].floor;
+      floors_wrong += floor_wrong;
+      errors.push_back(std::hypot(e - a.e_m - truth.e_m, n - a.n_m - truth.n_m) +
+                       (floor_wrong ? 15.0 : 0.0));
     }
     if (const char* dump = std::getenv("TRAVERSE_BENCH_DUMP")) {  // for plotting while tuning
       std::ofstream o(std::string(dump) + "/" + path.stem().string() + ".csv");
@@ -110,14 +132,19 @@ int run_ipin_bench(const std::string& data_dir, const std::string& only, bool re
     }
     pooled.insert(pooled.end(), errors.begin(), errors.end());
     file_p75.push_back(percentile(errors, 75));
-    std::printf("%-44s %4zu %6d %7.2f %7.2f %7.2f %7.1f\n", path.filename().c_str(), errors.size(),
-                r.summary.steps, percentile(errors, 50), percentile(errors, 75),
-                *std::max_element(errors.begin(), errors.end()), r.summary.distance_m);
+    all_floors_wrong += floors_wrong;
+    std::printf("%-44s %4zu %6d %7.2f %7.2f %7.2f %7.1f %6d\n", path.filename().c_str(),
+                errors.size(), r.summary.steps, percentile(errors, 50), percentile(errors, 75),
+                *std::max_element(errors.begin(), errors.end()), r.summary.distance_m,
+                floors_wrong);
   }
-  std::printf("%-44s %4zu %6s %7.2f %7.2f %7.2f\n", "POOLED", pooled.size(), "",
+  std::printf("%-44s %4zu %6s %7.2f %7.2f %7.2f %7s %6d\n", "POOLED", pooled.size(), "",
               percentile(pooled, 50), percentile(pooled, 75),
-              pooled.empty() ? NAN : *std::max_element(pooled.begin(), pooled.end()));
-  std::printf("target: pooled p75 <= 5 m, no file above 10 m (file p75 max here: %.2f m)\n",
-              file_p75.empty() ? NAN : *std::max_element(file_p75.begin(), file_p75.end()));
+              pooled.empty() ? NAN : *std::max_element(pooled.begin(), pooled.end()), "",
+              all_floors_wrong);
+  std::printf(
+      "targets: first landmark only, post <= 5 m and no file above 10 m, realtime <= 3 m "
+      "(floors scored); first and last known <= 1.5 m (file p75 max here: %.2f m)\n",
+      file_p75.empty() ? NAN : *std::max_element(file_p75.begin(), file_p75.end()));
   return 0;
 }

@@ -7,6 +7,7 @@
 // percentiles of the horizontal error. Returns 0, or 1 when the data is absent.
 // `realtime`: every step from the past only (no smoothing), as a live device would have seen it.
 // `grid_azimuth_deg`: the building's wall azimuth given to the engine (knowledge beyond the
-// protocol's, reported as a separate figure).
+// protocol's, reported as a separate figure). `last_known`: the post-processing variant, the
+// last landmark known too (and not scored).
 int run_ipin_bench(const std::string& data_dir, const std::string& only = "", bool realtime = false,
-                   std::optional<double> grid_azimuth_deg = {});
+                   std::optional<double> grid_azimuth_deg = {}, bool last_known = false);

@@ -13,12 +13,15 @@ int main(int argc, char** argv) {
   std::string dir, only, which = "all";
   bool realtime = false;
   std::optional<double> grid;
+  bool last_known = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--only" && i + 1 < argc)
       only = argv[++i];
     else if (a == "--grid-azimuth" && i + 1 < argc)
       grid = std::atof(argv[++i]);
+    else if (a == "--last-known")
+      last_known = true;
     else if (a == "--ipin")
       which = "ipin";
     else if (a == "--realtime")
@@ -28,7 +31,8 @@ int main(int argc, char** argv) {
     else if (a == "-h" || a == "--help") {
       std::puts(
           "usage: accuracy_bench [DATA_DIR] [--ipin|--oxford] [--realtime] [--only "
-          "FILE-SUBSTRING] [--grid-azimuth DEG]\n"
+          "FILE-SUBSTRING] [--grid-azimuth DEG] [--last-known]\n"
+          "  --last-known        the post-processing protocol: first and last landmarks known\n"
           "  --grid-azimuth DEG  give the engine the building's wall azimuth (the IPIN museum's\n"
           "                      is 69.5 deg: beyond the protocol, a separate figure)");
       return 0;
@@ -47,7 +51,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   int rc = 0;
-  if (which != "oxford") rc |= run_ipin_bench(dir, only, realtime, grid);
+  if (which != "oxford") rc |= run_ipin_bench(dir, only, realtime, grid, last_known);
   if (which != "ipin") rc |= run_oxford_bench(dir);
   return rc;
 }

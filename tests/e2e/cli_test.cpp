@@ -139,9 +139,20 @@ TEST(Cli, LoopIsReconstructedAsOnePointPerStepAndOneLine) {
   EXPECT_EQ(props["steps"].get<std::size_t>(), pts.size());
   EXPECT_EQ(l["geometry"]["coordinates"].size(), pts.size() + 1);  // the start included
   // Every step point carries the documented properties.
-  for (const char* k : {"t", "time", "index", "length_m", "frequency_hz", "azimuth_deg",
-                        "azimuth_source", "disturbed", "sigma_e_m", "sigma_n_m", "rho_en"})
+  for (const char* k :
+       {"t", "time", "index", "length_m", "frequency_hz", "azimuth_deg", "azimuth_source",
+        "disturbed", "sigma_e_m", "sigma_n_m", "rho_en", "altitude_m", "vertical_mode", "floor"})
     EXPECT_TRUE((*pts[10])["properties"].contains(k)) << k;
+  // A flat block: the altitude (Z) stays at the start's, which is absolute (its control point
+  // has a height), level.
+  int level = 0;
+  const double h0 = w.truth["h0"];
+  for (const json* p : pts) {
+    ASSERT_EQ((*p)["geometry"]["coordinates"].size(), 3u);
+    EXPECT_LT(std::abs((*p)["geometry"]["coordinates"][2].get<double>() - h0), 1.0);
+    level += (*p)["properties"]["vertical_mode"] == "level";
+  }
+  EXPECT_GT(level, 0.95 * static_cast<double>(pts.size()));
   // The true walk has as many steps (±1 %) and the trajectory follows it.
   const double true_steps = static_cast<double>(w.truth["steps"]["t"].size());
   EXPECT_NEAR(static_cast<double>(pts.size()), true_steps, 0.01 * true_steps);
@@ -311,4 +322,25 @@ TEST(Cli, GridAzimuthIsTakenAndReported) {
   const Outcome bad = run("reconstruct " + s.string() + " --grid-azimuth north");
   EXPECT_EQ(bad.status, 2);
   EXPECT_NE(bad.err.find("--grid-azimuth"), std::string::npos) << bad.err;
+}
+
+TEST(Cli, AltitudeFollowsTheGroundOfAHillyWalk) {
+  // The city walk climbs 8 m and comes down again (a sin² profile, under 2 % steep: "level"
+  // for the vertical mode, whose slopes start at 2.5 %): the barometric altitude follows it.
+  const Walk w = simulate_and_reconstruct("intermittent-gnss");
+  const auto& path = w.truth["path"];
+  std::vector<double> errs;
+  double top = -1e9;
+  std::size_t j = 0;
+  for (const json* f : points(w.geojson)) {
+    const double t = (*f)["properties"]["t"];
+    while (j + 1 < path["t"].size() && path["t"][j + 1].get<double>() <= t) ++j;
+    const double z = (*f)["geometry"]["coordinates"][2];
+    EXPECT_NEAR(z, (*f)["properties"]["altitude_m"].get<double>(), 6e-4);
+    errs.push_back(std::abs(z - path["u_m"][j].get<double>()));
+    top = std::max(top, z);
+  }
+  EXPECT_LT(percentile(errs, 95), 1.0);
+  EXPECT_NEAR(top, 8.0, 1.0);
+  EXPECT_TRUE(line(w.geojson)["properties"]["calibration"]["altitude"]["barometer"].get<bool>());
 }

@@ -134,5 +134,49 @@ TEST(TraverseMonteCarlo, CorrelatedTraverseMatchesThePropagatedCovariance) {
   expect_monte_carlo_matches(legs, rng);
 }
 
+TEST(TraversePositionUpdate, HandComputedDiagonal) {
+  Traverse t;
+  t.var_e = 4;
+  t.var_n = 1;
+  const auto shift = t.update_position(10, 10, 1.0);
+  EXPECT_NEAR(shift.e_m, 8.0, 1e-12);  // K = 4/5 east, 1/2 north
+  EXPECT_NEAR(shift.n_m, 5.0, 1e-12);
+  EXPECT_NEAR(t.e, 8.0, 1e-12);
+  EXPECT_NEAR(t.var_e, 0.8, 1e-12);
+  EXPECT_NEAR(t.var_n, 0.5, 1e-12);
+  EXPECT_NEAR(t.cov_en, 0.0, 1e-12);
+}
+
+TEST(TraversePositionUpdate, CorrelatedMatchesTheInformationForm) {
+  // P⁺⁻¹ = P⁻¹ + R⁻¹ and x⁺ = P⁺ (P⁻¹ x + R⁻¹ z)
+  Traverse t;
+  t.e = 3;
+  t.n = -2;
+  t.var_e = 5;
+  t.var_n = 2;
+  t.cov_en = 1.5;
+  const double r = 0.7 * 0.7;
+  const double det = 5 * 2 - 1.5 * 1.5;
+  const double ie = 2 / det + 1 / r, in = 5 / det + 1 / r, ien = -1.5 / det;
+  const double d2 = ie * in - ien * ien;
+  const double pe = in / d2, pn = ie / d2, pen = -ien / d2;
+  const double ze = 7, zn = 1;
+  const double be = (2 / det) * 3 + (-1.5 / det) * -2 + ze / r;
+  const double bn = (-1.5 / det) * 3 + (5 / det) * -2 + zn / r;
+  t.update_position(ze, zn, 0.7);
+  EXPECT_NEAR(t.var_e, pe, 1e-12);
+  EXPECT_NEAR(t.var_n, pn, 1e-12);
+  EXPECT_NEAR(t.cov_en, pen, 1e-12);
+  EXPECT_NEAR(t.e, pe * be + pen * bn, 1e-12);
+  EXPECT_NEAR(t.n, pen * be + pn * bn, 1e-12);
+}
+
+TEST(TraversePositionUpdate, ACertainTraverseDoesNotMove) {
+  Traverse t;  // no uncertainty yet: the fix has nothing to correct
+  const auto shift = t.update_position(30, 30, 5);
+  EXPECT_EQ(shift.e_m, 0.0);
+  EXPECT_EQ(t.e, 0.0);
+}
+
 }  // namespace
 }  // namespace traverse
