@@ -114,6 +114,16 @@ void summary_properties(JsonWriter& w, const TrajectoryInfo& in) {
     w.field("aligned_steps", s.grid_aligned_steps);
     w.close('}');
   }
+  w.key("gnss");
+  w.open('{');
+  w.field("fixes", s.fixes);
+  w.field("accepted", s.fixes_accepted);
+  w.field("position_updates", s.position_updates);
+  w.field("step_model_updates", s.step_model_updates);
+  w.field("heading_offset_updates", s.heading_offset_updates);
+  w.field("heading_offset_deg", s.gnss_heading_offset_deg);
+  w.field("heading_offset_sigma_deg", s.gnss_heading_offset_sigma_deg);
+  w.close('}');
   w.key("altitude");
   w.open('{');
   w.field("barometer", s.barometer);

@@ -233,7 +233,7 @@ AdjustmentResult adjust_traverse(const std::vector<Step>& steps, double e0, doub
   return out;
 }
 
-void apply_adjustment(std::vector<Step>& steps, const AdjustmentResult& result) {
+void apply_adjusted_summits(std::vector<Step>& steps, const AdjustmentResult& result) {
   const std::size_t n = std::min(steps.size(), result.length_m.size());
   for (std::size_t i = 0; i < n; ++i) {
     Step& s = steps[i];
@@ -242,8 +242,15 @@ void apply_adjustment(std::vector<Step>& steps, const AdjustmentResult& result) 
     s.var_e = result.var_e[i + 1];
     s.var_n = result.var_n[i + 1];
     s.cov_en = result.cov_en[i + 1];
-    s.length_m = result.length_m[i];
-    s.azimuth_deg = result.azimuth_rad[i] / kDeg;
+  }
+}
+
+void apply_adjustment(std::vector<Step>& steps, const AdjustmentResult& result) {
+  apply_adjusted_summits(steps, result);
+  const std::size_t n = std::min(steps.size(), result.length_m.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    steps[i].length_m = result.length_m[i];
+    steps[i].azimuth_deg = result.azimuth_rad[i] / kDeg;
   }
 }
 

@@ -69,5 +69,9 @@ AdjustmentResult adjust_traverse(const std::vector<Step>& steps, double e0, doub
 // Writes the adjusted summits, covariances, lengths and azimuths back into the steps they came
 // from (steps[k] takes summit k + 1). σ_d and σ_α stay: they describe the observations.
 void apply_adjustment(std::vector<Step>& steps, const AdjustmentResult& result);
+// Only the summits and their covariances: each step keeps its observed length and azimuth, as a
+// surveyor reports observations beside adjusted coordinates (with frequent GNSS fixes the
+// adjusted legs carry the fixes' noise, the observations do not).
+void apply_adjusted_summits(std::vector<Step>& steps, const AdjustmentResult& result);
 
 }  // namespace traverse

@@ -12,6 +12,8 @@
 #include "engine/compass.hpp"
 #include "engine/disturbance.hpp"
 #include "engine/fifo.hpp"
+#include "engine/gnss_adaptation.hpp"
+#include "engine/gnss_screening.hpp"
 #include "engine/gyro_bias.hpp"
 #include "engine/heading_filter.hpp"
 #include "engine/heading_smoother.hpp"
@@ -161,6 +163,11 @@ struct Engine::Impl {
   double last_step_t = kNaN;
   double last_good_azimuth = kNaN, last_good_sigma = kNaN;
 
+  // GNSS
+  GnssScreener screener;
+  GnssAdaptation adaptation;
+  std::vector<ScreenedFix> fixes_out;
+
   // anchor and summary
   Anchor anchor;
   int trusted_fix_run = 0;
@@ -179,6 +186,7 @@ struct Engine::Impl {
       step_model.b_m_per_hz *= kReadingStepFactor;
       sum.step_model_source = "seeded (hand-held: reading posture)";
     }
+    adaptation.initialise(step_model);
     const auto& cal = config.calibration;
     if (cal.gyro_bias_rad_s) {
       const auto& b = *cal.gyro_bias_rad_s;
@@ -566,7 +574,22 @@ struct Engine::Impl {
       source = AzimuthSource::gyro;
     }
 
-    azimuth += misalignment_rad;
+    const double raw_azimuth = azimuth + misalignment_rad;
+    // Seed §5: the walker's step model and the heading offset as the GNSS has taught them.
+    const auto learnt = adaptation.counts();
+    if (learnt.length_updates > 0) {
+      step_model = adaptation.step_model();
+      sum.step_model_adapted = true;
+    }
+    // The offset is applied once it is significant (three times its σ: it is tested again at
+    // every update): a small, uncertain one would only add its own noise to an azimuth the
+    // compass and gyroscope already hold.
+    const double offset = adaptation.heading_offset_rad();
+    const double gnss_offset =
+        learnt.heading_updates > 0 && std::abs(offset) > 3 * adaptation.heading_offset_sigma_rad()
+            ? offset
+            : 0.0;
+    azimuth = raw_azimuth + gnss_offset;
     const StepLength len = step_length(step_model, ev.frequency_hz);
     resolve_anchor_before(ev.t);
     pass_control_points_before(ev.t);
@@ -574,6 +597,7 @@ struct Engine::Impl {
     const StepAltitude alt = altitude.on_step(ev.t, len.length_m);
     const double ground_m = len.length_m * alt.horizontal_factor;
     traverse.add({ground_m, len.sigma_m, azimuth, sigma});
+    adaptation.on_step({ev.t, ev.frequency_hz, ground_m, raw_azimuth});
 
     Step s;
     s.index = step_index++;
@@ -594,7 +618,7 @@ struct Engine::Impl {
     if (have_gyro && heading.initialised) {
       rec.valid = true;
       rec.psi_g = psi_g;
-      rec.offset = misalignment_rad;
+      rec.offset = misalignment_rad + gnss_offset;
       rec.o = heading.o;
       rec.b = heading.b;
       rec.p[0] = heading.p_oo;
@@ -694,7 +718,59 @@ struct Engine::Impl {
 
   // Without a control point the first trustworthy fix starts the traverse: three consecutive
   // fixes, each within 10 m reported accuracy, consistent with each other.
+  // Every fix is screened against dead reckoning (once the walk is tied to the Earth); an
+  // accepted one updates the position within what both covariances support and teaches the
+  // walker's step model and the heading offset.
   void on_gnss(const GnssFix& f) {
+    find_gnss_anchor(f);
+    ScreenedFix screened;
+    screened.fix = f;
+    ++sum.fixes;
+    if (!std::isfinite(f.lat) || !std::isfinite(f.lon) || std::abs(f.lat) > 90 ||
+        std::abs(f.lon) > 180) {
+      screened.reason = "position";
+      fixes_out.push_back(screened);
+      return;
+    }
+    if (anchor.kind == Anchor::Kind::none) {
+      screened.reason = "no start yet";  // nothing to compare with or to correct
+      fixes_out.push_back(screened);
+      return;
+    }
+    const LocalPlane plane(anchor.lat, anchor.lon);
+    const LocalFix local{f.t, plane.east(f.lon), plane.north(f.lat), f.h_acc_m, f.speed_m_s};
+    const FixVerdict v = screener.screen(local, dr_state());
+    screened.accepted = v.accepted;
+    screened.reason = std::string(to_string(v.reason));
+    screened.innovation_m = v.innovation_m;
+    if (v.accepted) {
+      ++sum.fixes_accepted;
+      adaptation.on_fix(local);
+      if (anchor.resolved && !(anchor.kind == Anchor::Kind::gnss && f.t <= anchor.t)) {
+        const auto shift =
+            traverse.update_position(anchor.e_m + local.e_m, anchor.n_m + local.n_m, f.h_acc_m);
+        screened.moved_position = shift.e_m != 0 || shift.n_m != 0;
+        sum.position_updates += screened.moved_position;
+        screener.dr_updated(dr_state());
+      }
+    }
+    fixes_out.push_back(screened);
+  }
+
+  // The traverse in the local plane of the anchor.
+  DrState dr_state() const {
+    DrState d;
+    if (!anchor.resolved) return d;
+    d.e = traverse.e - anchor.e_m;
+    d.n = traverse.n - anchor.n_m;
+    d.var_e = traverse.var_e + anchor.sigma_m * anchor.sigma_m;
+    d.var_n = traverse.var_n + anchor.sigma_m * anchor.sigma_m;
+    d.cov_en = traverse.cov_en;
+    d.valid = true;
+    return d;
+  }
+
+  void find_gnss_anchor(const GnssFix& f) {
     if (anchor.kind != Anchor::Kind::none) return;
     const bool good = std::isfinite(f.lat) && std::isfinite(f.lon) && std::isfinite(f.h_acc_m) &&
                       f.h_acc_m > 0 && f.h_acc_m <= 10.0 && std::abs(f.lat) <= 90 &&
@@ -753,6 +829,16 @@ struct Engine::Impl {
     if (const auto m = misalignment.estimate_rad()) s.misalignment_estimate_deg = *m / kDeg;
     s.misalignment_axis_ratio = misalignment.estimate_rad() ? misalignment.axis_ratio() : 0;
     s.step_model = step_model;
+    if (sum.step_model_adapted) s.step_model_source = "adapted to GNSS";
+    {
+      const auto c = adaptation.counts();
+      s.step_model_updates = c.length_updates;
+      s.heading_offset_updates = c.heading_updates;
+      if (c.heading_updates > 0) {
+        s.gnss_heading_offset_deg = adaptation.heading_offset_rad() / kDeg;
+        s.gnss_heading_offset_sigma_deg = adaptation.heading_offset_sigma_rad() / kDeg;
+      }
+    }
     s.barometer = altitude.has_barometer();
     s.storey_height_m = altitude.settings.storey_m;
     if (grid.known()) s.grid_azimuth_deg = grid.azimuth_rad / kDeg;
@@ -798,6 +884,12 @@ std::vector<Step> Engine::take_steps(std::vector<HeadingRecord>* records) {
   r.swap(impl_->out);
   if (records) records->insert(records->end(), impl_->records.begin(), impl_->records.end());
   impl_->records.clear();
+  return r;
+}
+
+std::vector<ScreenedFix> Engine::take_fixes() {
+  std::vector<ScreenedFix> r;
+  r.swap(impl_->fixes_out);
   return r;
 }
 

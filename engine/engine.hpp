@@ -24,6 +24,16 @@ namespace traverse {
 
 struct GnssFix {
   double t = kNaN, lat = kNaN, lon = kNaN, alt = kNaN, h_acc_m = kNaN;
+  double speed_m_s = kNaN;  // reported (Doppler), when the receiver gives it
+};
+
+// Every fix, screened (seed §5): accepted or rejected with the reason; none is dropped.
+struct ScreenedFix {
+  GnssFix fix;
+  bool accepted = false;
+  std::string reason;          // "accepted", "accepted (re-acquired)", "accuracy", "duplicate", …
+  double innovation_m = kNaN;  // against dead reckoning, when it was there to compare
+  bool moved_position = false;  // the real-time position was updated with it
 };
 
 // Everything the core is told about the session before its samples arrive.
@@ -96,7 +106,13 @@ struct EngineSummary {
   int grid_aligned_steps = 0;      // steps whose azimuth the grid corrected
 
   Anchor anchor;
-  int control_points_used = 0;  // after the start, in real time (post: all, in the adjustment)
+  int control_points_used = 0;
+  // GNSS (seed §5): fixes seen and accepted, and what they taught.
+  int fixes = 0, fixes_accepted = 0, position_updates = 0;
+  bool step_model_adapted = false;
+  double gnss_heading_offset_deg = 0, gnss_heading_offset_sigma_deg = kNaN;
+  int heading_offset_updates = 0,
+      step_model_updates = 0;  // after the start, in real time (post: all, in the adjustment)
   std::vector<ValidationIssue> issues;
   std::size_t samples[4] = {0, 0, 0,
                             0};  // accepted: accelerometer, gyroscope, magnetometer, barometer
@@ -120,6 +136,8 @@ class Engine {
   // Steps decided since the last call, in order; with `records`, the heading filter's state
   // around each of them is appended there too (for post-processing).
   std::vector<Step> take_steps(std::vector<HeadingRecord>* records = nullptr);
+  // Fixes screened since the last call, in order.
+  std::vector<ScreenedFix> take_fixes();
   EngineSummary summary() const;
 
  private:
@@ -132,6 +150,7 @@ EngineConfig config_for(const Session& session);
 
 struct Reconstruction {
   std::vector<Step> steps;
+  std::vector<ScreenedFix> fixes;
   EngineSummary summary;
 };
 

@@ -37,13 +37,14 @@ void reanchor(Anchor& a, const std::vector<Step>& steps) {
   }
 }
 
-// Seed §5: in post-processing the traverse is adjusted between its known points — here the
-// control points — distributing each misclosure along the path by the steps' covariances.
-// With the start alone there is nothing to adjust. A point the walk cannot have reached (its
-// misclosure beyond ten standard deviations of the traverse and the point together: a wrong
-// time or position) is left out and reported, rather than bending the whole walk to it.
+// Seed §5: in post-processing the traverse is adjusted between its known points — the
+// control points and the accepted GNSS fixes — distributing each misclosure along the path by the
+// steps' covariances. With the start alone there is nothing to adjust. A point the walk cannot have
+// reached (its misclosure beyond ten standard deviations of the traverse and the point together: a
+// wrong time or position) is left out and reported, rather than bending the whole walk to it.
 void adjust_between_known_points(std::vector<Step>& steps, EngineSummary& summary,
-                                 const std::vector<ControlPoint>& control_points) {
+                                 const std::vector<ControlPoint>& control_points,
+                                 const std::vector<ScreenedFix>& fixes) {
   const Anchor& a = summary.anchor;
   if (a.kind == Anchor::Kind::none || steps.empty()) return;
   constexpr double kGate = 10.0;
@@ -81,11 +82,26 @@ void adjust_between_known_points(std::vector<Step>& steps, EngineSummary& summar
     }
     known.push_back(k);
   }
+  // Every accepted fix too (seed §5: "either survey points or GPS fixes"), σ its reported
+  // accuracy. That radius holds 68 % of the fixes, so as a σ per axis it is about 1.5 times too
+  // large, which stands for the correlation of a receiver's errors over seconds. (On the IPIN
+  // 2023 recordings fewer fixes or larger σ do worse: one in 5 s at 2× the accuracy gives a
+  // pooled 75th percentile of 5.1 m, every fix at 1× 4.4 m.)
+  int after = -1;
+  for (const auto& f : fixes) {
+    if (!f.accepted || f.fix.t < a.t) continue;
+    while (after + 1 < static_cast<int>(steps.size()) &&
+           steps[static_cast<std::size_t>(after + 1)].t <= f.fix.t)
+      ++after;
+    if (after < 0) continue;
+    known.push_back(
+        {after, a.e_m + plane.east(f.fix.lon), a.n_m + plane.north(f.fix.lat), f.fix.h_acc_m});
+  }
   if (known.size() < 2) return;
   const AdjustmentResult r = adjust_traverse(steps, 0, 0, known);
   for (const double v : r.e)
     if (!std::isfinite(v)) return;  // never a half-adjusted walk
-  apply_adjustment(steps, r);
+  apply_adjusted_summits(steps, r);
 }
 
 }  // namespace
@@ -126,22 +142,28 @@ Reconstruction reconstruct(const Session& s, const EngineConfig& config, Mode mo
       engine.push_pressure(p.t[ip], p.pressure_hpa[ip]);
       ++ip;
     } else {
-      engine.push_gnss({n.t[in], n.lat[in], n.lon[in], n.alt[in], n.h_acc_m[in]});
+      GnssFix fix{n.t[in], n.lat[in], n.lon[in], n.alt[in], n.h_acc_m[in]};
+      if (in < n.speed_mps.size()) fix.speed_m_s = n.speed_mps[in];
+      engine.push_gnss(fix);
       ++in;
     }
     if ((++fed & 4095) == 0) {
       auto st = engine.take_steps(&records);
       r.steps.insert(r.steps.end(), st.begin(), st.end());
+      auto fx = engine.take_fixes();
+      r.fixes.insert(r.fixes.end(), fx.begin(), fx.end());
     }
   }
   engine.finish();
   auto st = engine.take_steps(&records);
   r.steps.insert(r.steps.end(), st.begin(), st.end());
+  auto fx = engine.take_fixes();
+  r.fixes.insert(r.fixes.end(), fx.begin(), fx.end());
   r.summary = engine.summary();
   if (mode == Mode::post) {
     smooth_headings(r.steps, records);
     reanchor(r.summary.anchor, r.steps);
-    adjust_between_known_points(r.steps, r.summary, config.control_points);
+    adjust_between_known_points(r.steps, r.summary, config.control_points, r.fixes);
     reanchor(r.summary.anchor, r.steps);
   }
   return r;

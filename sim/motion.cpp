@@ -70,6 +70,7 @@ GaitPhase Motion::gait(double t) const {
   const PlannedStep& s = plan_.steps[static_cast<std::size_t>(it - step_begins_.begin()) - 1];
   const double period = s.t_end - s.t_begin;
   g.step = s.index;
+  g.motion = s.motion;
   g.u = (t - s.t_begin) / period;
   g.frequency_hz = s.frequency_hz;
   if (t < s.t_end) {
@@ -132,7 +133,9 @@ Vec3 Motion::position(double t) const {
   }
   const PlannedStep& s = plan_.steps[static_cast<std::size_t>(it - step_begins_.begin()) - 1];
   const double u = std::min(1.0, (t - s.t_begin) / (s.t_end - s.t_begin));
-  return {s.e0_m + u * (s.e1_m - s.e0_m), s.n0_m + u * (s.n1_m - s.n0_m), height};
+  // On stairs the body rises (or falls) one stair per step, at an even pace along a flight.
+  const double stairs = s.h0_m + u * (s.h1_m - s.h0_m);
+  return {s.e0_m + u * (s.e1_m - s.e0_m), s.n0_m + u * (s.n1_m - s.n0_m), height + stairs};
 }
 
 Vec3 Motion::device_position(double t) const {
@@ -200,17 +203,76 @@ Vec3 Motion::specific_force(double t) const {
   double a_forward = 0, a_left = 0, a_up = 0;
   if (g.active) {
     const double f = g.frequency_hz, x = 2 * kPi * g.u;
-    // Vertical: the centre of mass bobs ~2 cm at the step frequency with harmonics, the peak at
-    // the foot strike (2–4 m/s²). Forward: braking at the strike, push-off after. Lateral: a
-    // sway from foot to foot at half the step frequency.
-    a_up = g.envelope * placement_.vertical_gain * std::pow(2 * kPi * f, 2) * 0.018 *
-           (std::cos(x) + 0.4 * std::cos(2 * x - 0.6) + 0.15 * std::cos(3 * x - 1.1));
-    a_forward = g.envelope * placement_.forward_gain * 1.3 * std::pow(f / 1.8, 2) *
-                (-std::sin(x) + 0.3 * std::sin(2 * x + 0.4));
-    a_left = g.envelope * placement_.lateral_gain * std::pow(kPi * f, 2) * 0.022 *
-             std::sin(kPi * (g.step + g.u));
+    // Amplitudes of forward walking: the centre of mass bobs ~2 cm at the step frequency
+    // (2–4 m/s² at the foot strike), surges ~1.3 m/s² and sways from foot to foot at half the
+    // step frequency.
+    const double vertical =
+        g.envelope * placement_.vertical_gain * std::pow(2 * kPi * f, 2) * 0.018;
+    const double surge = g.envelope * placement_.forward_gain * 1.3 * std::pow(f / 1.8, 2);
+    const double lateral_surge = g.envelope * placement_.lateral_gain * 1.3 * std::pow(f / 1.8, 2);
+    const double sway = g.envelope * placement_.lateral_gain * std::pow(kPi * f, 2) * 0.022 *
+                        std::sin(kPi * (g.step + g.u));
+    switch (g.motion) {
+      case MotionType::backward:
+        // The toes land first, softer. The body moving backwards is braked at the strike (pushed
+        // forwards) and propelled backwards before it: the forward surge reversed.
+        a_up = 0.8 * vertical *
+               (std::cos(x) + 0.25 * std::cos(2 * x - 0.3) + 0.1 * std::cos(3 * x - 0.8));
+        a_forward = -0.85 * surge * (-std::sin(x) + 0.3 * std::sin(2 * x + 0.4));
+        a_left = sway;
+        break;
+      case MotionType::side_left:
+      case MotionType::side_right: {
+        // The surge is lateral, braked at each foot strike and pushed off before it; leading and
+        // closing steps alternate (the closing push is weaker). The bob is shallower and the
+        // pelvis rocks a little forwards and backwards instead of swaying.
+        const double towards = g.motion == MotionType::side_left ? 1.0 : -1.0;
+        const double lead = g.step % 2 == 0 ? 1.15 : 0.85;
+        a_up = 0.7 * vertical *
+               (std::cos(x) + 0.3 * std::cos(2 * x - 0.5) + 0.1 * std::cos(3 * x - 1.0));
+        a_left =
+            towards * 0.9 * lead * lateral_surge * (-std::sin(x) + 0.25 * std::sin(2 * x + 0.4));
+        a_forward = 0.25 * surge * std::sin(kPi * (g.step + g.u));
+        break;
+      }
+      case MotionType::stairs_up:
+        // The leading foot is put on the next stair, then the body is lifted over it: more
+        // vertical work, peaking after the contact, in two humps (lift, then the trailing
+        // leg's push-off); little surge.
+        a_up = 1.75 * vertical *
+               (std::cos(x - 0.9) + 0.55 * std::cos(2 * x - 2.6) + 0.1 * std::cos(3 * x - 1.5));
+        a_forward = 0.55 * surge * (-std::sin(x - 0.3) + 0.15 * std::sin(2 * x + 1.2));
+        a_left = sway;
+        break;
+      case MotionType::stairs_down:
+        // The body drops onto the lower stair: a sharp landing (strong harmonics) after a
+        // fall, and the slow forward motion (a stair's going per step) braked at the impact.
+        a_up = 1.4 * vertical *
+               (std::cos(x) + 0.75 * std::cos(2 * x - 0.3) + 0.45 * std::cos(3 * x - 0.6));
+        a_forward = 0.45 * surge * (-std::sin(x) + 0.6 * std::sin(2 * x + 0.2));
+        a_left = sway;
+        break;
+      case MotionType::turning:
+        // Feet lifted and put down a few centimetres away: a weak bob, no surge.
+        a_up = 0.4 * vertical * (std::cos(x) + 0.3 * std::cos(2 * x - 0.6));
+        a_left = 0.4 * sway;
+        break;
+      default:  // forward
+        a_up =
+            vertical * (std::cos(x) + 0.4 * std::cos(2 * x - 0.6) + 0.15 * std::cos(3 * x - 1.1));
+        a_forward = surge * (-std::sin(x) + 0.3 * std::sin(2 * x + 0.4));
+        a_left = sway;
+        break;
+    }
   }
-  a_left -= g.speed_mps * heading_.rate(t);  // centripetal: a clockwise turn pulls right
+  // Centripetal: a clockwise turn pulls towards the right of the displacement.
+  if (g.motion == MotionType::forward) {
+    a_left -= g.speed_mps * heading_.rate(t);
+  } else {
+    const double c = g.speed_mps * heading_.rate(t), off = azimuth_offset_rad(g.motion);
+    a_forward -= c * std::sin(off);
+    a_left -= c * std::cos(off);
+  }
   a_up += lift_acceleration(t);
   const Vec3 specific = a_forward * forward + a_left * left + Vec3{0, 0, a_up + gravity_};
   return transpose(attitude(t)) * specific;

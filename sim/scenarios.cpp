@@ -121,6 +121,35 @@ Script intermittent_gnss() {
   return s;
 }
 
+Script motion_patterns() {
+  // Every way of moving the motion classifier tells apart (seed §2, Figure 2), facing north and
+  // then south, with a second's pause between the gaits. Step counts are nominal; the walker's
+  // step lengths (drawn from the seed) set the exact numbers.
+  Script s;
+  s.still_s = 15;
+  s.initial_azimuth_deg = 0;
+  const double forward = 20 * 0.74, backward = 10 * 0.6 * 0.74, side = 10 * 0.5 * 0.74;
+  const double flight = 18 * 0.29;  // 18 stairs of 0.29 m going, 0.17 m rise
+  auto leg = [](double e, double n, std::string name, MotionType motion, double stop_s) {
+    Waypoint w = at(e, n, std::move(name));
+    w.motion = motion;
+    w.stop_s = stop_s;
+    return w;
+  };
+  const double n1 = forward, n2 = n1 - backward, n3 = n2 - flight, n4 = n3 - flight;
+  s.route = {at(0, 0, "start"),
+             leg(0, n1, "forward", MotionType::forward, 1),
+             leg(0, n2, "backward", MotionType::backward, 1),
+             leg(-side, n2, "side-left", MotionType::side_left, 1),
+             leg(0, n2, "side-right", MotionType::side_right, 1),
+             leg(0, n3, "stairs-top", MotionType::stairs_up, 1),
+             leg(0, n4, "stairs-bottom", MotionType::stairs_down, 10),
+             leg(0, n4 - forward, "end", MotionType::forward, 0)};
+  s.route[4].turn_deg = 180;  // on the spot, to face the stairs
+  s.final_still_s = 5;
+  return s;
+}
+
 struct Entry {
   ScenarioInfo info;
   Script (*make)();
@@ -143,6 +172,11 @@ const std::vector<Entry>& entries() {
         "a 20-minute 1.5 km city walk with turns and two stops; GNSS only at the start, three "
         "crossroads and the end"},
        intermittent_gnss},
+      {{"motion-patterns",
+        "the eight motions of the seed's Figure 2: 20 steps forward, 10 backward, 10 side-steps "
+        "left and 10 right, a 180° turn on the spot in small steps, 18 stairs up and 18 down "
+        "(0.17 m each), 10 s standing, 20 steps forward"},
+       motion_patterns},
   };
   return e;
 }

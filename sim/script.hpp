@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/motion_type.hpp"
 #include "sim/disturbance.hpp"
 
 namespace traverse::sim {
@@ -14,6 +15,13 @@ struct Waypoint {  // local tangent plane at the start, metres
   double stop_s = 0;           // standing still here before walking on
   bool control_point = false;  // a surveyed mark: becomes a Session control point
   bool gnss = false;           // satellites visible within Script::gnss_radius_m of it
+  // How the leg to this waypoint is walked: forward, backward, side_left, side_right,
+  // stairs_up or stairs_down (one stair of kStairRiseM per step). The walker faces so that the
+  // motion leads to the waypoint; other than forward, a change of facing is a turn on the spot
+  // before the leg.
+  MotionType motion = MotionType::forward;
+  double turn_deg = 0;       // on arrival, after stop_s: a turn on the spot in small steps
+  double turn_settle_s = 1;  // standing after that turn
 };
 
 // The device picked up, tilted and put back: rise, hold, fall (quintic ease, C²).

@@ -149,8 +149,8 @@ Simulation simulate(std::string_view scenario, const ScenarioOptions& options) {
   t.t0_unix = options.t0_unix;
   t.field = options.field;
   for (const PlannedStep& p : motion.plan().steps)
-    t.steps.push_back(
-        {p.t_end, p.e1_m, p.n1_m, p.length_m, wrap_degrees(p.azimuth_rad), p.frequency_hz});
+    t.steps.push_back({p.t_end, p.e1_m, p.n1_m, p.length_m, wrap_degrees(p.azimuth_rad),
+                       p.frequency_hz, p.motion});
   const auto samples = static_cast<std::size_t>(std::floor(end * 10 + 1e-9)) + 1;
   t.path.reserve(samples);
   for (std::size_t k = 0; k < samples; ++k) {

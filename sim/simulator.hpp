@@ -8,6 +8,7 @@
 #include <utility>
 #include <vector>
 
+#include "engine/motion_type.hpp"
 #include "engine/session.hpp"
 #include "sim/earth.hpp"
 
@@ -19,6 +20,7 @@ struct TruthStep {  // one step, at its foot strike
   double length_m;
   double azimuth_deg;  // direction of the step's displacement, clockwise from true north, [0, 360)
   double frequency_hz;
+  MotionType motion = MotionType::forward;  // how the step was made (turning: no displacement)
 };
 
 struct TruthSample {  // 10 Hz

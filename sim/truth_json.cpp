@@ -69,6 +69,7 @@ std::string truth_to_json(const Truth& t) {
   column(w, "length_m", t.steps, [](const TruthStep& s) { return s.length_m; });
   column(w, "azimuth_deg", t.steps, [](const TruthStep& s) { return s.azimuth_deg; });
   column(w, "frequency_hz", t.steps, [](const TruthStep& s) { return s.frequency_hz; });
+  column(w, "motion", t.steps, [](const TruthStep& s) { return to_string(s.motion); });
   w.close('}');
   w.key("path");
   w.open('{');

@@ -1,7 +1,9 @@
 #pragma once
 // The walk as a sequence of steps (the occurrential view, seed §2): each step has a frequency, a
 // length from the walker's model L = a + b f plus natural variation, and a direction. Corners are
-// spread over 2–4 steps; every leg ends exactly on its waypoint.
+// spread over 2–4 steps; every leg ends exactly on its waypoint. Legs may also be walked
+// backwards, sideways or on stairs, and the walker may turn on the spot in small steps that do
+// not displace them.
 #include <string>
 #include <utility>
 #include <vector>
@@ -24,14 +26,21 @@ struct StepModel {
   double sigma(double f) const;  // σ² = σ_ref² f_ref / f
 };
 
+// A stair: rise and going (horizontal depth) of one step, within the usual 16–20 cm × 26–32 cm
+// (the seed's §6 quotes 16.25–19.6 cm of step height).
+inline constexpr double kStairRiseM = 0.17, kStairGoingM = 0.29;
+
 struct PlannedStep {
   int index = 0;
   double t_begin = 0, t_end = 0;  // t_end is the foot strike
   double e0_m = 0, n0_m = 0, e1_m = 0, n1_m = 0;
   double length_m = 0, frequency_hz = 0;
-  double azimuth_rad = 0;  // direction of the displacement, unwrapped
-  double amplitude = 1;    // gait intensity of this step (natural step-to-step variation)
-  double distance_m = 0;   // walked distance at the end of the step
+  double azimuth_rad = 0;  // direction of the displacement, unwrapped (turning: the facing)
+  MotionType motion = MotionType::forward;
+  double facing_rad = 0;      // the body's heading during the step, unwrapped
+  double h0_m = 0, h1_m = 0;  // height gained on stairs (above the ground profile), begin / end
+  double amplitude = 1;       // gait intensity of this step (natural step-to-step variation)
+  double distance_m = 0;      // walked distance at the end of the step
   bool bout_first = false, bout_last = false;  // first / last step of a walking bout
 };
 

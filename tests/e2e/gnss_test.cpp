@@ -1,0 +1,94 @@
+// GNSS in the engine (seed §5): every fix screened and kept with its reason, accepted fixes
+// update the position in real time and teach the walker's step model and the heading offset.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "engine/engine.hpp"
+#include "geo/georeference.hpp"
+#include "sim/simulator.hpp"
+
+namespace {
+
+double mean_azimuth_error(const traverse::Reconstruction& r, const traverse::sim::Truth& truth,
+                          double t0) {
+  double sum = 0;
+  int n = 0;
+  std::size_t j = 0;
+  for (const auto& s : r.steps) {
+    while (j + 1 < truth.steps.size() &&
+           std::abs(truth.steps[j + 1].t - s.t) < std::abs(truth.steps[j].t - s.t))
+      ++j;
+    if (s.t < t0) continue;
+    sum += std::abs(std::remainder(s.azimuth_deg - truth.steps[j].azimuth_deg, 360.0));
+    ++n;
+  }
+  return n ? sum / n : NAN;
+}
+
+}  // namespace
+
+TEST(Gnss, EveryFixIsKeptWithItsVerdict) {
+  const auto sim = traverse::sim::simulate("straight");
+  traverse::Session s = sim.session;
+  auto config = traverse::config_for(s);
+  traverse::geo::resolve_earth_field(s, config);
+  const auto r = traverse::reconstruct(s, config, traverse::Mode::realtime);
+  ASSERT_EQ(r.fixes.size(), s.gnss.t.size());  // none dropped
+  int accepted = 0;
+  for (const auto& f : r.fixes) {
+    EXPECT_FALSE(f.reason.empty());
+    accepted += f.accepted;
+    if (f.accepted) {
+      EXPECT_TRUE(f.reason.rfind("accepted", 0) == 0) << f.reason;
+    }
+  }
+  EXPECT_GT(accepted, 0.8 * static_cast<double>(r.fixes.size()));
+  EXPECT_EQ(r.summary.fixes, static_cast<int>(r.fixes.size()));
+  EXPECT_EQ(r.summary.fixes_accepted, accepted);
+  EXPECT_GT(r.summary.position_updates, 0);
+}
+
+TEST(Gnss, AWrongDeclinationIsLearntAsAHeadingOffset) {
+  // The walker's compass is told a declination 12° off: the dead-reckoned walk turns away from
+  // the fixes, and the baselines between good fixes measure the offset.
+  const auto sim = traverse::sim::simulate("straight");
+  traverse::Session s = sim.session;
+  auto config = traverse::config_for(s);
+  traverse::geo::resolve_earth_field(s, config);
+  config.calibration.declination_deg = config.declination_deg.value_or(0) + 12.0;
+  const auto r = traverse::reconstruct(s, config, traverse::Mode::realtime);
+  const double t_end = r.steps.back().t;
+  const double before = mean_azimuth_error(r, sim.truth, 0),
+               last = mean_azimuth_error(r, sim.truth, t_end - 20);
+  std::printf(
+      "heading offset %.1f ± %.1f deg from %d baselines; mean azimuth error %.1f deg "
+      "over the walk, %.1f over its last 20 s\n",
+      r.summary.gnss_heading_offset_deg, r.summary.gnss_heading_offset_sigma_deg,
+      r.summary.heading_offset_updates, before, last);
+  EXPECT_GE(r.summary.heading_offset_updates, 2);
+  EXPECT_NEAR(r.summary.gnss_heading_offset_deg, -12.0, 3.0);
+  EXPECT_GT(before, 5.0);  // the offset was real, and not applied before it was significant
+  EXPECT_LT(last, 3.0);
+}
+
+TEST(Gnss, StepModelIsAdaptedToTheWalker) {
+  // Told a wrong height (1.40 m instead of the simulated walker's), the seeded step model is
+  // short; the fixes lengthen it to within a few percent.
+  const auto sim = traverse::sim::simulate("intermittent-gnss");
+  traverse::Session s = sim.session;
+  s.subject.height_m = 1.40;
+  s.subject.leg_length_m = traverse::kNaN;
+  auto config = traverse::config_for(s);
+  traverse::geo::resolve_earth_field(s, config);
+  const auto r = traverse::reconstruct(s, config, traverse::Mode::realtime);
+  const auto& m = r.summary.step_model;
+  const double learnt = m.a_m + m.b_m_per_hz * 1.8;
+  const double truth = sim.truth.step_a + sim.truth.step_b * 1.8;
+  std::printf("step at 1.8 Hz: learnt %.3f m, true %.3f m (%d updates)\n", learnt, truth,
+              r.summary.step_model_updates);
+  EXPECT_EQ(r.summary.step_model_source, "adapted to GNSS");
+  EXPECT_NEAR(learnt, truth, 0.05 * truth);
+}
