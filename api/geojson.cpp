@@ -209,6 +209,7 @@ std::string write_trajectory_geojson(const TrajectoryInfo& in) {
     w.field("rho_en", p.rho_en);
     w.field("sigma_azimuth_deg", s.sigma_azimuth_deg);
     w.field("sigma_length_m", s.sigma_length_m);
+    w.field("motion", to_string(s.motion));
     w.field("altitude_m", s.altitude_m);
     w.field("vertical_mode", to_string(s.vertical_mode));
     w.key("floor");

@@ -162,6 +162,12 @@ bool AltitudeFilter::riding_at(double t) const {
   return riding_ ? t >= last_ride_start_ : (t >= last_ride_start_ && t <= last_ride_end_);
 }
 
+double AltitudeFilter::barometric_rate(double t) const {
+  if (!started_ || history_.empty()) return 0;
+  const double t_ahead = std::min(t + settings.lookahead_s, history_.from_back(0).t);
+  return sample_at(std::max(t, t_ahead)).v_fast;
+}
+
 AltitudeFilter::Sample AltitudeFilter::sample_at(double t) const {
   // The newest sample at or before t; past the newest, extrapolated for at most a second.
   if (history_.empty()) return {t, -bias_, 0, 0, -bias_, 0};

@@ -123,6 +123,9 @@ struct AltitudeFilter {
   bool has_barometer() const { return started_; }
   double altitude() const { return model_ + offset_; }  // the latest step's (or ride's)
   double weather_bias_m() const { return bias_; }       // barometric drift taken out so far
+  // The barometer's own vertical rate around t (m/s, the fast track a little after t when
+  // already seen): for the motion classifier, before the stairs model has caught up.
+  double barometric_rate(double t) const;
 
  private:
   struct Sample {

@@ -19,6 +19,8 @@
 #include "engine/heading_smoother.hpp"
 #include "engine/local_plane.hpp"
 #include "engine/misalignment.hpp"
+#include "engine/motion_classifier.hpp"
+#include "engine/motion_gate.hpp"
 #include "engine/step_detector.hpp"
 #include "engine/traverse.hpp"
 
@@ -151,6 +153,33 @@ struct Engine::Impl {
   double tilt_rate_rad_s = 0;  // rotation about horizontal axes, smoothed over ½ s
   double declination_rad = 0, misalignment_rad = 0;
   MisalignmentEstimator misalignment;
+  MotionClassifier motion;
+  MotionGate motion_gate;
+  double trig_misalignment_rad = 0, cos_misalignment = 1, sin_misalignment = 0;
+  // The walking frame (forward, left, up in device coordinates) for the motion classifier:
+  // renewed every eighth accelerometer sample (< 0.1 s), it turns slowly.
+  Vec3 frame_forward{}, frame_left{}, frame_up{};
+  bool frame_valid = false;
+  unsigned frame_age = 0;
+  void walking_frame_sample(double t, Vec3 f) {
+    if ((frame_age++ & 7) == 0 || misalignment_rad != trig_misalignment_rad) {
+      if (misalignment_rad != trig_misalignment_rad) {
+        trig_misalignment_rad = misalignment_rad;
+        cos_misalignment = std::cos(misalignment_rad);
+        sin_misalignment = std::sin(misalignment_rad);
+      }
+      const auto fwd =
+          walking_forward(gravity.up, body->x_axis, cos_misalignment, sin_misalignment);
+      frame_valid = fwd.has_value();
+      if (frame_valid) {
+        frame_up = gravity.up;
+        frame_forward = *fwd;
+        frame_left = cross(frame_up, frame_forward);
+      }
+    }
+    if (frame_valid)
+      motion.add_walking_frame(t, dot(f, frame_forward), dot(f, frame_left), dot(f, frame_up));
+  }
   // Belt units and phones held in front point their declared axis along the walk to within a
   // few degrees, so the estimate is used only when it is confident; pockets and bags, always.
   bool estimate_misalignment_freely = false;
@@ -339,6 +368,7 @@ struct Engine::Impl {
         misalignment.add(dot(lin, forward), dot(lin, cross(forward, up)), dt);
       }
     }
+    if (body && config.motion_patterns) walking_frame_sample(t, f);
     steps.update(t, f.x, f.y, f.z);
     for (const auto& ev : steps.take_steps()) on_step(ev);
   }
@@ -353,6 +383,7 @@ struct Engine::Impl {
       // The azimuth turns clockwise seen from above: opposite to the rate about the up axis.
       if (dt > 0 && dt < 0.5 && gravity.initialised) {
         const double vertical = dot(wc, gravity.up);
+        if (config.motion_patterns) motion.add_yaw(t, vertical);
         psi_gyro -= vertical * dt;
         turn_unit_vector(-vertical * dt);
         // Rotation about horizontal axes leaks into ψ_g through the up vector's error; turns
@@ -595,9 +626,24 @@ struct Engine::Impl {
     pass_control_points_before(ev.t);
     // Planimetry: a step on stairs or a slope covers less ground than its length.
     const StepAltitude alt = altitude.on_step(ev.t, len.length_m);
-    const double ground_m = len.length_m * alt.horizontal_factor;
-    traverse.add({ground_m, len.sigma_m, azimuth, sigma});
-    adaptation.on_step({ev.t, ev.frequency_hz, ground_m, raw_azimuth});
+    // Seed §2: the pattern of the step tells how the walker moved; the azimuth above is where
+    // the device faces.
+    // (The altitude filter's own stairs decision lags a flight's first steps, so its rise is not
+    // given to the classifier: the acceleration pattern tells stairs at once.)
+    const MotionResult classified =
+        config.motion_patterns ? motion.classify(ev.t_start, ev.t) : MotionResult{};
+    std::optional<VerticalEvidence> vertical;
+    if (altitude.has_barometer())
+      vertical = VerticalEvidence{alt.mode == VerticalMode::stairs, alt.rise_m,
+                                  altitude.barometric_rate(ev.t)};
+    const MotionType moved =
+        motion_gate.update(classified.type, classified.confidence, classified.rms_mps2, vertical);
+    const double motion_offset = azimuth_offset_rad(moved);
+    const bool displaced = displaces(moved);
+    azimuth += motion_offset;
+    const double ground_m = displaced ? len.length_m * alt.horizontal_factor : 0.0;
+    traverse.add({ground_m, displaced ? len.sigma_m : 0.0, azimuth, displaced ? sigma : 0.0});
+    adaptation.on_step({ev.t, ev.frequency_hz, ground_m, raw_azimuth + motion_offset});
 
     Step s;
     s.index = step_index++;
@@ -607,6 +653,7 @@ struct Engine::Impl {
     s.sigma_length_m = len.sigma_m;
     s.altitude_m = alt.altitude_m;
     s.vertical_mode = alt.mode;
+    s.motion = moved;
     s.floor = alt.floor;
     for (auto& ride : altitude.take_rides()) sum.elevator_rides.push_back(ride);
     s.azimuth_deg = wrap_2pi(azimuth) / kDeg;
@@ -618,7 +665,7 @@ struct Engine::Impl {
     if (have_gyro && heading.initialised) {
       rec.valid = true;
       rec.psi_g = psi_g;
-      rec.offset = misalignment_rad + gnss_offset;
+      rec.offset = misalignment_rad + gnss_offset + motion_offset;
       rec.o = heading.o;
       rec.b = heading.b;
       rec.p[0] = heading.p_oo;

@@ -56,6 +56,8 @@ struct EngineConfig {
   // The caller merges the streams itself and pushes every sample in time order (as
   // reconstruct() does): the core then needs no buffer to wait for the slower streams.
   bool time_ordered_input = false;
+  // Seed §2's motion patterns (motion_classifier.hpp); off, every step is forward.
+  bool motion_patterns = true;
 };
 
 // Where the traverse is tied to the Earth (seed §5: "the two start and end points that need

@@ -17,13 +17,17 @@ constexpr double kMaxYawGapS = 0.1;  // a longer gyroscope gap is not integrated
 
 }  // namespace
 
-std::optional<Vec3> walking_forward(Vec3 up, Vec3 axis, double misalignment_rad) {
+std::optional<Vec3> walking_forward(Vec3 up, Vec3 axis, double cos_m, double sin_m) {
   const Vec3 level = axis - dot(axis, up) * up;
   const double n = norm(level);
   if (!(n > 0.2 * norm(axis))) return std::nullopt;
   const Vec3 forward = level / n;
   const Vec3 right = cross(forward, up);  // clockwise of forward seen from above
-  return std::cos(misalignment_rad) * forward + std::sin(misalignment_rad) * right;
+  return cos_m * forward + sin_m * right;
+}
+
+std::optional<Vec3> walking_forward(Vec3 up, Vec3 axis, double misalignment_rad) {
+  return walking_forward(up, axis, std::cos(misalignment_rad), std::sin(misalignment_rad));
 }
 
 MotionClassifier::MotionClassifier(MotionClassifierSettings s) : settings_(s) {
@@ -32,6 +36,11 @@ MotionClassifier::MotionClassifier(MotionClassifierSettings s) : settings_(s) {
     throw std::invalid_argument(
         "MotionClassifierSettings: need history_s > 0.5, max_samples >= 16 and 0 <= max_lag < " +
         std::to_string(kPatternPoints / 2));
+  for (const MotionTemplate& t : settings_.dictionary) {
+    std::array<double, kPatternSize> d{};
+    for (std::size_t i = 0; i < kPatternSize; ++i) d[i] = static_cast<double>(t.shape[i]);
+    templates_.push_back(d);
+  }
 }
 
 void MotionClassifier::trim(double now) {
@@ -54,6 +63,12 @@ void MotionClassifier::add_sample(double t, Vec3 f, Vec3 up, Vec3 forward) {
   trim(t);
 }
 
+void MotionClassifier::add_walking_frame(double t, double forward, double left, double up) {
+  if (!std::isfinite(forward) || !std::isfinite(left) || !std::isfinite(up)) return;
+  samples_.push_back({t, forward, left, up});
+  trim(t);
+}
+
 void MotionClassifier::add_yaw(double t, double rate) {
   if (!std::isfinite(rate)) return;
   yaw_.push_back({t, rate});
@@ -61,29 +76,32 @@ void MotionClassifier::add_yaw(double t, double rate) {
 }
 
 std::optional<StepPattern> MotionClassifier::pattern(double t_start, double t_end) const {
-  // The samples of the window and one either side, oldest first.
+  // The samples of the window and one either side, oldest first. The window is near the newest
+  // end of the history: found from there, not by walking the whole buffer.
+  const std::size_t n = samples_.size();
+  if (n == 0) return std::nullopt;
+  std::size_t k = 0;  // from the back: the last sample before the window, or the oldest
+  while (k + 1 < n && samples_.from_back(k).t >= t_start) ++k;
   std::vector<WalkingFrameSample> window;
-  window.reserve(256);
-  for (std::size_t i = samples_.size(); i-- > 0;) {
-    const WalkingFrameSample& s = samples_.from_back(i);
-    if (s.t < t_start) {
-      if (window.empty())
-        window.push_back(s);
-      else
-        window.front() = s;  // keep only the last one before the window
-      continue;
-    }
-    window.push_back(s);
-    if (s.t > t_end) break;
+  window.reserve(k + 1);
+  for (std::size_t i = k + 1; i-- > 0;) {
+    const WalkingFrameSample& smp = samples_.from_back(i);
+    window.push_back(smp);
+    if (smp.t > t_end) break;
   }
   return step_pattern(window, t_start, t_end);
 }
 
 double MotionClassifier::rotation_rad(double t_start, double t_end) const {
   // Each sample's rate holds over the interval since the previous sample (as integrated by
-  // the gyroscope), clipped to the window.
+  // the gyroscope), clipped to the window; the walk back from the newest sample stops at the
+  // last one before the window.
+  const std::size_t n = yaw_.size();
+  if (n == 0) return 0;
+  std::size_t k = 0;
+  while (k + 1 < n && yaw_.from_back(k).t >= t_start) ++k;
   double angle = 0, previous = -1e300;
-  for (std::size_t i = yaw_.size(); i-- > 0;) {
+  for (std::size_t i = k + 1; i-- > 0;) {
     const YawSample& y = yaw_.from_back(i);
     const double dt = std::min(y.t, t_end) - std::max(previous, t_start);
     if (dt > 0 && y.t - previous <= kMaxYawGapS) angle += y.rate * dt;
@@ -98,6 +116,7 @@ MotionResult MotionClassifier::classify(double t_start, double t_end,
   MotionResult r;
   const std::optional<StepPattern> p = pattern(t_start, t_end);
   if (!p) return r;
+  r.rms_mps2 = p->rms_mps2;
   if (p->rms_mps2 < settings_.standing_rms_mps2) {
     r.type = MotionType::standing;
     r.confidence = 1.0 - p->rms_mps2 / settings_.standing_rms_mps2;
@@ -122,10 +141,29 @@ MotionResult MotionClassifier::classify(double t_start, double t_end,
 
   std::array<double, kMotionTypes> score{};
   score.fill(-2.0);
-  for (const MotionTemplate& t : settings_.dictionary) {
-    const std::size_t k = index_of(t.type);
+  const ShiftedShape shifted(p->shape);
+  // Every template at lag 0 first; the time shifts are searched only for the templates that can
+  // still win or be the runner-up (a shift of ±2 of 32 points moves a correlation by well under
+  // 0.1 on these smooth patterns).
+  constexpr double kShiftGain = 0.1;
+  const auto dictionary = settings_.dictionary;
+  std::array<double, 64> at0{};
+  const std::size_t count = std::min({dictionary.size(), templates_.size(), at0.size()});
+  double best0 = -2;
+  for (std::size_t i = 0; i < count; ++i) {
+    at0[i] = possible[index_of(dictionary[i].type)]
+                 ? shape_correlation_at(templates_[i], shifted, 0)
+                 : -2.0;
+    best0 = std::max(best0, at0[i]);
+  }
+  for (std::size_t i = 0; i < count; ++i) {
+    const std::size_t k = index_of(dictionary[i].type);
     if (!possible[k]) continue;
-    score[k] = std::max(score[k], shape_correlation(t.shape, p->shape, settings_.max_lag));
+    double c = at0[i];
+    if (c >= best0 - kShiftGain)
+      for (int lag = -settings_.max_lag; lag <= settings_.max_lag; ++lag)
+        if (lag != 0) c = std::max(c, shape_correlation_at(templates_[i], shifted, lag));
+    score[k] = std::max(score[k], c);
   }
   std::size_t best = 0;
   double s1 = -2, s2 = -2;  // the best and the runner-up motion's scores

@@ -17,9 +17,12 @@
 //        (forward steps round a corner turn as much, but surge: the template tells them apart),
 //      - with a vertical rate (e.g. from the barometer): stairs only when climbing or descending
 //        at stairs_rate_m_s or faster, and then only stairs that way; none when level.
+#include <array>
 #include <cstddef>
+#include <limits>
 #include <optional>
 #include <span>
+#include <vector>
 
 #include "engine/fifo.hpp"
 #include "engine/motion_dictionary.hpp"
@@ -48,6 +51,9 @@ struct MotionResult {
   // how far below the threshold. 0 when the step could not be assessed (samples missing): the
   // type is then forward, the safe default of PDR.
   double confidence = 0;
+  double rms_mps2 =
+      std::numeric_limits<double>::quiet_NaN();  // of the step's acceleration, gravity removed
+                                                 // (NaN: not assessed)
 };
 
 // The walking frame's forward direction in device coordinates: the device's forward axis
@@ -56,6 +62,9 @@ struct MotionResult {
 // MisalignmentEstimator gives it). Nothing when the forward axis is within ≈ 12° of vertical.
 std::optional<Vec3> walking_forward(Vec3 up_device, Vec3 forward_axis_device,
                                     double misalignment_rad);
+// The same with the misalignment's cosine and sine given (per sample, no trigonometry).
+std::optional<Vec3> walking_forward(Vec3 up_device, Vec3 forward_axis_device, double cos_m,
+                                    double sin_m);
 
 class MotionClassifier {
  public:
@@ -65,6 +74,9 @@ class MotionClassifier {
   // included), the up direction (unit) and the walking forward direction (unit, horizontal:
   // walking_forward), all in device coordinates.
   void add_sample(double t, Vec3 f_device, Vec3 up_device, Vec3 forward_device);
+  // The same sample already in the walking frame (a caller that keeps the frame between
+  // samples: it turns slowly against the accelerometer rate).
+  void add_walking_frame(double t, double forward, double left, double up);
   // One gyroscope sample, t strictly increasing: the rate about the vertical, rad/s, positive
   // counter-clockwise seen from above (dot(ω, up) in device coordinates).
   void add_yaw(double t, double yaw_rate_rad_s);
@@ -88,6 +100,7 @@ class MotionClassifier {
   void trim(double now);
 
   MotionClassifierSettings settings_;
+  std::vector<std::array<double, kPatternSize>> templates_;  // the dictionary's, as doubles
   Fifo<WalkingFrameSample> samples_;
   Fifo<YawSample> yaw_;
 };

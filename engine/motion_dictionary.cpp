@@ -1,6 +1,7 @@
 #include "engine/motion_dictionary.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <tuple>
 
@@ -74,12 +75,61 @@ std::optional<StepPattern> step_pattern(std::span<const WalkingFrameSample> s, d
   return p;
 }
 
+ShiftedShape::ShiftedShape(const PatternShape& shape) {
+  constexpr std::size_t n = kPatternPoints;
+  for (std::size_t axis = 0; axis < 3; ++axis)
+    for (std::size_t k = 0; k < n; ++k)
+      twice[axis * 2 * n + k] = twice[axis * 2 * n + n + k] = shape[axis * n + k];
+}
+
+namespace {
+
+// The same sum as correlation_at, without a modulo in the inner loop.
+template <class T>
+double correlation_shifted(const T* templ, const ShiftedShape& shape, int lag) {
+  constexpr std::size_t n = kPatternPoints;
+  static_assert(n % 4 == 0);
+  const auto offset = static_cast<std::size_t>(((lag % static_cast<int>(n)) + static_cast<int>(n)) %
+                                               static_cast<int>(n));
+  // Four running sums: independent chains the processor overlaps.
+  double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+  for (std::size_t axis = 0; axis < 3; ++axis) {
+    const T* a = templ + axis * n;
+    const double* b = shape.twice.data() + axis * 2 * n + offset;
+    for (std::size_t i = 0; i < n; i += 4) {
+      s0 += static_cast<double>(a[i]) * b[i];
+      s1 += static_cast<double>(a[i + 1]) * b[i + 1];
+      s2 += static_cast<double>(a[i + 2]) * b[i + 2];
+      s3 += static_cast<double>(a[i + 3]) * b[i + 3];
+    }
+  }
+  return (s0 + s1) + (s2 + s3);
+}
+
+}  // namespace
+
+double shape_correlation_at(std::span<const float, kPatternSize> templ, const ShiftedShape& shape,
+                            int lag) {
+  return correlation_shifted(templ.data(), shape, lag);
+}
+
+double shape_correlation_at(std::span<const double, kPatternSize> templ, const ShiftedShape& shape,
+                            int lag) {
+  return correlation_shifted(templ.data(), shape, lag);
+}
+
+double shape_correlation(std::span<const float, kPatternSize> templ, const ShiftedShape& shape,
+                         int max_lag) {
+  const int lag_max = std::clamp(max_lag, 0, static_cast<int>(kPatternPoints) - 1);
+  double best = -2;
+  for (int lag = -lag_max; lag <= lag_max; ++lag)
+    best = std::max(best, shape_correlation_at(templ, shape, lag));
+  return best;
+}
+
 double shape_correlation(std::span<const float, kPatternSize> templ, const PatternShape& shape,
                          int max_lag) {
-  double best = -2;
-  for (int lag = -max_lag; lag <= max_lag; ++lag)
-    best = std::max(best, correlation_at(templ, shape, lag));
-  return best;
+  return shape_correlation(templ, ShiftedShape(shape), max_lag);
 }
 
 void MotionDictionaryLearner::add(MotionType type, const StepPattern& pattern, int variant) {

@@ -43,6 +43,19 @@ std::optional<StepPattern> step_pattern(std::span<const WalkingFrameSample> samp
 // Correlation of a unit-norm template with a unit-norm shape, the best over circular time
 // shifts of up to max_lag points (the same shift on every axis): the step detector's timing of
 // the foot strike wanders by a few hundredths of a second.
+// A shape laid out for correlation at every lag: each axis twice in a row, so that every
+// circular shift is a contiguous run. Built once per step, matched against every template.
+struct ShiftedShape {
+  std::array<double, 2 * kPatternSize> twice{};
+  explicit ShiftedShape(const PatternShape& shape);
+};
+double shape_correlation(std::span<const float, kPatternSize> templ, const ShiftedShape& shape,
+                         int max_lag);
+// At one lag only; templates as doubles too (a classifier converts its dictionary once).
+double shape_correlation_at(std::span<const float, kPatternSize> templ, const ShiftedShape& shape,
+                            int lag);
+double shape_correlation_at(std::span<const double, kPatternSize> templ, const ShiftedShape& shape,
+                            int lag);
 double shape_correlation(std::span<const float, kPatternSize> templ, const PatternShape& shape,
                          int max_lag);
 

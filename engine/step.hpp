@@ -5,6 +5,7 @@
 #include <string_view>
 
 #include "engine/altitude.hpp"
+#include "engine/motion_type.hpp"
 
 namespace traverse {
 
@@ -26,6 +27,7 @@ struct Step {
   // Seed §6: the altitude (relative to the start, absolute once a known point gives one), what
   // changed it, and the floor when the start floor is known. length_m is then the step's
   // horizontal length (the cosine of the slope applied).
+  MotionType motion = MotionType::forward;  // seed §2: how the walker moved (Figure 2)
   double altitude_m = 0;
   VerticalMode vertical_mode = VerticalMode::level;
   std::optional<int> floor;

@@ -14,20 +14,35 @@ void run_engine_speed_bench() {
   const auto& s = sim.session;
   const double samples =
       static_cast<double>(s.accelerometer.size() + s.gyroscope.size() + s.magnetometer.size());
-  const traverse::EngineConfig config = traverse::config_for(s);
-  std::vector<double> rates;
-  int steps = 0;
-  for (int run = 0; run < 7; ++run) {
-    const auto t0 = std::chrono::steady_clock::now();
-    const auto r = traverse::reconstruct(s, config);
-    const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    rates.push_back(samples / dt);
-    steps = r.summary.steps;
+  const traverse::EngineConfig full = traverse::config_for(s);
+  traverse::EngineConfig without_motion = full;
+  without_motion.motion_patterns = false;
+  struct Variant {
+    const char* name;
+    const traverse::EngineConfig* config;
+    traverse::Mode mode;
+  };
+  for (const Variant v :
+       {Variant{"realtime", &full, traverse::Mode::realtime},
+        Variant{"post", &full, traverse::Mode::post},
+        Variant{"realtime, motion patterns off", &without_motion, traverse::Mode::realtime}}) {
+    const auto& config = *v.config;
+    const auto mode = v.mode;
+    std::vector<double> rates;
+    int steps = 0;
+    for (int run = 0; run < 7; ++run) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const auto r = traverse::reconstruct(s, config, mode);
+      const double dt =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      rates.push_back(samples / dt);
+      steps = r.summary.steps;
+    }
+    std::sort(rates.begin(), rates.end());
+    std::printf(
+        "engine, %-29s: %.0f IMU samples (%d steps, %.0f s walk) -> median %.2f M samples/s "
+        "(min %.2f, max %.2f) over %zu runs, one core\n",
+        v.name, samples, steps, s.accelerometer.t.back(), rates[rates.size() / 2] / 1e6,
+        rates.front() / 1e6, rates.back() / 1e6, rates.size());
   }
-  std::sort(rates.begin(), rates.end());
-  std::printf(
-      "engine: %.0f IMU samples (%d steps, %.0f s walk) -> median %.2f M samples/s "
-      "(min %.2f, max %.2f) over %zu runs, one core\n",
-      samples, steps, s.accelerometer.t.back(), rates[rates.size() / 2] / 1e6, rates.front() / 1e6,
-      rates.back() / 1e6, rates.size());
 }
