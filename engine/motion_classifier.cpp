@@ -82,14 +82,13 @@ std::optional<StepPattern> MotionClassifier::pattern(double t_start, double t_en
   if (n == 0) return std::nullopt;
   std::size_t k = 0;  // from the back: the last sample before the window, or the oldest
   while (k + 1 < n && samples_.from_back(k).t >= t_start) ++k;
-  std::vector<WalkingFrameSample> window;
-  window.reserve(k + 1);
+  window_.clear();  // kept between steps: no allocation per step
   for (std::size_t i = k + 1; i-- > 0;) {
     const WalkingFrameSample& smp = samples_.from_back(i);
-    window.push_back(smp);
+    window_.push_back(smp);
     if (smp.t > t_end) break;
   }
-  return step_pattern(window, t_start, t_end);
+  return step_pattern(window_, t_start, t_end);
 }
 
 double MotionClassifier::rotation_rad(double t_start, double t_end) const {

@@ -102,6 +102,7 @@ class MotionClassifier {
   MotionClassifierSettings settings_;
   std::vector<std::array<double, kPatternSize>> templates_;  // the dictionary's, as doubles
   Fifo<WalkingFrameSample> samples_;
+  mutable std::vector<WalkingFrameSample> window_;  // scratch of pattern()
   Fifo<YawSample> yaw_;
 };
 

@@ -119,6 +119,20 @@ double Motion::distance_at(double t) const {
   return s.distance_m - (1 - u) * s.length_m;
 }
 
+double Motion::ride_height(double t) const {
+  double h = 0;
+  for (const Ride& r : plan_.rides) h += r.height_m * smootherstep((t - r.t_start) / r.duration_s);
+  return h;
+}
+
+double Motion::ride_acceleration(double t) const {
+  double a = 0;
+  for (const Ride& r : plan_.rides)
+    a += r.height_m * smootherstep_second((t - r.t_start) / r.duration_s) /
+         (r.duration_s * r.duration_s);
+  return a;
+}
+
 double Motion::ground_height(double distance_m) const {
   if (plan_.distance_m <= 0) return 0;
   return hill_m_ * std::pow(std::sin(kPi * distance_m / plan_.distance_m), 2);
@@ -126,7 +140,7 @@ double Motion::ground_height(double distance_m) const {
 
 Vec3 Motion::position(double t) const {
   const auto it = std::upper_bound(step_begins_.begin(), step_begins_.end(), t);
-  const double height = ground_height(distance_at(t));
+  const double height = ground_height(distance_at(t)) + ride_height(t);
   if (it == step_begins_.begin()) {
     const Arrival& start = plan_.arrivals.front();
     return {start.e_m, start.n_m, height};
@@ -273,7 +287,7 @@ Vec3 Motion::specific_force(double t) const {
     a_forward -= c * std::sin(off);
     a_left -= c * std::cos(off);
   }
-  a_up += lift_acceleration(t);
+  a_up += lift_acceleration(t) + ride_acceleration(t);
   const Vec3 specific = a_forward * forward + a_left * left + Vec3{0, 0, a_up + gravity_};
   return transpose(attitude(t)) * specific;
 }

@@ -71,6 +71,8 @@ class Motion {
   double lift_acceleration(double t) const;           // m/s², upwards
   double hand_intensity(double t) const;              // 0 standing .. 1 walking, smooth
   double ground_height(double distance_m) const;
+  double ride_height(double t) const;        // elevator rides so far, m
+  double ride_acceleration(double t) const;  // m/s², upwards
   double distance_at(double t) const;
 
   WalkPlan plan_;

@@ -150,6 +150,35 @@ Script motion_patterns() {
   return s;
 }
 
+Script floors() {
+  // Inside a building: along a corridor, two floors up the stairs (36 stairs of 17 cm: 6.12 m),
+  // along the corridor above, back down two floors in the elevator, and out. The start is a
+  // surveyed mark (control points are on floor 0; storeys of 3.06 m).
+  Script s;
+  s.still_s = 15;
+  s.initial_azimuth_deg = 90;
+  s.spin_deg = 360;
+  s.spin_s = 8;
+  s.settle_s = 3;
+  const double flight = 36 * 0.29;
+  auto leg = [](double e, double n, std::string name, MotionType motion, double stop_s) {
+    Waypoint w = at(e, n, std::move(name));
+    w.motion = motion;
+    w.stop_s = stop_s;
+    return w;
+  };
+  s.route = {at(0, 0, "entrance"), leg(20, 0, "foot of the stairs", MotionType::forward, 1),
+             leg(20 + flight, 0, "second floor", MotionType::stairs_up, 1),
+             leg(20 + flight, 15, "elevator", MotionType::forward, 2),
+             leg(20 + flight - 25, 15, "exit", MotionType::forward, 0)};
+  s.route.front().control_point = true;
+  s.route[3].elevator_m = -2 * 3.06;
+  s.gnss_everywhere = false;  // indoors
+  s.gnss_radius_m = 0;
+  s.final_still_s = 5;
+  return s;
+}
+
 struct Entry {
   ScenarioInfo info;
   Script (*make)();
@@ -166,6 +195,10 @@ const std::vector<Entry>& entries() {
         "a 320 m street past parked cars and tram rails (local fields of tens of µT), after a "
         "turn on the spot"},
        disturbed_street},
+      {{"floors",
+        "indoors from a surveyed mark on floor 0: two floors up the stairs, along the corridor, "
+        "two floors down in the elevator"},
+       floors},
       {{"standing", "3 minutes standing with body sway, the device handled three times: no steps"},
        standing},
       {{"intermittent-gnss",

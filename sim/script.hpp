@@ -13,6 +13,8 @@ struct Waypoint {  // local tangent plane at the start, metres
   double e_m = 0, n_m = 0;
   std::string name;
   double stop_s = 0;           // standing still here before walking on
+  double elevator_m = 0;       // then an elevator ride of this height (up > 0) ...
+  double elevator_s = 12;      // ... lasting this long, standing, doors shut
   bool control_point = false;  // a surveyed mark: becomes a Session control point
   bool gnss = false;           // satellites visible within Script::gnss_radius_m of it
   // How the leg to this waypoint is walked: forward, backward, side_left, side_right,

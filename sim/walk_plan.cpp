@@ -41,6 +41,7 @@ class Planner {
       if (last || w.stop_s > 0 || w.turn_deg != 0) end_bout();
       arrive(w);
       if (!last && w.stop_s > 0) stand(w.stop_s);
+      if (!last && w.elevator_m != 0) ride(w.elevator_m, w.elevator_s);
       if (!last && w.turn_deg != 0) {
         turn_on_spot(w.turn_deg * kDegree);
         stand(w.turn_settle_s);
@@ -55,6 +56,17 @@ class Planner {
 
  private:
   void knot(double t, double rate) { plan_.heading.push_back({t, heading_, rate}); }
+
+  // Doors close, the car moves, doors open: standing throughout, not still (the car
+  // accelerates).
+  void ride(double height_m, double seconds) {
+    const double doors_s = 2;
+    stand(doors_s);
+    plan_.rides.push_back({t_, seconds, height_m});
+    t_ += seconds;
+    knot(t_, 0.0);
+    stand(doors_s);
+  }
 
   void stand(double seconds) {
     if (seconds <= 0) return;

@@ -50,8 +50,13 @@ struct Arrival {  // the walker reached a waypoint
   bool control_point = false;
 };
 
+struct Ride {  // an elevator: the walker stands while the height changes smoothly
+  double t_start = 0, duration_s = 0, height_m = 0;
+};
+
 struct WalkPlan {
   std::vector<PlannedStep> steps;
+  std::vector<Ride> rides;
   std::vector<HeadingKnot> heading;
   std::vector<std::pair<double, double>> bouts;  // walking [first step begin, last step end]
   std::vector<std::pair<double, double>> still;  // standing, device untouched

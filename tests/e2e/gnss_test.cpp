@@ -92,3 +92,38 @@ TEST(Gnss, StepModelIsAdaptedToTheWalker) {
   EXPECT_EQ(r.summary.step_model_source, "adapted to GNSS");
   EXPECT_NEAR(learnt, truth, 0.05 * truth);
 }
+
+TEST(Gnss, AThirtyMetreMultipathEpisodeMovesTheWalkByLessThanTwoMetres) {
+  // For 20 s the fixes are reflected 30 m to the side (with the accuracy they claim): screened
+  // out as jumps, they do not pull the walk. The target: less than 2 m.
+  const auto sim = traverse::sim::simulate("straight");
+  traverse::Session clean = sim.session;
+  auto config = traverse::config_for(clean);
+  traverse::geo::resolve_earth_field(clean, config);
+  traverse::Session reflected = clean;
+  int moved_fixes = 0;
+  for (std::size_t i = 0; i < reflected.gnss.t.size(); ++i)
+    if (reflected.gnss.t[i] >= 80 && reflected.gnss.t[i] < 100) {
+      reflected.gnss.lat[i] += 30.0 / 111320.0;
+      ++moved_fixes;
+    }
+  ASSERT_GE(moved_fixes, 15);
+  for (const auto mode : {traverse::Mode::realtime, traverse::Mode::post}) {
+    const auto a = traverse::reconstruct(clean, config, mode);
+    const auto b = traverse::reconstruct(reflected, config, mode);
+    ASSERT_EQ(a.steps.size(), b.steps.size());
+    double worst = 0;
+    for (std::size_t i = 0; i < a.steps.size(); ++i)
+      worst = std::max(
+          worst, std::hypot(a.steps[i].e_m - b.steps[i].e_m, a.steps[i].n_m - b.steps[i].n_m));
+    int rejected = 0;
+    for (const auto& f : b.fixes)
+      if (f.fix.t >= 80 && f.fix.t < 100 && !f.accepted) ++rejected;
+    std::printf(
+        "%s: multipath moved the walk by %.2f m at most; %d of %d reflected fixes "
+        "rejected\n",
+        mode == traverse::Mode::post ? "post" : "realtime", worst, rejected, moved_fixes);
+    EXPECT_LT(worst, 2.0);
+    EXPECT_GE(rejected, moved_fixes - 2);
+  }
+}
