@@ -13,6 +13,14 @@ Waypoint at(double e, double n, std::string name) {
   return Waypoint{e, n, std::move(name)};
 }
 
+// A leg walked with a given motion, then a pause.
+Waypoint leg(double e, double n, std::string name, MotionType motion, double stop_s) {
+  Waypoint w = at(e, n, std::move(name));
+  w.motion = motion;
+  w.stop_s = stop_s;
+  return w;
+}
+
 Script straight() {
   Script s;
   s.still_s = 15;
@@ -130,12 +138,6 @@ Script motion_patterns() {
   s.initial_azimuth_deg = 0;
   const double forward = 20 * 0.74, backward = 10 * 0.6 * 0.74, side = 10 * 0.5 * 0.74;
   const double flight = 18 * 0.29;  // 18 stairs of 0.29 m going, 0.17 m rise
-  auto leg = [](double e, double n, std::string name, MotionType motion, double stop_s) {
-    Waypoint w = at(e, n, std::move(name));
-    w.motion = motion;
-    w.stop_s = stop_s;
-    return w;
-  };
   const double n1 = forward, n2 = n1 - backward, n3 = n2 - flight, n4 = n3 - flight;
   s.route = {at(0, 0, "start"),
              leg(0, n1, "forward", MotionType::forward, 1),
@@ -161,12 +163,6 @@ Script floors() {
   s.spin_s = 8;
   s.settle_s = 3;
   const double flight = 36 * 0.29;
-  auto leg = [](double e, double n, std::string name, MotionType motion, double stop_s) {
-    Waypoint w = at(e, n, std::move(name));
-    w.motion = motion;
-    w.stop_s = stop_s;
-    return w;
-  };
   s.route = {at(0, 0, "entrance"), leg(20, 0, "foot of the stairs", MotionType::forward, 1),
              leg(20 + flight, 0, "second floor", MotionType::stairs_up, 1),
              leg(20 + flight, 15, "elevator", MotionType::forward, 2),
