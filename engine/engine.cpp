@@ -649,6 +649,7 @@ struct Engine::Impl {
     s.index = step_index++;
     s.t = ev.t;
     s.frequency_hz = ev.frequency_hz;
+    s.latency_s = std::max(0.0, processed_t - ev.t);
     s.length_m = ground_m;
     s.sigma_length_m = len.sigma_m;
     s.altitude_m = alt.altitude_m;

@@ -16,6 +16,7 @@ struct Step {
   int index = 0;              // 0-based, in order of decision
   double t = 0;               // seconds on the input's clock (end of the step: the foot strike)
   double frequency_hz = 0;    // 1 / duration of this step
+  double latency_s = 0;       // how long after its foot strike the step was decided (live)
   double length_m = 0;        // d_i
   double sigma_length_m = 0;  // σ_d
   double azimuth_deg = 0;     // α_i, true azimuth of walk (clockwise from true north)

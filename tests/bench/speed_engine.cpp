@@ -39,6 +39,18 @@ void run_engine_speed_bench() {
       steps = r.summary.steps;
     }
     std::sort(rates.begin(), rates.end());
+    if (v.mode == traverse::Mode::realtime && v.config == &full) {
+      std::vector<double> latency;
+      const auto r = traverse::reconstruct(s, config, mode);
+      for (const auto& st : r.steps) latency.push_back(st.latency_s);
+      std::sort(latency.begin(), latency.end());
+      if (!latency.empty())
+        std::printf(
+            "decision latency after the foot strike: median %.2f s, 95th percentile %.2f s, "
+            "max %.2f s over %zu steps\n",
+            latency[latency.size() / 2], latency[latency.size() * 95 / 100], latency.back(),
+            latency.size());
+    }
     std::printf(
         "engine, %-29s: %.0f IMU samples (%d steps, %.0f s walk) -> median %.2f M samples/s "
         "(min %.2f, max %.2f) over %zu runs, one core\n",
