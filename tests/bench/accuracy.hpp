@@ -5,3 +5,7 @@
 
 // Step counts on the Oxford validation traces against ground truth and the recorded peers.
 int run_oxford_bench(const std::string& data_dir);
+
+// The IPIN 2021 HafenCity University figure eight (ipin21-hcu): error at the waypoints with the
+// first one known.
+int run_hcu_bench(const std::string& data_dir, bool realtime);

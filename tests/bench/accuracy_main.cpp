@@ -28,9 +28,11 @@ int main(int argc, char** argv) {
       realtime = true;
     else if (a == "--oxford")
       which = "oxford";
+    else if (a == "--hcu")
+      which = "hcu";
     else if (a == "-h" || a == "--help") {
       std::puts(
-          "usage: accuracy_bench [DATA_DIR] [--ipin|--oxford] [--realtime] [--only "
+          "usage: accuracy_bench [DATA_DIR] [--ipin|--hcu|--oxford] [--realtime] [--only "
           "FILE-SUBSTRING] [--grid-azimuth DEG] [--last-known]\n"
           "  --last-known        the post-processing protocol: first and last landmarks known\n"
           "  --grid-azimuth DEG  give the engine the building's wall azimuth (the IPIN museum's\n"
@@ -51,7 +53,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   int rc = 0;
-  if (which != "oxford") rc |= run_ipin_bench(dir, only, realtime, grid, last_known);
-  if (which != "ipin") rc |= run_oxford_bench(dir);
+  if (which == "all" || which == "ipin")
+    rc |= run_ipin_bench(dir, only, realtime, grid, last_known);
+  if (which == "all" || which == "hcu") rc |= run_hcu_bench(dir, realtime);
+  if (which == "all" || which == "oxford") rc |= run_oxford_bench(dir);
   return rc;
 }
