@@ -68,7 +68,8 @@ struct AltitudeSettings {
   double tau_slope_s = 2.0;           // slope: exponential filter of the barometer
   double slope_enter_mps = 0.03;      // ≈ 2.5 % at a walking pace of 1.2 m/s
   double slope_exit_mps = 0.015;      //
-  double stairs_enter_rise_m = 0.09;  // barometric rise per step: ±1 m per 5 steps is 0.2 m
+  double stairs_enter_rise_m = 0.11;  // barometric rise per step: ±1 m per 5 steps is 0.2 m,
+                                      // a steep (10 %) street 0.075 m
   double stairs_exit_rise_m = 0.06;   // on the slow track; the fast one must show half of it
   double stairs_lead_m = 0.3;  // the flight has ended once the model leads the barometer so far
   double stair_rise_min_m = 0.1625;  // seed §6: step heights are normalised (Switzerland)

@@ -175,6 +175,41 @@ Script floors() {
   return s;
 }
 
+Script stairs_down() {
+  // The seed's Figure 6: two floors down the stairs, 46 stairs of 17 cm (7.82 m), two flights
+  // with a landing, then along the corridor below.
+  Script s;
+  s.still_s = 15;
+  s.initial_azimuth_deg = 0;
+  s.spin_deg = 360;
+  s.spin_s = 8;
+  s.settle_s = 3;
+  const double flight = 23 * 0.29;
+  s.route = {at(0, 0, "top"), leg(0, 10, "stairs", MotionType::forward, 1),
+             leg(0, 10 + flight, "landing", MotionType::stairs_down, 1),
+             leg(0, 10 + 2 * flight, "floor -2", MotionType::stairs_down, 1),
+             leg(20, 10 + 2 * flight, "corridor", MotionType::forward, 0)};
+  s.route.front().control_point = true;
+  s.gnss_everywhere = false;
+  s.gnss_radius_m = 0;
+  return s;
+}
+
+Script slope() {
+  // A ramp walk: 150 m over a hill 5 m high (sin² profile: up to 10 % steep, a steep street).
+  Script s;
+  s.still_s = 15;
+  s.initial_azimuth_deg = 45;
+  s.spin_deg = 360;
+  s.spin_s = 8;
+  s.settle_s = 3;
+  const double a = 45 * kDegree;
+  s.route = {at(0, 0, "foot"), at(150 * std::sin(a), 150 * std::cos(a), "far foot")};
+  s.route.front().control_point = true;
+  s.hill_m = 5;
+  return s;
+}
+
 struct Entry {
   ScenarioInfo info;
   Script (*make)();
@@ -195,6 +230,8 @@ const std::vector<Entry>& entries() {
         "indoors from a surveyed mark on floor 0: two floors up the stairs, along the corridor, "
         "two floors down in the elevator"},
        floors},
+      {{"stairs-down", "two floors down the stairs (7.82 m, the seed's Figure 6)"}, stairs_down},
+      {{"slope", "150 m over a hill 5 m high (up to 10 % steep)"}, slope},
       {{"standing", "3 minutes standing with body sway, the device handled three times: no steps"},
        standing},
       {{"intermittent-gnss",

@@ -67,3 +67,49 @@ TEST(Floors, StairsAndAnElevatorEndOnTheRightFloorAndHeight) {
     for (const auto& st : r.steps) EXPECT_FALSE(st.t > ride.t_start && st.t < ride.t_end) << st.t;
   }
 }
+
+TEST(Floors, TwoFloorsDownTheStairsAsInTheSeedsFigure6) {
+  const auto sim = traverse::sim::simulate("stairs-down");
+  traverse::Session s = sim.session;
+  auto config = traverse::config_for(s);
+  traverse::geo::resolve_earth_field(s, config);
+  config.storey_height_m = 3.91;
+  const auto r = traverse::reconstruct(s, config, traverse::Mode::realtime);
+  ASSERT_FALSE(r.steps.empty());
+  const double h0 = r.steps.front().altitude_m - true_height(sim.truth, r.steps.front().t);
+  const auto& last = r.steps.back();
+  const double error = last.altitude_m - h0 - true_height(sim.truth, last.t);
+  int stairs = 0;
+  for (const auto& st : r.steps) stairs += st.motion == traverse::MotionType::stairs_down;
+  std::printf("7.82 m down: end error %+.2f m, floor %d, %d steps stairs_down\n", error,
+              last.floor.value_or(-99), stairs);
+  EXPECT_LE(std::abs(error), 0.3);
+  EXPECT_EQ(last.floor, -2);
+  EXPECT_GE(stairs, 40);
+}
+
+TEST(Floors, ASlopeIsFollowedAsASlopeNotAsStairs) {
+  const auto sim = traverse::sim::simulate("slope");
+  traverse::Session s = sim.session;
+  auto config = traverse::config_for(s);
+  traverse::geo::resolve_earth_field(s, config);
+  const auto r = traverse::reconstruct(s, config, traverse::Mode::realtime);
+  ASSERT_FALSE(r.steps.empty());
+  const double h0 = r.steps.front().altitude_m - true_height(sim.truth, r.steps.front().t);
+  double worst = 0, top = -1e9;
+  int slope = 0, stairs = 0;
+  for (const auto& st : r.steps) {
+    stairs += st.vertical_mode == traverse::VerticalMode::stairs;
+    worst = std::max(worst, std::abs(st.altitude_m - h0 - true_height(sim.truth, st.t)));
+    top = std::max(top, st.altitude_m - h0);
+    slope += st.vertical_mode == traverse::VerticalMode::slope;
+  }
+  std::printf(
+      "slope: top %.2f m (5 m true), worst altitude error %.2f m, %d of %zu steps slope, "
+      "%d stairs\n",
+      top, worst, slope, r.steps.size(), stairs);
+  EXPECT_NEAR(top, 5.0, 0.5);
+  EXPECT_LT(worst, 1.0);
+  EXPECT_GT(slope, static_cast<int>(r.steps.size()) / 3);
+  EXPECT_EQ(stairs, 0);  // a ramp is not stairs
+}
