@@ -13,6 +13,18 @@ Waypoint at(double e, double n, std::string name) {
   return Waypoint{e, n, std::move(name)};
 }
 
+// Standing still (the gyroscope bias), then a turn on the spot (the compass calibration), then
+// settling, facing `azimuth_deg`.
+Script calibrated_start(double still_s, double azimuth_deg) {
+  Script s;
+  s.still_s = still_s;
+  s.initial_azimuth_deg = azimuth_deg;
+  s.spin_deg = 360;
+  s.spin_s = 8;
+  s.settle_s = 3;
+  return s;
+}
+
 // A leg walked with a given motion, then a pause.
 Waypoint leg(double e, double n, std::string name, MotionType motion, double stop_s) {
   Waypoint w = at(e, n, std::move(name));
@@ -32,12 +44,7 @@ Script straight() {
 
 Script loop() {
   // A 120 m × 80 m block rotated 20° from north, walked clockwise: all four directions.
-  Script s;
-  s.still_s = 15;
-  s.initial_azimuth_deg = 20;
-  s.spin_deg = 360;
-  s.spin_s = 8;
-  s.settle_s = 3;
+  Script s = calibrated_start(15, 20);
   const double legs[4][2] = {{20, 120}, {110, 80}, {200, 120}, {290, 80}};
   s.route = {at(0, 0, "S")};
   s.route.front().control_point = true;
@@ -55,12 +62,8 @@ Script loop() {
 
 Script disturbed_street() {
   // A 320 m street with a 20° bend; parked cars 2–2.5 m to the side and tram rails crossing it.
-  Script s;
-  s.still_s = 12;
-  s.initial_azimuth_deg = 75;
-  s.spin_deg = 360;  // the walker calibrates the compass first, clear of the cars
-  s.spin_s = 8;
-  s.settle_s = 3;
+  // the walker calibrates the compass first, clear of the cars
+  Script s = calibrated_start(12, 75);
   const double a1 = 75 * kDegree, a2 = 95 * kDegree;
   const double be = 160 * std::sin(a1), bn = 160 * std::cos(a1);
   s.route = {at(0, 0, "start"), at(be, bn, "bend"),
@@ -109,12 +112,7 @@ Script standing() {
 
 Script intermittent_gnss() {
   // A city walk of 1.5 km on a street grid; satellites only at open crossroads.
-  Script s;
-  s.still_s = 20;
-  s.initial_azimuth_deg = 0;
-  s.spin_deg = 360;
-  s.spin_s = 8;
-  s.settle_s = 3;
+  Script s = calibrated_start(20, 0);
   s.route = {at(0, 0, "W0"),     at(0, 200, "W1"),   at(150, 200, "W2"), at(150, 320, "W3"),
              at(350, 320, "W4"), at(350, 140, "W5"), at(450, 140, "W6"), at(450, -10, "W7"),
              at(400, -60, "W8"), at(180, -60, "W9"), at(180, 60, "W10")};
@@ -156,12 +154,7 @@ Script floors() {
   // Inside a building: along a corridor, two floors up the stairs (36 stairs of 17 cm: 6.12 m),
   // along the corridor above, back down two floors in the elevator, and out. The start is a
   // surveyed mark (control points are on floor 0; storeys of 3.06 m).
-  Script s;
-  s.still_s = 15;
-  s.initial_azimuth_deg = 90;
-  s.spin_deg = 360;
-  s.spin_s = 8;
-  s.settle_s = 3;
+  Script s = calibrated_start(15, 90);
   const double flight = 36 * 0.29;
   s.route = {at(0, 0, "entrance"), leg(20, 0, "foot of the stairs", MotionType::forward, 1),
              leg(20 + flight, 0, "second floor", MotionType::stairs_up, 1),
@@ -178,12 +171,7 @@ Script floors() {
 Script stairs_down() {
   // The seed's Figure 6: two floors down the stairs, 46 stairs of 17 cm (7.82 m), two flights
   // with a landing, then along the corridor below.
-  Script s;
-  s.still_s = 15;
-  s.initial_azimuth_deg = 0;
-  s.spin_deg = 360;
-  s.spin_s = 8;
-  s.settle_s = 3;
+  Script s = calibrated_start(15, 0);
   const double flight = 23 * 0.29;
   s.route = {at(0, 0, "top"), leg(0, 10, "stairs", MotionType::forward, 1),
              leg(0, 10 + flight, "landing", MotionType::stairs_down, 1),
@@ -197,12 +185,7 @@ Script stairs_down() {
 
 Script slope() {
   // A ramp walk: 150 m over a hill 5 m high (sin² profile: up to 10 % steep, a steep street).
-  Script s;
-  s.still_s = 15;
-  s.initial_azimuth_deg = 45;
-  s.spin_deg = 360;
-  s.spin_s = 8;
-  s.settle_s = 3;
+  Script s = calibrated_start(15, 45);
   const double a = 45 * kDegree;
   s.route = {at(0, 0, "foot"), at(150 * std::sin(a), 150 * std::cos(a), "far foot")};
   s.route.front().control_point = true;
