@@ -116,13 +116,29 @@ void summary_properties(JsonWriter& w, const TrajectoryInfo& in) {
   }
   w.key("gnss");
   w.open('{');
-  w.field("fixes", s.fixes);
+  w.field("seen", s.fixes);
   w.field("accepted", s.fixes_accepted);
   w.field("position_updates", s.position_updates);
   w.field("step_model_updates", s.step_model_updates);
   w.field("heading_offset_updates", s.heading_offset_updates);
   w.field("heading_offset_deg", s.gnss_heading_offset_deg);
   w.field("heading_offset_sigma_deg", s.gnss_heading_offset_sigma_deg);
+  if (in.fixes) {
+    w.key("fixes");
+    w.open('[');
+    for (const auto& f : *in.fixes) {
+      w.open('{');
+      w.field("t", f.fix.t);
+      w.field("lat", f.fix.lat);
+      w.field("lon", f.fix.lon);
+      w.field("h_acc_m", f.fix.h_acc_m);
+      w.field("accepted", f.accepted);
+      w.field("reason", f.reason);
+      w.field("innovation_m", f.innovation_m);
+      w.close('}');
+    }
+    w.close(']');
+  }
   w.close('}');
   w.key("altitude");
   w.open('{');

@@ -17,6 +17,9 @@ struct TrajectoryInfo {
   const std::vector<Step>* steps = nullptr;
   const geo::Placement* placement = nullptr;
   std::string mode = "post";
+  // Every GNSS fix with its verdict (seed §5: rejected fixes are reported, not dropped), in the
+  // LineString's properties: the only Points of the collection are the steps.
+  const std::vector<ScreenedFix>* fixes = nullptr;
 };
 
 std::string write_trajectory_geojson(const TrajectoryInfo& info);

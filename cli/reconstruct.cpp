@@ -176,8 +176,9 @@ int reconstruct_main(const Args& args) {
     std::fprintf(stderr, "traverse reconstruct: --crs: %s\n", e.what());
     return kExitBadInput;
   }
-  api::TrajectoryInfo info{&session, &r.summary, &r.steps, &placement,
-                           mode == Mode::post ? "post" : "realtime"};
+  api::TrajectoryInfo info{
+      &session, &r.summary, &r.steps, &placement, mode == Mode::post ? "post" : "realtime",
+      &r.fixes};
   write_file(output, api::write_trajectory_geojson(info));
 
   if (!quiet) {

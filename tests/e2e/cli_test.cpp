@@ -169,6 +169,16 @@ TEST(Cli, LoopIsReconstructedAsOnePointPerStepAndOneLine) {
 
 TEST(Cli, StraightWalkStartsAtTheFirstTrustedFix) {
   const Walk w = simulate_and_reconstruct("straight");
+  // Every fix is reported with its verdict, none dropped.
+  const json& gnss = line(w.geojson)["properties"]["calibration"]["gnss"];
+  ASSERT_TRUE(gnss["fixes"].is_array());
+  int accepted = 0;
+  for (const auto& f : gnss["fixes"]) {
+    EXPECT_TRUE(f.contains("reason") && f.contains("h_acc_m") && f.contains("lat"));
+    accepted += f["accepted"].get<bool>();
+  }
+  EXPECT_GT(gnss["fixes"].size(), 100u);
+  EXPECT_EQ(accepted, gnss["accepted"].get<int>());
   EXPECT_EQ(line(w.geojson)["properties"]["start"]["kind"], "gnss");
   const auto errs = step_errors(w);
   EXPECT_LT(percentile(errs, 95), 8.0);  // the start fix's own error dominates
