@@ -383,7 +383,6 @@ struct Engine::Impl {
       // The azimuth turns clockwise seen from above: opposite to the rate about the up axis.
       if (dt > 0 && dt < 0.5 && gravity.initialised) {
         const double vertical = dot(wc, gravity.up);
-        if (config.motion_patterns) motion.add_yaw(t, vertical);
         psi_gyro -= vertical * dt;
         turn_unit_vector(-vertical * dt);
         // Rotation about horizontal axes leaks into ψ_g through the up vector's error; turns
@@ -518,6 +517,13 @@ struct Engine::Impl {
     return w;
   }
 
+  // The gyro azimuth at t, from the recent history (the newest entry at or before t).
+  double psi_at(double t) const {
+    for (std::size_t i = 0; i < history.size(); ++i)
+      if (history.from_back(i).t <= t) return history.from_back(i).psi_gyro;
+    return history.empty() ? psi_gyro : history.front().psi_gyro;
+  }
+
   // The compass–gyroscope comparison and the disturbance tests; true if the compass is usable.
   bool compass_usable(const Window& w) {
     bool rate_disagrees = false;
@@ -630,8 +636,12 @@ struct Engine::Impl {
     // the device faces.
     // (The altitude filter's own stairs decision lags a flight's first steps, so its rise is not
     // given to the classifier: the acceleration pattern tells stairs at once.)
+    // The step's turn about the vertical: the gyro azimuth's change over it (ψ_g turns
+    // clockwise, the classifier's yaw counter-clockwise).
     const MotionResult classified =
-        config.motion_patterns ? motion.classify(ev.t_start, ev.t) : MotionResult{};
+        config.motion_patterns
+            ? motion.classify_turned(ev.t_start, ev.t, -(psi_at(ev.t) - psi_at(ev.t_start)))
+            : MotionResult{};
     std::optional<VerticalEvidence> vertical;
     if (altitude.has_barometer())
       vertical = VerticalEvidence{alt.mode == VerticalMode::stairs, alt.rise_m,

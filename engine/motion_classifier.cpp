@@ -64,9 +64,9 @@ void MotionClassifier::add_sample(double t, Vec3 f, Vec3 up, Vec3 forward) {
 }
 
 void MotionClassifier::add_walking_frame(double t, double forward, double left, double up) {
-  if (!std::isfinite(forward) || !std::isfinite(left) || !std::isfinite(up)) return;
+  if (!std::isfinite(forward + left + up)) return;
   samples_.push_back({t, forward, left, up});
-  trim(t);
+  if ((samples_.size() & 7) == 0) trim(t);  // the history may exceed its span by a few samples
 }
 
 void MotionClassifier::add_yaw(double t, double rate) {
@@ -112,6 +112,11 @@ double MotionClassifier::rotation_rad(double t_start, double t_end) const {
 
 MotionResult MotionClassifier::classify(double t_start, double t_end,
                                         std::optional<double> vertical_rate) const {
+  return classify_turned(t_start, t_end, rotation_rad(t_start, t_end), vertical_rate);
+}
+
+MotionResult MotionClassifier::classify_turned(double t_start, double t_end, double rotation,
+                                               std::optional<double> vertical_rate) const {
   MotionResult r;
   const std::optional<StepPattern> p = pattern(t_start, t_end);
   if (!p) return r;
@@ -125,7 +130,7 @@ MotionResult MotionClassifier::classify(double t_start, double t_end,
   std::array<bool, kMotionTypes> possible{};
   possible.fill(true);
   possible[index_of(MotionType::standing)] = false;
-  if (std::abs(rotation_rad(t_start, t_end)) < settings_.turning_min_deg * kDeg)
+  if (std::abs(rotation) < settings_.turning_min_deg * kDeg)
     possible[index_of(MotionType::turning)] = false;
   if (vertical_rate) {
     const double v = *vertical_rate;

@@ -85,6 +85,10 @@ class MotionClassifier {
   // vertical rate of the walker over it, m/s, positive up.
   MotionResult classify(double t_start, double t_end,
                         std::optional<double> vertical_rate_m_s = std::nullopt) const;
+  // The same with the step's rotation about the vertical given by a caller that integrates the
+  // gyroscope itself (then add_yaw is not needed).
+  MotionResult classify_turned(double t_start, double t_end, double rotation_rad,
+                               std::optional<double> vertical_rate_m_s = std::nullopt) const;
 
   // The pieces, for learning and for diagnostics.
   std::optional<StepPattern> pattern(double t_start, double t_end) const;
