@@ -9,3 +9,6 @@ int run_oxford_bench(const std::string& data_dir);
 // The IPIN 2021 HafenCity University figure eight (ipin21-hcu): error at the waypoints with the
 // first one known.
 int run_hcu_bench(const std::string& data_dir, bool realtime);
+
+// Simulated walks with known truth: motion-type confusion and altitude errors.
+int run_sim_bench();

@@ -30,9 +30,11 @@ int main(int argc, char** argv) {
       which = "oxford";
     else if (a == "--hcu")
       which = "hcu";
+    else if (a == "--sim")
+      which = "sim";
     else if (a == "-h" || a == "--help") {
       std::puts(
-          "usage: accuracy_bench [DATA_DIR] [--ipin|--hcu|--oxford] [--realtime] [--only "
+          "usage: accuracy_bench [DATA_DIR] [--ipin|--hcu|--oxford|--sim] [--realtime] [--only "
           "FILE-SUBSTRING] [--grid-azimuth DEG] [--last-known]\n"
           "  --last-known        the post-processing protocol: first and last landmarks known\n"
           "  --grid-azimuth DEG  give the engine the building's wall azimuth (the IPIN museum's\n"
@@ -47,6 +49,7 @@ int main(int argc, char** argv) {
     else
       dir = std::string(TRAVERSE_SOURCE_DIR) + "/../shared/data";
   }
+  if (which == "sim") return run_sim_bench();  // needs no recordings
   if (!std::filesystem::is_directory(dir)) {
     std::fprintf(stderr, "accuracy_bench: no data directory %s (give one, or set TRAVERSE_DATA)\n",
                  dir.c_str());
@@ -57,5 +60,6 @@ int main(int argc, char** argv) {
     rc |= run_ipin_bench(dir, only, realtime, grid, last_known);
   if (which == "all" || which == "hcu") rc |= run_hcu_bench(dir, realtime);
   if (which == "all" || which == "oxford") rc |= run_oxford_bench(dir);
+  if (which == "all" || which == "sim") rc |= run_sim_bench();
   return rc;
 }

@@ -1,0 +1,101 @@
+// The engine on simulated walks with known truth: the motion-type confusion on the simulator's
+// `motion-patterns` walk (seeds the dictionary was not learnt from), and the altitude error on
+// stairs, an elevator ride and a slope.
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "engine/engine.hpp"
+#include "geo/georeference.hpp"
+#include "sim/simulator.hpp"
+#include "tests/bench/accuracy.hpp"
+
+namespace {
+
+traverse::Reconstruction run(const traverse::sim::Simulation& sim,
+                             std::optional<double> storey = {}) {
+  traverse::Session s = sim.session;
+  auto config = traverse::config_for(s);
+  traverse::geo::resolve_earth_field(s, config);
+  config.storey_height_m = storey;
+  return traverse::reconstruct(s, config, traverse::Mode::realtime);
+}
+
+// The walker's true height above the start at t.
+double true_height(const traverse::sim::Truth& truth, double t) {
+  double u = truth.path.front().u_m;
+  for (const auto& p : truth.path) {
+    if (p.t > t) break;
+    u = p.u_m;
+  }
+  return u - truth.path.front().u_m;
+}
+
+void motion_confusion() {
+  using traverse::kMotionTypes;
+  for (const char* placement : {"belt", "hand"}) {
+    std::array<std::array<int, kMotionTypes>, kMotionTypes> m{};
+    int right = 0, all = 0;
+    for (std::uint64_t seed : {21u, 22u, 23u}) {
+      traverse::sim::ScenarioOptions o;
+      o.seed = seed;
+      o.placement = placement;
+      o.store_calibration = true;
+      const auto sim = traverse::sim::simulate("motion-patterns", o);
+      for (const auto& st : run(sim).steps) {
+        const traverse::sim::TruthStep* best = nullptr;
+        for (const auto& ts : sim.truth.steps)
+          if (!best || std::abs(ts.t - st.t) < std::abs(best->t - st.t)) best = &ts;
+        if (!best || std::abs(best->t - st.t) > 0.3) continue;
+        ++m[traverse::index_of(best->motion)][traverse::index_of(st.motion)];
+        right += best->motion == st.motion;
+        ++all;
+      }
+    }
+    std::printf(
+        "\nmotion types, simulated motion-patterns walk, %s, seeds 21-23: %d of %d right "
+        "(%.1f %%; target >= 95 %%)\n%-12s",
+        placement, right, all, 100.0 * right / all, "truth \\ got");
+    for (const auto t : traverse::kAllMotionTypes)
+      std::printf(" %11s", std::string(traverse::to_string(t)).c_str());
+    std::printf("\n");
+    for (const auto t : traverse::kAllMotionTypes) {
+      std::printf("%-12s", std::string(traverse::to_string(t)).c_str());
+      for (const int n : m[traverse::index_of(t)]) std::printf(" %11d", n);
+      std::printf("\n");
+    }
+  }
+}
+
+void altitude() {
+  std::printf("\naltitude on simulated walks (real time; target: final error <= 0.3 m)\n");
+  struct Case {
+    const char* scenario;
+    std::optional<double> storey;
+  };
+  for (const Case c : {Case{"floors", 3.06}, Case{"stairs-down", 3.91}, Case{"slope", {}}}) {
+    const auto sim = traverse::sim::simulate(c.scenario);
+    const auto r = run(sim, c.storey);
+    if (r.steps.empty()) continue;
+    const double h0 = r.steps.front().altitude_m - true_height(sim.truth, r.steps.front().t);
+    double worst = 0;
+    for (const auto& st : r.steps)
+      worst = std::max(worst, std::abs(st.altitude_m - h0 - true_height(sim.truth, st.t)));
+    const auto& last = r.steps.back();
+    std::printf("%-12s end error %+.2f m, worst %.2f m, end floor %s, %zu elevator ride(s)",
+                c.scenario, last.altitude_m - h0 - true_height(sim.truth, last.t), worst,
+                last.floor ? std::to_string(*last.floor).c_str() : "-",
+                r.summary.elevator_rides.size());
+    for (const auto& ride : r.summary.elevator_rides) std::printf(" (%+.2f m)", ride.height_m);
+    std::printf("\n");
+  }
+}
+
+}  // namespace
+
+int run_sim_bench() {
+  motion_confusion();
+  altitude();
+  return 0;
+}
