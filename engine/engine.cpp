@@ -162,12 +162,13 @@ struct Engine::Impl {
   bool frame_valid = false;
   unsigned frame_age = 0;
   void walking_frame_sample(double t, Vec3 f) {
-    if ((frame_age++ & 7) == 0 || misalignment_rad != trig_misalignment_rad) {
-      if (misalignment_rad != trig_misalignment_rad) {
-        trig_misalignment_rad = misalignment_rad;
-        cos_misalignment = std::cos(misalignment_rad);
-        sin_misalignment = std::sin(misalignment_rad);
-      }
+    const bool turned = misalignment_rad != trig_misalignment_rad;
+    if (turned) {
+      trig_misalignment_rad = misalignment_rad;
+      cos_misalignment = std::cos(misalignment_rad);
+      sin_misalignment = std::sin(misalignment_rad);
+    }
+    if ((frame_age++ & 7) == 0 || turned) {
       const auto fwd =
           walking_forward(gravity.up, body->x_axis, cos_misalignment, sin_misalignment);
       frame_valid = fwd.has_value();
@@ -861,6 +862,7 @@ struct Engine::Impl {
     steps.finish();
     for (const auto& ev : steps.take_steps()) on_step(ev);
     if (anchor.kind != Anchor::Kind::none && !anchor.resolved) resolve_anchor_before(1e300);
+    pass_control_points_before(1e300);  // those after the last step: the walk ends there
     for (auto& ride : altitude.take_rides()) sum.elevator_rides.push_back(ride);
   }
 

@@ -37,62 +37,44 @@ void reanchor(Anchor& a, const std::vector<Step>& steps) {
   }
 }
 
+// The last step at or before t (−1: none).
+int last_step_at_or_before(const std::vector<Step>& steps, double t) {
+  const auto it = std::upper_bound(steps.begin(), steps.end(), t,
+                                   [](double v, const Step& s) { return v < s.t; });
+  return static_cast<int>(it - steps.begin()) - 1;
+}
+
 // Seed §5: in post-processing the traverse is adjusted between its known points — the
-// control points and the accepted GNSS fixes — distributing each misclosure along the path by the
-// steps' covariances. With the start alone there is nothing to adjust. A point the walk cannot have
-// reached (its misclosure beyond ten standard deviations of the traverse and the point together: a
-// wrong time or position) is left out and reported, rather than bending the whole walk to it.
-void adjust_between_known_points(std::vector<Step>& steps, EngineSummary& summary,
+// control points and the accepted GNSS fixes — distributing each misclosure along the path by
+// the steps' covariances. With the start alone there is nothing to adjust. A control point the
+// real-time pass found the walk cannot have reached (`inconsistent`) is left out, as it was
+// there, rather than bending the whole walk to it.
+void adjust_between_known_points(std::vector<Step>& steps, const EngineSummary& summary,
                                  const std::vector<ControlPoint>& control_points,
                                  const std::vector<ScreenedFix>& fixes) {
   const Anchor& a = summary.anchor;
   if (a.kind == Anchor::Kind::none || steps.empty()) return;
-  constexpr double kGate = 10.0;
   const LocalPlane plane(a.lat, a.lon);
   std::vector<KnownPoint> known;
   for (std::size_t i = 0; i < control_points.size(); ++i) {
     const ControlPoint& cp = control_points[i];
     if (!std::isfinite(cp.t) || !std::isfinite(cp.lat) || !std::isfinite(cp.lon)) continue;
-    int after = -1;  // the last step at or before the point's time
-    while (after + 1 < static_cast<int>(steps.size()) &&
-           steps[static_cast<std::size_t>(after + 1)].t <= cp.t)
-      ++after;
-    const KnownPoint k{after, a.e_m + plane.east(cp.lon), a.n_m + plane.north(cp.lat), cp.sigma_m};
-    const double e = after >= 0 ? steps[static_cast<std::size_t>(after)].e_m : 0;
-    const double n = after >= 0 ? steps[static_cast<std::size_t>(after)].n_m : 0;
-    const double var = (after >= 0 ? steps[static_cast<std::size_t>(after)].var_e +
-                                         steps[static_cast<std::size_t>(after)].var_n
-                                   : 0) +
-                       2 * (cp.sigma_m * cp.sigma_m + a.sigma_m * a.sigma_m) + 1.0;
-    const double misclosure = std::hypot(k.e_m - e, k.n_m - n);
-    if (misclosure > kGate * std::sqrt(var)) {
-      bool reported = false;  // already, by the real-time pass
-      for (const auto& issue : summary.issues)
-        reported |=
-            issue.kind == "inconsistent" && issue.stream == "control_points" && issue.index == i;
-      if (reported) continue;
-      summary.issues.push_back(
-          {Severity::warning, "control_points", i, "position", misclosure, "inconsistent",
-           "control point " + std::to_string(i) + (cp.name.empty() ? "" : " (" + cp.name + ")") +
-               " is " + std::to_string(static_cast<long>(std::lround(misclosure))) +
-               " m from where the walk was at its time, beyond ten standard deviations; "
-               "not used in the adjustment",
-           1});
-      continue;
-    }
-    known.push_back(k);
+    bool inconsistent = false;
+    for (const auto& issue : summary.issues)
+      inconsistent |=
+          issue.kind == "inconsistent" && issue.stream == "control_points" && issue.index == i;
+    if (inconsistent) continue;
+    known.push_back({last_step_at_or_before(steps, cp.t), a.e_m + plane.east(cp.lon),
+                     a.n_m + plane.north(cp.lat), cp.sigma_m});
   }
   // Every accepted fix too (seed §5: "either survey points or GPS fixes"), σ its reported
   // accuracy. That radius holds 68 % of the fixes, so as a σ per axis it is about 1.5 times too
   // large, which stands for the correlation of a receiver's errors over seconds. (On the IPIN
-  // 2023 recordings fewer fixes or larger σ do worse: one in 5 s at 2× the accuracy gives a
-  // pooled 75th percentile of 5.1 m, every fix at 1× 4.4 m.)
-  int after = -1;
+  // 2023 recordings fewer fixes or larger σ did worse when tried: one in 5 s at 2× the accuracy
+  // gave a pooled 75th percentile of 5.1 m, every fix at 1× 4.4 m.)
   for (const auto& f : fixes) {
     if (!f.accepted || f.fix.t < a.t) continue;
-    while (after + 1 < static_cast<int>(steps.size()) &&
-           steps[static_cast<std::size_t>(after + 1)].t <= f.fix.t)
-      ++after;
+    const int after = last_step_at_or_before(steps, f.fix.t);
     if (after < 0) continue;
     known.push_back(
         {after, a.e_m + plane.east(f.fix.lon), a.n_m + plane.north(f.fix.lat), f.fix.h_acc_m});

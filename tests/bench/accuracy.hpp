@@ -2,6 +2,7 @@
 // The accuracy benchmarks: each prints its figures and returns a process exit code (0 = ran).
 // `data_dir` is the shared recordings folder (../shared/data or $TRAVERSE_DATA).
 #include <string>
+#include <vector>
 
 // Step counts on the Oxford validation traces against ground truth and the recorded peers.
 int run_oxford_bench(const std::string& data_dir);
@@ -12,3 +13,6 @@ int run_hcu_bench(const std::string& data_dir, bool realtime);
 
 // Simulated walks with known truth: motion-type confusion and altitude errors.
 int run_sim_bench();
+
+// The p-th percentile, linear between ranks (NaN for no values).
+double percentile(std::vector<double> values, double p);

@@ -52,12 +52,6 @@ std::pair<double, double> from_utm(const traverse::geo::CrsTransform& utm, doubl
   return {lat, lon};
 }
 
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(p / 100.0 * static_cast<double>(v.size() - 1) + 0.5)];
-}
-
 }  // namespace
 
 int run_hcu_bench(const std::string& data_dir, bool realtime) {

@@ -1,7 +1,9 @@
 // IPIN 2023 Track 3 training logs, scored as in ../shared/data/README.md: the engine knows the
 // first landmark (time and position) only; at every other landmark's time its position is
-// compared with the landmark's. Floors are not scored here (part 2 of the engine adds them).
+// compared with the landmark's, and 15 m are added where the estimated floor is wrong.
 #include "tests/bench/accuracy_ipin.hpp"
+
+#include "tests/bench/accuracy.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -18,15 +20,6 @@
 #include "geo/local_tangent_plane.hpp"
 
 namespace {
-
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const double k = p / 100.0 * (v.size() - 1);
-  const auto lo = static_cast<std::size_t>(std::floor(k));
-  const auto hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (k - lo) * (v[hi] - v[lo]);
-}
 
 // Position at time t: linear between the summits of the traverse (the start before the first).
 // The floor of the last step at or before t (the start's before the first step).

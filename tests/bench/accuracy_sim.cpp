@@ -10,8 +10,12 @@
 #include "geo/georeference.hpp"
 #include "sim/simulator.hpp"
 #include "tests/bench/accuracy.hpp"
+#include "tests/sim_truth.hpp"
 
 namespace {
+
+using traverse::testing::nearest_truth_step;
+using traverse::testing::true_height;
 
 traverse::Reconstruction run(const traverse::sim::Simulation& sim,
                              std::optional<double> storey = {}) {
@@ -20,16 +24,6 @@ traverse::Reconstruction run(const traverse::sim::Simulation& sim,
   traverse::geo::resolve_earth_field(s, config);
   config.storey_height_m = storey;
   return traverse::reconstruct(s, config, traverse::Mode::realtime);
-}
-
-// The walker's true height above the start at t.
-double true_height(const traverse::sim::Truth& truth, double t) {
-  double u = truth.path.front().u_m;
-  for (const auto& p : truth.path) {
-    if (p.t > t) break;
-    u = p.u_m;
-  }
-  return u - truth.path.front().u_m;
 }
 
 void motion_confusion() {
@@ -44,9 +38,7 @@ void motion_confusion() {
       o.store_calibration = true;
       const auto sim = traverse::sim::simulate("motion-patterns", o);
       for (const auto& st : run(sim).steps) {
-        const traverse::sim::TruthStep* best = nullptr;
-        for (const auto& ts : sim.truth.steps)
-          if (!best || std::abs(ts.t - st.t) < std::abs(best->t - st.t)) best = &ts;
+        const traverse::sim::TruthStep* best = nearest_truth_step(sim.truth, st.t);
         if (!best || std::abs(best->t - st.t) > 0.3) continue;
         ++m[traverse::index_of(best->motion)][traverse::index_of(st.motion)];
         right += best->motion == st.motion;

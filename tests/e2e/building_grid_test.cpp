@@ -9,24 +9,11 @@
 #include "engine/engine.hpp"
 #include "geo/georeference.hpp"
 #include "sim/simulator.hpp"
+#include "tests/sim_truth.hpp"
 
 namespace {
 
-double mean_azimuth_error(const traverse::Reconstruction& r, const traverse::sim::Truth& truth,
-                          double t0) {
-  double sum = 0;
-  int n = 0;
-  std::size_t j = 0;
-  for (const auto& s : r.steps) {
-    if (s.t < t0) continue;
-    while (j + 1 < truth.steps.size() &&
-           std::abs(truth.steps[j + 1].t - s.t) < std::abs(truth.steps[j].t - s.t))
-      ++j;
-    sum += std::abs(std::remainder(s.azimuth_deg - truth.steps[j].azimuth_deg, 360.0));
-    ++n;
-  }
-  return n ? sum / n : NAN;
-}
+using traverse::testing::mean_azimuth_error;
 
 // No compass after t = 60 s, and a bias of 0.1°/s about every axis appearing after the still
 // period: the gyroscope alone drifts by tens of degrees over the walk.

@@ -8,18 +8,11 @@
 #include "engine/engine.hpp"
 #include "geo/georeference.hpp"
 #include "sim/simulator.hpp"
+#include "tests/sim_truth.hpp"
 
 namespace {
 
-// The walker's true height above the start at t (the 10 Hz truth path).
-double true_height(const traverse::sim::Truth& truth, double t) {
-  double u = 0;
-  for (const auto& p : truth.path) {
-    if (p.t > t) break;
-    u = p.u_m;
-  }
-  return u - truth.path.front().u_m;
-}
+using traverse::testing::true_height;
 
 }  // namespace
 

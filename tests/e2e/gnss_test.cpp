@@ -9,24 +9,11 @@
 #include "engine/engine.hpp"
 #include "geo/georeference.hpp"
 #include "sim/simulator.hpp"
+#include "tests/sim_truth.hpp"
 
 namespace {
 
-double mean_azimuth_error(const traverse::Reconstruction& r, const traverse::sim::Truth& truth,
-                          double t0) {
-  double sum = 0;
-  int n = 0;
-  std::size_t j = 0;
-  for (const auto& s : r.steps) {
-    while (j + 1 < truth.steps.size() &&
-           std::abs(truth.steps[j + 1].t - s.t) < std::abs(truth.steps[j].t - s.t))
-      ++j;
-    if (s.t < t0) continue;
-    sum += std::abs(std::remainder(s.azimuth_deg - truth.steps[j].azimuth_deg, 360.0));
-    ++n;
-  }
-  return n ? sum / n : NAN;
-}
+using traverse::testing::mean_azimuth_error;
 
 }  // namespace
 

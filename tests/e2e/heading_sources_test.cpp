@@ -9,28 +9,13 @@
 #include "engine/engine.hpp"
 #include "geo/georeference.hpp"
 #include "sim/simulator.hpp"
+#include "tests/sim_truth.hpp"
 
 namespace {
 
-using traverse::AzimuthSource;
+using traverse::testing::mean_azimuth_error;
 
-// Mean |azimuth error| of the steps in [t0, t1] against the true steps (matched by time).
-double mean_azimuth_error(const traverse::Reconstruction& r, const traverse::sim::Truth& truth,
-                          double t0, double t1, int* count = nullptr) {
-  double sum = 0;
-  int n = 0;
-  std::size_t j = 0;
-  for (const auto& s : r.steps) {
-    if (s.t < t0 || s.t > t1) continue;
-    while (j + 1 < truth.steps.size() &&
-           std::abs(truth.steps[j + 1].t - s.t) < std::abs(truth.steps[j].t - s.t))
-      ++j;
-    sum += std::abs(std::remainder(s.azimuth_deg - truth.steps[j].azimuth_deg, 360.0));
-    ++n;
-  }
-  if (count) *count = n;
-  return n ? sum / n : NAN;
-}
+using traverse::AzimuthSource;
 
 void drop_between(traverse::Vec3Series& s, double t0, double t1) {
   traverse::Vec3Series kept;

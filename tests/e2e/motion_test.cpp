@@ -11,8 +11,11 @@
 #include "engine/engine.hpp"
 #include "geo/georeference.hpp"
 #include "sim/simulator.hpp"
+#include "tests/sim_truth.hpp"
 
 namespace {
+
+using traverse::testing::nearest_truth_step;
 
 struct Scored {
   int steps = 0, right = 0;
@@ -35,9 +38,7 @@ Scored score(const std::string& placement, std::uint64_t seed) {
   std::map<std::string, std::pair<int, int>> by_truth;
   std::map<std::string, std::pair<double, int>> azimuth_by_truth;
   for (const auto& st : r.steps) {
-    const traverse::sim::TruthStep* best = nullptr;
-    for (const auto& ts : sim.truth.steps)
-      if (!best || std::abs(ts.t - st.t) < std::abs(best->t - st.t)) best = &ts;
+    const traverse::sim::TruthStep* best = nearest_truth_step(sim.truth, st.t);
     if (!best || std::abs(best->t - st.t) > 0.3) continue;  // not a true step
     ++out.steps;
     const bool right = st.motion == best->motion;
