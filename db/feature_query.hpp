@@ -92,6 +92,23 @@ struct QueryError : std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };
 
+// A page read row by row at the reader's pace (a response written onto a slow socket): the count
+// and the rows come from one snapshot of the store, however long the reading takes.
+class FeatureCursor {
+ public:
+  virtual ~FeatureCursor() = default;
+  // Rows matching the filter in this snapshot (ignores start_index and count).
+  virtual std::int64_t matched() const = 0;
+  // The next row of the page, nullptr after the last; valid until the next call.
+  virtual const FeatureRow* next() = 0;
+};
+
+// Thrown by open_features when as many cursors are open as the store allows: every cursor holds
+// a reader connection for as long as its client takes, so they may not take them all.
+struct ReaderBusy : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
 class FeatureReader {
  public:
   virtual ~FeatureReader() = default;
@@ -101,6 +118,9 @@ class FeatureReader {
   // Rows are streamed from the database, never collected whole.
   virtual void read_features(const FeatureQuery& q,
                              const std::function<bool(const FeatureRow&)>& visit) const = 0;
+  // The page as a cursor that holds its snapshot (and a reader connection) until destroyed;
+  // throws ReaderBusy when too many are open.
+  virtual std::unique_ptr<FeatureCursor> open_features(const FeatureQuery& q) const = 0;
   virtual std::optional<FeatureRow> feature(FeatureTable t, std::int64_t fid) const = 0;
   // The extent of the stored features (gpkg_contents), nullopt when the table is empty.
   virtual std::optional<std::array<double, 4>> extent(FeatureTable t) const = 0;

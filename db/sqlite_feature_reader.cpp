@@ -5,9 +5,12 @@
 #include <sqlite3.h>
 
 #include <algorithm>
+#include <atomic>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <memory>
+#include <optional>
 
 #include "db/gpkg_geometry.hpp"
 #include "db/iso_time.hpp"
@@ -567,6 +570,87 @@ void SqliteFeatureReader::read_features(const FeatureQuery& q,
     read_row(st.get(), schema, row);
     if (!visit(row)) break;
   }
+}
+
+namespace {
+
+// One of the reader's open cursors, counted while it lives.
+class CursorSlot {
+ public:
+  explicit CursorSlot(std::shared_ptr<std::atomic<int>> open) : open_(std::move(open)) { ++*open_; }
+  CursorSlot(CursorSlot&& o) noexcept : open_(std::move(o.open_)) {}
+  CursorSlot(const CursorSlot&) = delete;
+  CursorSlot& operator=(const CursorSlot&) = delete;
+  CursorSlot& operator=(CursorSlot&&) = delete;
+  ~CursorSlot() {
+    if (open_) --*open_;
+  }
+  int count() const { return *open_; }
+
+ private:
+  std::shared_ptr<std::atomic<int>> open_;
+};
+
+// Holds a read transaction on its leased connection, so that its count and its rows agree
+// whatever commits meanwhile (WAL readers keep their snapshot).
+class SqliteFeatureCursor final : public FeatureCursor {
+ public:
+  SqliteFeatureCursor(CursorSlot slot, ReadPool::Lease lease, const FeatureQuery& q)
+      : slot_(std::move(slot)), lease_(std::move(lease)), schema_(feature_schema(q.table)) {
+    const auto select = feature_select_sql(q);  // checks the query before anything runs
+    lease_->exec("BEGIN");
+    try {
+      {
+        Prepared count(*lease_, feature_count_sql(q));  // the first read fixes the snapshot
+        count.step();
+        matched_ = sqlite3_column_int64(count.get(), 0);
+      }
+      select_.emplace(*lease_, select);
+    } catch (...) {
+      end();
+      throw;
+    }
+  }
+  ~SqliteFeatureCursor() override {
+    select_.reset();
+    end();
+  }
+  std::int64_t matched() const override { return matched_; }
+  const FeatureRow* next() override {
+    if (!select_ || !select_->step()) {
+      select_.reset();  // done: the statement goes, the snapshot stays until the cursor does
+      return nullptr;
+    }
+    read_row(select_->get(), schema_, row_);
+    return &row_;
+  }
+
+ private:
+  void end() noexcept {
+    try {
+      lease_->exec("COMMIT");
+    } catch (...) {  // a read transaction has nothing to lose; the connection stays usable
+    }
+  }
+  CursorSlot slot_;
+  ReadPool::Lease lease_;
+  const FeatureSchema& schema_;
+  std::optional<Prepared> select_;
+  std::int64_t matched_ = 0;
+  FeatureRow row_;
+};
+
+}  // namespace
+
+std::unique_ptr<FeatureCursor> SqliteFeatureReader::open_features(const FeatureQuery& q) const {
+  check_paging(q);
+  feature_select_sql(q);  // a bad query is refused before a connection is taken
+  CursorSlot slot(cursors_);
+  const int allowed = std::max(1, pool_.max_size() / 2);
+  if (slot.count() > allowed)
+    throw ReaderBusy(std::to_string(allowed) +
+                     " large pages are being written to other clients; try again in a moment");
+  return std::make_unique<SqliteFeatureCursor>(std::move(slot), pool_.acquire(), q);
 }
 
 std::optional<FeatureRow> SqliteFeatureReader::feature(FeatureTable t, std::int64_t fid) const {

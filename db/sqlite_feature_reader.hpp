@@ -2,6 +2,8 @@
 // FeatureReader on the SQLite store's reader connections: every query becomes one parameterised
 // SELECT over the feature table, with bbox going through the table's GeoPackage R-tree.
 // Safe from many threads at once: each call leases its own connection from the pool.
+#include <atomic>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <unordered_map>
@@ -18,12 +20,15 @@ class SqliteFeatureReader final : public FeatureReader {
   std::int64_t count_features(const FeatureQuery& q) const override;
   void read_features(const FeatureQuery& q,
                      const std::function<bool(const FeatureRow&)>& visit) const override;
+  std::unique_ptr<FeatureCursor> open_features(const FeatureQuery& q) const override;
   std::optional<FeatureRow> feature(FeatureTable t, std::int64_t fid) const override;
   std::optional<std::array<double, 4>> extent(FeatureTable t) const override;
   std::optional<std::array<std::string, 2>> time_extent(FeatureTable t) const override;
 
  private:
   ReadPool& pool_;
+  // Open cursors, at most half the pool: the other half answers everything else meanwhile.
+  mutable std::shared_ptr<std::atomic<int>> cursors_ = std::make_shared<std::atomic<int>>(0);
   // Counts are cached until the next commit: a page of a large table must not count it whole
   // again for its numberMatched (WFS and OGC API clients ask for it on every page).
   mutable std::mutex count_mu_;

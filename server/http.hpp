@@ -1,6 +1,7 @@
 #pragma once
 // The server's own view of an HTTP exchange, free of Boost.Beast: handlers see a Request and
 // return a Response, so that only http_server.cpp compiles Beast.
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
@@ -31,6 +32,11 @@ struct Response {
   std::string content_type = "application/json";
   std::string body;
   std::vector<std::pair<std::string, std::string>> headers;  // extra: Location, WWW-Authenticate…
+  // A body too large to hold whole (a page of thousands of features) is written as it is made:
+  // after the headers, each call appends the next part to `out` (a few hundred KB) and returns
+  // false after the last. Sent chunked (HTTP/1.1) or until the connection closes (1.0). A
+  // throw mid-body drops the connection, so the client sees a truncated answer, not a short one.
+  std::function<bool(std::string& out)> stream;
 };
 
 // RFC 9457 problem document: `detail` names the field, line or sample.

@@ -139,6 +139,68 @@ struct HttpServer::Impl {
     co_await http::async_write(stream, res, asio::redirect_error(asio::use_awaitable, ec));
   }
 
+  // Writes a response whose body is made part by part (Response::stream); each part is made
+  // only once the previous one is on its way, so a slow client holds one part, not the page.
+  // False when the connection cannot go on (the client left, or the body failed midway).
+  asio::awaitable<bool> write_streamed(beast::tcp_stream& stream, Request& request, Response& resp,
+                                       unsigned version, bool keep_alive, Clock::time_point t0) {
+    const bool chunked = version >= 11;
+    http::response<http::empty_body> res{static_cast<http::status>(resp.status), version};
+    res.set(http::field::server, "traverse");
+    if (!resp.content_type.empty()) res.set(http::field::content_type, resp.content_type);
+    for (const auto& [k, v] : resp.headers) res.set(k, v);
+    res.keep_alive(keep_alive && chunked);  // without chunks, the end of the body is the close
+    if (chunked) res.chunked(true);
+    http::response_serializer<http::empty_body> head{res};
+    boost::system::error_code ec;
+    stream.expires_after(ms(settings.body_timeout_s));
+    co_await http::async_write_header(stream, head, asio::redirect_error(asio::use_awaitable, ec));
+    std::size_t bytes = 0;
+    std::string part;
+    int logged_status = resp.status;
+    for (bool more = !ec; more;) {
+      part.clear();
+      try {
+        more = resp.stream(part);
+      } catch (const std::exception& e) {
+        request.log_note += (request.log_note.empty() ? "" : "; ") +
+                            std::string("body failed after ") + std::to_string(bytes) +
+                            " bytes: " + e.what();
+        ec = asio::error::operation_aborted;
+        logged_status = 500;
+        break;
+      }
+      if (part.empty()) continue;
+      bytes += part.size();
+      stream.expires_after(ms(settings.body_timeout_s));
+      if (chunked)
+        co_await asio::async_write(stream, http::make_chunk(asio::buffer(part)),
+                                   asio::redirect_error(asio::use_awaitable, ec));
+      else
+        co_await asio::async_write(stream, asio::buffer(part),
+                                   asio::redirect_error(asio::use_awaitable, ec));
+      if (ec) {
+        logged_status = 499;  // the client went away (nginx's "client closed request")
+        break;
+      }
+    }
+    if (ec && logged_status == resp.status) logged_status = 499;
+    resp.stream = nullptr;  // releases what the body held (a snapshot of the store) at once
+    if (log)
+      log(request, logged_status, bytes,
+          std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    if (ec) {
+      // The chunk that ends the body is never sent: the client knows the answer is incomplete.
+      boost::system::error_code ignored;
+      stream.socket().close(ignored);
+      co_return false;
+    }
+    if (chunked)
+      co_await asio::async_write(stream, http::make_chunk_last(),
+                                 asio::redirect_error(asio::use_awaitable, ec));
+    co_return !ec;
+  }
+
   Response too_large(std::uint64_t announced) const {
     return problem(413, "Payload Too Large",
                    "the body is " + std::to_string(announced) +
@@ -328,6 +390,11 @@ struct HttpServer::Impl {
         } catch (const std::exception& e) {
           resp = problem(500, "Internal Server Error", e.what());
         }
+      }
+      if (resp.stream) {
+        if (!co_await write_streamed(stream, request, resp, version, keep_alive, t0)) break;
+        if (!keep_alive || version < 11) break;
+        continue;
       }
       const std::size_t bytes = resp.body.size();
       auto res = to_beast(resp, version, keep_alive);

@@ -1,10 +1,13 @@
 // /ogc/collections/{id}/items and /items/{fid}: GeoJSON written as text while the rows stream
-// from the store (no document tree, no list of rows), a page cut at kMaxPageBytes and continued
-// by its `next` link, geometries projected into the requested CRS.
+// from the store (no document tree, no list of rows), geometries projected into the requested
+// CRS. A large page goes onto the socket part by part as it is read; a small one is made whole
+// (and cut at kMaxPageBytes, continued by its `next` link).
 #include <algorithm>
 #include <charconv>
 #include <chrono>
 #include <cmath>
+#include <functional>
+#include <memory>
 #include <optional>
 
 #include "api/json_writer.hpp"
@@ -12,6 +15,7 @@
 #include "geo/crs.hpp"
 #include "server/oapif.hpp"
 #include "server/oapif_params.hpp"
+#include "server/page_stream.hpp"
 
 namespace traverse::server::oapif {
 namespace {
@@ -285,19 +289,76 @@ Response items_page(const Context& c, const Request& r, const Collection& col) {
   const auto& schema = db::feature_schema(col.table);
   const ItemsParams p = parse_items_params(r.query, queryable_columns(col.table));
   const db::FeatureQuery q = items_query(col, p);
-  const Projector projector(*p.crs);
   const db::FeatureReader& reader = c.store.features();
   const std::int64_t matched = reader.count_features(q);
 
   const double now =
       std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-  std::string out;
+  const auto head = [&](std::int64_t n) {
+    std::string out;
+    out += R"({"type":"FeatureCollection","timeStamp":)";
+    JsonWriter::append_string(out, api::format_iso8601_utc(std::floor(now)));
+    out += R"(,"numberMatched":)";
+    out += std::to_string(n);
+    out += R"(,"features":[)";
+    return out;
+  };
+  const std::string items = c.base_url + "/ogc/collections/" + std::string(col.id) + "/items";
+  // What follows the features: their number and the links, `next` where this page stopped.
+  const auto tail = [query = r.query, items, offset = p.offset](
+                        std::string& out, std::int64_t n_matched, std::int64_t returned) {
+    out += R"(],"numberReturned":)";
+    out += std::to_string(returned);
+    out += R"(,"links":[)";
+    bool first = true;
+    append_link(out, first, items + query_string(query), "self", kGeoJson, "This page");
+    append_link(out, first, items + query_string(with_f_json(query)), "alternate",
+                "application/json", "This page as JSON");
+    if (offset + returned < n_matched && returned > 0)
+      append_link(out, first, items + query_string(with_offset(query, offset + returned)), "next",
+                  kGeoJson, "The next page");
+    out += "]}";
+  };
+
+  if (worth_streaming(schema, std::min(p.limit, matched - std::min(p.offset, matched)))) {
+    // Written as it is read, with no cap on its size; numberMatched is the cursor's, from the
+    // snapshot its rows come from.
+    struct Page {
+      explicit Page(const ServiceCrs& crs) : projector(crs) {}
+      Projector projector;
+      std::unique_ptr<db::FeatureCursor> cursor;
+      std::string head;
+      std::function<void(std::string&, std::int64_t, std::int64_t)> tail;
+      std::int64_t returned = 0;
+      bool done = false;
+    };
+    auto page = std::make_shared<Page>(*p.crs);
+    page->cursor = reader.open_features(q);
+    page->head = head(page->cursor->matched());
+    page->tail = tail;
+    Response resp = geojson("", *p.crs);
+    resp.stream = [page, s = &schema](std::string& out) {
+      out += page->head;
+      page->head.clear();
+      while (out.size() < kStreamPartBytes) {
+        const db::FeatureRow* row = page->cursor->next();
+        if (!row) {
+          page->tail(out, page->cursor->matched(), page->returned);
+          page->done = true;
+          break;
+        }
+        if (page->returned++) out += ',';
+        append_feature_open(out, *s, *row, page->projector);
+        out += '}';
+      }
+      return !page->done;
+    };
+    return resp;
+  }
+
+  const Projector projector(*p.crs);
+  std::string out = head(matched);
   out.reserve(1u << 16);
-  out += R"({"type":"FeatureCollection","timeStamp":)";
-  JsonWriter::append_string(out, api::format_iso8601_utc(std::floor(now)));
-  out += R"(,"numberMatched":)";
-  out += std::to_string(matched);
-  out += R"(,"features":[)";
   std::int64_t returned = 0;
   reader.read_features(q, [&](const db::FeatureRow& row) {
     if (returned) out += ',';
@@ -306,18 +367,7 @@ Response items_page(const Context& c, const Request& r, const Collection& col) {
     ++returned;
     return out.size() < kMaxPageBytes;
   });
-  out += R"(],"numberReturned":)";
-  out += std::to_string(returned);
-  out += R"(,"links":[)";
-  const std::string items = c.base_url + "/ogc/collections/" + std::string(col.id) + "/items";
-  bool first = true;
-  append_link(out, first, items + query_string(r.query), "self", kGeoJson, "This page");
-  append_link(out, first, items + query_string(with_f_json(r.query)), "alternate",
-              "application/json", "This page as JSON");
-  if (p.offset + returned < matched && returned > 0)
-    append_link(out, first, items + query_string(with_offset(r.query, p.offset + returned)), "next",
-                kGeoJson, "The next page");
-  out += "]}";
+  tail(out, matched, returned);
   return geojson(std::move(out), *p.crs);
 }
 

@@ -47,6 +47,10 @@ Response handle_oapif(Context& c, Request& r, std::string_view rest, std::string
     return problem(400, "Bad Request", e.what());
   } catch (const db::QueryError& e) {
     return problem(400, "Bad Request", e.what());
+  } catch (const db::ReaderBusy& e) {
+    Response busy = problem(503, "Service Unavailable", e.what());
+    busy.headers.emplace_back("Retry-After", "1");
+    return busy;
   }
   return problem(404, "Not Found",
                  "no such resource: " + r.path + " (see " + c.base_url + "/ogc/api)");

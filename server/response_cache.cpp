@@ -30,7 +30,7 @@ std::optional<Response> ResponseCache::get(const std::string& key, std::uint64_t
 }
 
 void ResponseCache::put(const std::string& key, std::uint64_t generation, const Response& resp) {
-  if (!enabled() || resp.status != 200 || resp.body.size() > max_bytes_ / 4) return;
+  if (!enabled() || resp.status != 200 || resp.stream || resp.body.size() > max_bytes_ / 4) return;
   std::lock_guard lock(mu_);
   if (const auto it = entries_.find(key); it != entries_.end()) {
     bytes_ -= it->second.response.body.size();

@@ -214,10 +214,8 @@ void FeatureEncoder::add_bare(const db::FeatureSchema& s, const db::FeatureRow& 
   ++count_;
 }
 
-std::string feature_collection(WfsFormat f, const CollectionInfo& info,
-                               const std::string& members) {
+std::string collection_head(WfsFormat f, const CollectionInfo& info, bool no_members) {
   std::string out;
-  out.reserve(members.size() + 1024);
   if (f == WfsFormat::geojson) {
     out += "{\"type\":\"FeatureCollection\",\"numberMatched\":";
     append_int(out, info.matched);
@@ -242,8 +240,6 @@ std::string feature_collection(WfsFormat f, const CollectionInfo& info,
       out += ']';
     }
     out += ",\"features\":[\n";
-    out += members;
-    out += "]}\n";
     return out;
   }
   XmlWriter w;
@@ -279,14 +275,28 @@ std::string feature_collection(WfsFormat f, const CollectionInfo& info,
                     : std::string(" ") + kWfsNamespace + " " + info.schema_location));
     if (f == WfsFormat::gml311) {
       // For resultType=hits (nothing returned) numberOfFeatures is the number matched.
-      const std::int64_t n = info.returned == 0 && members.empty() ? info.matched : info.returned;
+      const std::int64_t n = info.returned == 0 && no_members ? info.matched : info.returned;
       w.attr("numberOfFeatures", std::to_string(n)).attr("timeStamp", info.timestamp);
     }
+    // A GML 2 collection must begin with its bounds; "unknown" lets the head be written before
+    // the features are read.
+    if (f == WfsFormat::gml2) w.start("gml:boundedBy").element("gml:null", "unknown").end();
   }
-  w.raw("\n").raw(members).end();
-  std::string doc = w.take();
-  doc += '\n';
-  return doc;
+  w.raw("\n");
+  return w.take();
+}
+
+std::string collection_tail(WfsFormat f) {
+  return f == WfsFormat::geojson ? "]}\n" : "</wfs:FeatureCollection>\n";
+}
+
+std::string feature_collection(WfsFormat f, const CollectionInfo& info,
+                               const std::string& members) {
+  std::string out = collection_head(f, info, members.empty());
+  out.reserve(out.size() + members.size() + 32);
+  out += members;
+  out += collection_tail(f);
+  return out;
 }
 
 std::string bare_feature(WfsFormat f, const std::string& feature) {

@@ -49,6 +49,10 @@ struct CollectionInfo {
 
 // The whole document around the members.
 std::string feature_collection(WfsFormat f, const CollectionInfo& info, const std::string& members);
+// The same document in its two halves, for a page written as it is read: what comes before the
+// first member (`no_members` for resultType=hits) and what comes after the last.
+std::string collection_head(WfsFormat f, const CollectionInfo& info, bool no_members);
+std::string collection_tail(WfsFormat f);
 // The document of GetFeatureById (2.0 GML: the feature element itself).
 std::string bare_feature(WfsFormat f, const std::string& feature);
 

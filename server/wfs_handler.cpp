@@ -4,10 +4,13 @@
 
 #include <algorithm>
 #include <cctype>
+#include <memory>
+#include <optional>
 
 #include "db/iso_time.hpp"
 #include "server/auth.hpp"
 #include "server/context.hpp"
+#include "server/page_stream.hpp"
 #include "server/wfs_capabilities.hpp"
 #include "server/wfs_filter.hpp"
 #include "server/wfs_getfeature.hpp"
@@ -212,6 +215,71 @@ Response get_feature(Context& c, const WfsRequest& req) {
     p.matched = reader.count_features(p.query);
     info.matched += p.matched;
   }
+  std::string types;
+  for (const auto t : schema_types) types += (types.empty() ? "" : ",") + type_name(t);
+  info.schema_location = service_url + "?SERVICE=WFS&VERSION=" + to_string(req.version) +
+                         "&REQUEST=DescribeFeatureType&" +
+                         (req.version == WfsVersion::v2_0_0 ? "TYPENAMES=" : "TYPENAME=") + types;
+  const auto page_links = [&](CollectionInfo& page) {
+    if (!req.from_kvp) return;
+    if (req.start_index + page.returned < page.matched && page.returned > 0)
+      page.next = wfs_page_url(service_url, req.kvp, req.start_index + count, count);
+    if (req.start_index > 0)
+      page.previous = wfs_page_url(service_url, req.kvp,
+                                   std::max<std::int64_t>(0, req.start_index - count), count);
+  };
+  if (!req.hits && parts.size() == 1 &&
+      worth_streaming(
+          *parts[0].schema,
+          std::min(count, parts[0].matched - std::min(req.start_index, parts[0].matched)))) {
+    // Written as it is read; the count in the document is the cursor's, from the snapshot
+    // its rows come from.
+    struct Page {
+      std::optional<CrsMapper> mapper;
+      std::optional<FeatureEncoder> encoder;
+      std::unique_ptr<db::FeatureCursor> cursor;
+      const db::FeatureSchema* schema = nullptr;
+      std::string head;
+      WfsFormat format = WfsFormat::gml32;
+      bool tail_written = false;
+    };
+    auto page = std::make_shared<Page>();
+    if (mapper) page->mapper.emplace(out_crs->crs.epsg);
+    eo.mapper = page->mapper ? &*page->mapper : nullptr;
+    page->encoder.emplace(eo);
+    page->schema = parts[0].schema;
+    page->format = req.format;
+    db::FeatureQuery q = parts[0].query;
+    q.start_index = req.start_index;
+    q.count = count;
+    page->cursor = reader.open_features(q);
+    info.matched = page->cursor->matched();
+    info.returned = std::clamp<std::int64_t>(info.matched - req.start_index, 0, count);
+    page_links(info);
+    page->head = collection_head(req.format, info, info.returned == 0);
+    Response r;
+    r.content_type = mime_type(req.format);
+    r.stream = [page](std::string& out) {
+      std::string& members = page->encoder->members();
+      members.swap(out);  // the encoder appends to the server's buffer, which keeps its capacity
+      if (!page->head.empty()) {
+        members += page->head;
+        page->head.clear();
+      }
+      while (members.size() < kStreamPartBytes) {
+        const db::FeatureRow* row = page->cursor->next();
+        if (!row) {
+          members += collection_tail(page->format);
+          page->tail_written = true;
+          break;
+        }
+        page->encoder->add(*page->schema, *row);
+      }
+      members.swap(out);
+      return !page->tail_written;
+    };
+    return r;
+  }
   if (!req.hits) {
     std::int64_t before = 0, left = count;
     for (Part& p : parts) {
@@ -230,19 +298,8 @@ Response get_feature(Context& c, const WfsRequest& req) {
       if (left <= 0) break;
     }
     info.returned = encoder.count();
-    if (req.from_kvp) {
-      if (req.start_index + info.returned < info.matched && info.returned > 0)
-        info.next = wfs_page_url(service_url, req.kvp, req.start_index + count, count);
-      if (req.start_index > 0)
-        info.previous = wfs_page_url(service_url, req.kvp,
-                                     std::max<std::int64_t>(0, req.start_index - count), count);
-    }
+    page_links(info);
   }
-  std::string types;
-  for (const auto t : schema_types) types += (types.empty() ? "" : ",") + type_name(t);
-  info.schema_location = service_url + "?SERVICE=WFS&VERSION=" + to_string(req.version) +
-                         "&REQUEST=DescribeFeatureType&" +
-                         (req.version == WfsVersion::v2_0_0 ? "TYPENAMES=" : "TYPENAME=") + types;
   Response r;
   r.content_type = mime_type(req.format);
   r.body = feature_collection(req.format, info, encoder.members());
@@ -345,6 +402,11 @@ Response handle_wfs(Context& c, Request& r, std::string_view rest, std::string& 
     return wfs_exception_response(version, e);
   } catch (const db::QueryError& e) {
     return wfs_exception_response(version, WfsException("InvalidParameterValue", "", e.what()));
+  } catch (const db::ReaderBusy& e) {
+    Response busy = wfs_exception_response(
+        version, WfsException("OperationProcessingFailed", "", e.what(), 503));
+    busy.headers.emplace_back("Retry-After", "1");
+    return busy;
   } catch (const std::invalid_argument& e) {  // e.g. PROJ cannot transform a coordinate
     return wfs_exception_response(version,
                                   WfsException("OperationProcessingFailed", "", e.what(), 400));

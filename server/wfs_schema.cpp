@@ -53,8 +53,10 @@ std::string feature_type_xsd(WfsFormat gml, const std::vector<const db::FeatureS
     w.start("xs:sequence");
     w.start("xs:element")
         .attr("name", s->geometry_column)
-        .attr("type", s->geometry == db::GeometryKind::line_string_z ? "gml:LineStringPropertyType"
-                                                                     : "gml:PointPropertyType")
+        // GML 3.2 dropped GML 2's LineStringPropertyType: a line is a curve there.
+        .attr("type", s->geometry != db::GeometryKind::line_string_z ? "gml:PointPropertyType"
+                      : v32                                          ? "gml:CurvePropertyType"
+                                                                     : "gml:LineStringPropertyType")
         .attr("minOccurs", "0")
         .attr("maxOccurs", "1")
         .end();

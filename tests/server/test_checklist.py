@@ -131,8 +131,13 @@ class Checklist(WalksTest):
         self.assertIn("PointPropertyType", text)
         self.assertTrue(any(e.get("name") == "steps" for e in root.findall("xs:element", NS)))
         self.assertTrue(root.findall("xs:complexType", NS))
+        # A line: gml:CurvePropertyType in GML 3.2 (which has no LineStringPropertyType, see
+        # tests/server/xsd/gml32.xsd), gml:LineStringPropertyType in GML 3.1.1 and 2.1.2.
         root = self.xml("SERVICE=WFS&VERSION=2.0.0&REQUEST=DescribeFeatureType&TYPENAMES=traverse:trajectories")
-        self.assertIn("LineStringPropertyType", ET.tostring(root).decode())
+        self.assertIn('type="gml:CurvePropertyType"', ET.tostring(root).decode())
+        for v in ("1.1.0", "1.0.0"):
+            root = self.xml(f"SERVICE=WFS&VERSION={v}&REQUEST=DescribeFeatureType&TYPENAME=traverse:trajectories")
+            self.assertIn("LineStringPropertyType", ET.tostring(root).decode(), v)
         root = self.xml("SERVICE=WFS&VERSION=2.0.0&REQUEST=DescribeFeatureType&TYPENAMES=traverse:nothing", status=400)
         self.assertEqual(self.exception_code(root), "InvalidParameterValue")
 

@@ -7,7 +7,7 @@ import unittest
 os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
 try:
     from qgis.core import (QgsApplication, QgsDataSourceUri, QgsFeatureRequest, QgsRectangle,
-                           QgsVectorLayer)
+                           QgsVectorLayer, QgsWkbTypes)
 except ImportError:  # pragma: no cover - python3-qgis is installed by scripts/install-deps.sh
     QgsApplication = None
 
@@ -55,6 +55,10 @@ class Qgis(WalksTest):
 
     def check_layer(self, layer, table, key):
         stored = self.store.rows(table)
+        # The geometry type QGIS read from the schema (GML 3.2 names a line a curve).
+        want = QgsWkbTypes.PointGeometry if table == "steps" else QgsWkbTypes.LineGeometry
+        self.assertEqual(QgsWkbTypes.geometryType(layer.wkbType()), want,
+                         QgsWkbTypes.displayString(layer.wkbType()))
         self.assertEqual(layer.featureCount(), len(stored))
         by_key = {tuple(r[k] for k in key): r for r in stored}
         seen = set()

@@ -301,6 +301,66 @@ TEST_F(FeatureQueryTest, VisitorStopsTheStream) {
   EXPECT_EQ(seen, 3);
 }
 
+TEST_F(FeatureQueryTest, CursorGivesThePageAndItsCount) {
+  FeatureQuery q;
+  q.filter = compare("motion", Filter::Op::eq, std::string("forward"));
+  const auto want = expected([](const Written& w) { return w.step.motion == "forward"; });
+  q.start_index = 2;
+  q.count = 5;
+  auto cursor = reader().open_features(q);
+  EXPECT_EQ(cursor->matched(), static_cast<std::int64_t>(want.size()));
+  std::vector<std::int64_t> got;
+  while (const FeatureRow* r = cursor->next()) got.push_back(r->fid);
+  EXPECT_EQ(got, std::vector<std::int64_t>(want.begin() + 2, want.begin() + 7));
+  EXPECT_EQ(cursor->next(), nullptr);  // stays at the end
+}
+
+TEST_F(FeatureQueryTest, CursorKeepsItsSnapshotWhileTheStoreChanges) {
+  auto cursor = reader().open_features(FeatureQuery{});
+  const std::int64_t before = cursor->matched();
+  ASSERT_EQ(before, static_cast<std::int64_t>(written_.size()));
+  ASSERT_NE(cursor->next(), nullptr);                  // reading has begun
+  write_session(testing::sample_result(12), "later");  // a commit while the page is read
+  std::int64_t rows = 1;
+  while (cursor->next()) ++rows;
+  EXPECT_EQ(rows, before);  // neither more rows than counted nor fewer
+  cursor.reset();
+  EXPECT_GT(reader().count_features(FeatureQuery{}), before);  // the snapshot ended with it
+}
+
+TEST_F(FeatureQueryTest, CursorRefusesABadQueryAndLeavesNoTransactionOpen) {
+  FeatureQuery q;
+  q.sort = {{"no_such_column", false}};
+  EXPECT_THROW(reader().open_features(q), QueryError);
+  // Every pooled connection is usable (none is left inside a read transaction): many cursors at
+  // once, each beginning its own.
+  std::vector<std::unique_ptr<FeatureCursor>> open;
+  for (int i = 0; i < 8; ++i) open.push_back(reader().open_features(FeatureQuery{}));
+  for (auto& c : open) EXPECT_EQ(c->matched(), static_cast<std::int64_t>(written_.size()));
+}
+
+TEST_F(FeatureQueryTest, CursorsMayNotTakeEveryReaderConnection) {
+  std::vector<std::unique_ptr<FeatureCursor>> open;
+  for (int i = 0; i < 64; ++i) {
+    try {
+      open.push_back(reader().open_features(FeatureQuery{}));
+    } catch (const ReaderBusy& e) {
+      EXPECT_NE(std::string(e.what()).find("try again"), std::string::npos) << e.what();
+      break;
+    }
+  }
+  ASSERT_GE(open.size(), 1u);
+  ASSERT_LT(open.size(), 32u);  // the pool's size: some connections stay for the rest
+  // Everything else is still answered while the cursors are held.
+  EXPECT_EQ(reader().count_features(FeatureQuery{}), static_cast<std::int64_t>(written_.size()));
+  int rows = 0;
+  reader().read_features(FeatureQuery{}, [&](const FeatureRow&) { return ++rows > 0; });
+  EXPECT_EQ(rows, static_cast<int>(written_.size()));
+  open.pop_back();  // one client finished: another may begin
+  EXPECT_NO_THROW(open.push_back(reader().open_features(FeatureQuery{})));
+  EXPECT_THROW(reader().open_features(FeatureQuery{}), ReaderBusy);
+}
+
 // --- filters --------------------------------------------------------------------------------
 
 TEST_F(FeatureQueryTest, EveryComparisonOperator) {
