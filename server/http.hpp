@@ -3,6 +3,7 @@
 // return a Response, so that only http_server.cpp compiles Beast.
 #include <functional>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -37,6 +38,11 @@ struct Response {
   // false after the last. Sent chunked (HTTP/1.1) or until the connection closes (1.0). A
   // throw mid-body drops the connection, so the client sees a truncated answer, not a short one.
   std::function<bool(std::string& out)> stream;
+  // A body kept elsewhere as well (the response cache): sent from there, never copied. When
+  // set, `body` is empty.
+  std::shared_ptr<const std::string> shared_body;
+
+  std::size_t body_size() const { return shared_body ? shared_body->size() : body.size(); }
 };
 
 // RFC 9457 problem document: `detail` names the field, line or sample.

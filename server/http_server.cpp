@@ -11,6 +11,7 @@
 #include <boost/asio/use_awaitable.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
+#include <boost/beast/http/span_body.hpp>
 #include <chrono>
 #include <cstring>
 #include <map>
@@ -76,13 +77,28 @@ Request to_request(const http::request_header<>& req, std::string body, const st
   return r;
 }
 
-http::response<http::string_body> to_beast(Response& resp, unsigned version, bool keep_alive) {
-  http::response<http::string_body> res{static_cast<http::status>(resp.status), version};
+template <class Body>
+void set_head(http::response<Body>& res, const Response& resp, bool keep_alive) {
   res.set(http::field::server, "traverse");
   if (!resp.content_type.empty()) res.set(http::field::content_type, resp.content_type);
   for (const auto& [k, v] : resp.headers) res.set(k, v);
-  res.body() = std::move(resp.body);  // pages of features are megabytes: never copied
   res.keep_alive(keep_alive);
+}
+
+http::response<http::string_body> to_beast(Response& resp, unsigned version, bool keep_alive) {
+  http::response<http::string_body> res{static_cast<http::status>(resp.status), version};
+  set_head(res, resp, keep_alive);
+  res.body() = std::move(resp.body);  // pages of features are megabytes: never copied
+  res.prepare_payload();
+  return res;
+}
+
+// A shared body (a kept answer) is sent from where it is kept: `resp` must outlive the write.
+http::response<http::span_body<const char>> to_beast_shared(const Response& resp, unsigned version,
+                                                            bool keep_alive) {
+  http::response<http::span_body<const char>> res{static_cast<http::status>(resp.status), version};
+  set_head(res, resp, keep_alive);
+  res.body() = {resp.shared_body->data(), resp.shared_body->size()};
   res.prepare_payload();
   return res;
 }
@@ -396,14 +412,19 @@ struct HttpServer::Impl {
         if (!keep_alive || version < 11) break;
         continue;
       }
-      const std::size_t bytes = resp.body.size();
-      auto res = to_beast(resp, version, keep_alive);
+      const std::size_t bytes = resp.body_size();
       // Logged (and counted) before the write, so that a client's next request already sees it.
       if (log)
         log(request, resp.status, bytes,
             std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
       stream.expires_after(ms(settings.body_timeout_s));
-      co_await http::async_write(stream, res, asio::redirect_error(asio::use_awaitable, ec));
+      if (resp.shared_body) {
+        auto res = to_beast_shared(resp, version, keep_alive);
+        co_await http::async_write(stream, res, asio::redirect_error(asio::use_awaitable, ec));
+      } else {
+        auto res = to_beast(resp, version, keep_alive);
+        co_await http::async_write(stream, res, asio::redirect_error(asio::use_awaitable, ec));
+      }
       if (ec || !keep_alive) break;
     }
     set_idle(id, shared, false);

@@ -20,7 +20,8 @@ class ResponseCache {
   // The key of a request: its path and query, without the token (who may read was checked).
   static std::string key_of(const Request& r);
   std::optional<Response> get(const std::string& key, std::uint64_t generation);
-  void put(const std::string& key, std::uint64_t generation, const Response& resp);
+  // Keeps the answer; its body moves into a shared one that the caller sends (no copy).
+  void put(const std::string& key, std::uint64_t generation, Response& resp);
   bool enabled() const { return max_bytes_ > 0; }
 
  private:

@@ -5,7 +5,8 @@ FastCGI behind lighttpd, the same GeoPackage, the same request), measured in the
 
 usage: wfs_bench.py [--bin build/release/traverse] [--seconds 10] [--threads 2]
 Prints requests/s and the 99th-percentile latency of each; the goal is at least 5x MapServer's
-throughput and p99 under 50 ms.
+throughput and p99 under 50 ms. First it prints the machine's floor: the same wrk against
+lighttpd sending a 12-byte static file, whose p99 no server measured this way can go below.
 """
 import argparse
 import json
@@ -151,6 +152,13 @@ def main():
         }
         print(f"store: {st['steps']} steps of a one-hour walk; wrk -t{a.threads} -c32 -d{a.seconds}s; "
               f"MapServer 8 FastCGI with {os.cpu_count()} processes")
+        # The floor of this machine: the same wrk against lighttpd sending a 12-byte static file.
+        # Its p99 is what the load generator and the server sharing the cores cost by themselves
+        # (on a 2-core VM, tens of ms while its median is a fraction of one).
+        with open(os.path.join(tmp, "floor.txt"), "w") as f:
+            f.write("hello world\n")
+        floor = wrk(f"http://127.0.0.1:{ms_port}/floor.txt", a.seconds, a.threads)
+        print(f"floor, lighttpd static 12-byte file: {floor[0]:.0f} req/s p99 {floor[1]:.1f} ms")
         for name, (path, theirs) in cases.items():
             urls = {"Traverse": f"http://127.0.0.1:{server.port}{path}",
                     "Traverse, no cache": f"http://127.0.0.1:{uncached.port}{path}",

@@ -109,7 +109,11 @@ TEST(WfsSchema, OneSelfContainedXsdWithConcreteGeometryTypes) {
           "name=\"steps\" type=\"traverse:stepsType\" substitutionGroup=\"gml:AbstractFeature\""),
       std::string::npos);
   EXPECT_NE(xsd.find("type=\"gml:PointPropertyType\""), std::string::npos);
-  EXPECT_NE(xsd.find("type=\"gml:LineStringPropertyType\""), std::string::npos);
+  // GML 3.2 has no LineStringPropertyType: a line is a curve (GML 3.1.1 and 2 keep the name).
+  EXPECT_NE(xsd.find("type=\"gml:CurvePropertyType\""), std::string::npos);
+  EXPECT_EQ(xsd.find("LineStringPropertyType"), std::string::npos);
+  EXPECT_NE(feature_type_xsd(WfsFormat::gml311, types).find("type=\"gml:LineStringPropertyType\""),
+            std::string::npos);
   EXPECT_NE(xsd.find("<xs:element name=\"time\" type=\"xs:dateTime\" minOccurs=\"0\""),
             std::string::npos);
   EXPECT_NE(xsd.find("<xs:element name=\"index\" type=\"xs:long\" minOccurs=\"1\""),
