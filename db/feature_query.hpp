@@ -40,6 +40,14 @@ const FeatureSchema& feature_schema(FeatureTable t);
 
 using FeatureValue = std::variant<std::monostate, std::int64_t, double, std::string>;
 
+// A geometry a filter compares the features with (FES Intersects), in EPSG:4326 lon/lat:
+// a point (one part of one position), a line (one part) or polygons (their rings, outer and
+// inner, all in `parts`: a position is inside when it is inside an odd number of rings).
+struct Shape {
+  enum class Type { point, line, polygon } type = Type::polygon;
+  std::vector<std::vector<std::array<double, 2>>> parts;
+};
+
 // A filter expression (FES 2.0 / Filter 1.1 / CQL-like), evaluated by the backend in SQL.
 struct Filter {
   enum class Kind {
@@ -54,6 +62,7 @@ struct Filter {
     bbox,         // geometry envelope intersects [min_lon, min_lat, max_lon, max_lat]
     resource_id,  // fid in ids
     during,       // time column within [from, to] (Unix seconds; either side may be open)
+    intersects,   // the geometry meets `shape` (touching counts), exactly, not by envelope
   } kind = Kind::all;
   enum class Op { eq, ne, lt, le, gt, ge } op = Op::eq;
   std::string column;
@@ -61,6 +70,7 @@ struct Filter {
   std::array<double, 4> bbox{};
   std::vector<std::int64_t> ids;
   std::optional<double> from_unix, to_unix;
+  Shape shape;                   // intersects
   std::vector<Filter> children;  // and_, or_ (two or more), not_ (one)
   bool match_case = true;        // compare/like on text
 };

@@ -14,6 +14,7 @@
 
 #include "db/gpkg_geometry.hpp"
 #include "db/iso_time.hpp"
+#include "db/shape_intersects.hpp"
 #include "db/sqlite_connection.hpp"
 
 namespace traverse::db {
@@ -295,8 +296,16 @@ class SqlBuilder {
         if (f.column == schema_.geometry_column)
           return quoted(schema_.geometry_column) + " IS NULL";
         return quoted(column(f.column, "is_null").name) + " IS NULL";
-      case Filter::Kind::bbox:
-        return bbox(f.bbox);
+      case Filter::Kind::bbox: {
+        // A line whose envelope overlaps the box may still pass beside it: lines are tested
+        // exactly (points are exact already).
+        if (schema_.geometry != GeometryKind::line_string_z || f.bbox[0] > f.bbox[2])
+          return bbox(f.bbox);
+        const auto& b = f.bbox;
+        Shape box;
+        box.parts = {{{b[0], b[1]}, {b[2], b[1]}, {b[2], b[3]}, {b[0], b[3]}}};
+        return exactly(bbox(b), box);
+      }
       case Filter::Kind::resource_id: {
         if (f.ids.empty()) return "0";
         std::string s = "(";
@@ -311,6 +320,11 @@ class SqlBuilder {
       }
       case Filter::Kind::during:
         return during(f);
+      case Filter::Kind::intersects: {
+        // The R-tree and the envelopes narrow the rows to the shape's box; the exact test
+        // runs on those only.
+        return exactly(bbox(shape_envelope(f.shape)), f.shape);
+      }
     }
     fail("unknown filter kind " + std::to_string(static_cast<int>(f.kind)));
   }
@@ -382,6 +396,15 @@ class SqlBuilder {
     if (b[0] <= b[2]) return range(b[0], b[2]);
     // Across the antimeridian: two boxes.
     return "(" + range(b[0], 180.0) + " OR " + range(-180.0, b[2]) + ")";
+  }
+
+  // Rows `narrowed` (by the R-tree) whose geometry meets the shape. Parameters are numbered in
+  // the order they are added: the narrowing's first.
+  std::string exactly(std::string narrowed, const Shape& shape) {
+    std::string s = "(" + std::move(narrowed);
+    s += " AND traverse_intersects(" + quoted(schema_.geometry_column) + ", ";
+    s += param(encode_shape(shape));
+    return s + "))";
   }
 
   std::string during(const Filter& f) {

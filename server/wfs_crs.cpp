@@ -146,6 +146,12 @@ std::array<double, 2> CrsMapper::forward(double lon, double lat) const {
   return {xy.x, xy.y};
 }
 
+std::array<double, 2> CrsMapper::to_wgs84(double x, double y) const {
+  if (!impl_) return {x, y};
+  const geo::LatLon p = impl_->transform.inverse(x, y);
+  return {p.lon_deg, p.lat_deg};
+}
+
 std::array<double, 4> CrsMapper::box_to_wgs84(const std::array<double, 4>& b) const {
   if (!impl_) return b;
   constexpr int kSteps = 16;

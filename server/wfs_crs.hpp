@@ -43,6 +43,8 @@ class CrsMapper {
   bool geographic() const { return geographic_; }
   // lon/lat → easting/northing (or lon/lat), in that order.
   std::array<double, 2> forward(double lon, double lat) const;
+  // easting/northing (or lon/lat) → lon/lat.
+  std::array<double, 2> to_wgs84(double x, double y) const;
   // A box in the CRS (min x, min y, max x, max y in easting/northing order) to the EPSG:4326 box
   // that holds it: the edges are densified so a curved image is covered.
   std::array<double, 4> box_to_wgs84(const std::array<double, 4>& box) const;

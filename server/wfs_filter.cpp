@@ -9,6 +9,8 @@
 
 #include "api/utc_time.hpp"
 #include "db/iso_time.hpp"
+#include "db/shape_intersects.hpp"
+#include "server/wfs_crs.hpp"
 #include "server/wfs_request.hpp"
 
 namespace traverse::server {
@@ -116,6 +118,117 @@ std::array<double, 4> envelope_of(const FilterContext& c, const XmlElement& g, i
   return box;
 }
 
+// The positions of one GML list (gml:posList, a run of gml:pos, gml:coordinates, gml:coord) in
+// the element's CRS axis order.
+std::vector<std::array<double, 2>> positions_of(const FilterContext& c, const XmlElement& g,
+                                                int dimension) {
+  std::vector<std::array<double, 2>> out;
+  for (const XmlElement& e : g.children) {
+    if (e.name == "posList" || e.name == "pos") {
+      int d = dimension;
+      if (const std::string* sd = e.attribute("srsDimension"))
+        d = std::max(2, std::atoi(sd->c_str()));
+      const auto v = numbers(e.text, c, e);
+      if (v.size() % static_cast<std::size_t>(d) != 0)
+        fail(c, e,
+             std::to_string(v.size()) + " numbers are no whole number of positions of " +
+                 std::to_string(d));
+      for (std::size_t i = 0; i < v.size(); i += static_cast<std::size_t>(d))
+        out.push_back({v[i], v[i + 1]});
+    } else if (e.name == "coordinates") {  // GML 2: "x,y[,z] x,y[,z] …"
+      std::istringstream tuples(e.text);
+      std::string tuple;
+      while (tuples >> tuple) {
+        const auto v = numbers(tuple, c, e);
+        if (v.size() < 2) fail(c, e, "expected x,y in '" + tuple + "'");
+        out.push_back({v[0], v[1]});
+      }
+    } else if (e.name == "coord") {
+      std::array<double, 2> p{};
+      for (int i = 0; i < 2; ++i) {
+        const XmlElement* a = e.child(i == 0 ? "X" : "Y");
+        if (!a) fail(c, e, std::string("expected <gml:") + (i == 0 ? "X" : "Y") + ">");
+        p[static_cast<std::size_t>(i)] = numbers(a->text, c, *a).at(0);
+      }
+      out.push_back(p);
+    }
+  }
+  return out;
+}
+
+// The rings of the gml:Polygon elements in `g` (itself, or the members of a multi-surface).
+void polygon_rings(const FilterContext& c, const XmlElement& g, int dimension,
+                   std::vector<std::vector<std::array<double, 2>>>& rings) {
+  if (g.name == "Polygon") {
+    for (const XmlElement& boundary : g.children) {
+      if (boundary.name != "exterior" && boundary.name != "interior" &&
+          boundary.name != "outerBoundaryIs" && boundary.name != "innerBoundaryIs")
+        continue;
+      const XmlElement* ring = boundary.child("LinearRing");
+      if (!ring) fail(c, boundary, "expected a gml:LinearRing");
+      rings.push_back(positions_of(c, *ring, dimension));
+    }
+    return;
+  }
+  for (const XmlElement& child : g.children) polygon_rings(c, child, dimension, rings);
+}
+
+// FES Intersects: the operand geometry, exactly, as a shape in lon/lat.
+db::Shape shape_of(const FilterContext& c, const XmlElement& g, const CrsName& crs) {
+  int dimension = 2;
+  if (const std::string* d = g.attribute("srsDimension"))
+    dimension = std::max(2, std::atoi(d->c_str()));
+  db::Shape s;
+  const std::string& n = g.name;
+  if (n == "Envelope" || n == "Box") {
+    const auto b = envelope_of(c, g, dimension);  // corners in the CRS's axis order
+    s.parts = {{{b[0], b[1]}, {b[2], b[1]}, {b[2], b[3]}, {b[0], b[3]}}};
+  } else if (n == "Polygon" || n == "MultiPolygon" || n == "MultiSurface") {
+    polygon_rings(c, g, dimension, s.parts);
+  } else if (n == "LineString" || n == "MultiLineString" || n == "MultiCurve") {
+    s.type = db::Shape::Type::line;
+    std::function<void(const XmlElement&)> lines = [&](const XmlElement& e) {
+      if (e.name == "LineString")
+        s.parts.push_back(positions_of(c, e, dimension));
+      else
+        for (const XmlElement& child : e.children) lines(child);
+    };
+    lines(g);
+  } else if (n == "Point" || n == "MultiPoint") {
+    s.type = db::Shape::Type::point;
+    std::function<void(const XmlElement&)> points = [&](const XmlElement& e) {
+      if (e.name == "Point")
+        for (const auto& p : positions_of(c, e, dimension)) s.parts.push_back({p});
+      else
+        for (const XmlElement& child : e.children) points(child);
+    };
+    points(g);
+  } else {
+    fail(c, g,
+         "Intersects takes a gml:Envelope, Point, LineString, Polygon, MultiPoint, "
+         "MultiCurve (MultiLineString) or MultiSurface (MultiPolygon)");
+  }
+  if (s.parts.empty()) fail(c, g, "the geometry has no positions");
+  if (std::find(c.offered.begin(), c.offered.end(), crs.epsg) == c.offered.end())
+    fail(c, g, "EPSG:" + std::to_string(crs.epsg) + " is not offered (see OtherCRS)");
+  try {
+    const CrsMapper mapper(crs.epsg);
+    for (auto& part : s.parts)
+      for (auto& p : part) {
+        if (crs.northing_first) std::swap(p[0], p[1]);
+        p = mapper.to_wgs84(p[0], p[1]);
+      }
+  } catch (const std::invalid_argument& e) {
+    fail(c, g, e.what());
+  }
+  try {
+    db::shape_envelope(s);  // enough positions per part, all finite
+  } catch (const db::QueryError& e) {
+    fail(c, g, e.what());
+  }
+  return s;
+}
+
 Filter spatial(const XmlElement& e, const FilterContext& c) {
   const XmlElement* geometry = nullptr;
   for (const XmlElement& child : e.children) {
@@ -131,6 +244,13 @@ Filter spatial(const XmlElement& e, const FilterContext& c) {
   }
   if (!geometry) fail(c, e, "expected a gml:Envelope (or another GML geometry)");
   const CrsName crs = crs_of(c, *geometry, geometry->attribute("srsName"));
+  if (e.name == "Intersects") {  // exactly; BBOX compares with the operand's envelope
+    Filter f;
+    f.kind = Filter::Kind::intersects;
+    f.column = c.schema->geometry_column;
+    f.shape = shape_of(c, *geometry, crs);
+    return f;
+  }
   // Only the numbers matter here: the order of the corners is the CRS's axis order.
   const std::array<double, 4> corners = envelope_of(c, *geometry, 2);
   Filter f;

@@ -478,6 +478,55 @@ TEST_F(FeatureQueryTest, BboxIsExactlyTheRowsInside) {
   EXPECT_THROW(fids(bbox(0, NAN, 1, 4)), QueryError);
 }
 
+TEST_F(FeatureQueryTest, IntersectsIsExactlyTheRowsInsideAPolygon) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(6.499, 6.511), v(46.499, 46.511);
+  for (int k = 0; k < 30; ++k) {
+    std::array<std::array<double, 2>, 3> t;
+    for (auto& p : t) p = {u(rng), v(rng)};
+    // Inside (or on) a triangle: the same side of its three edges, by the sign of cross products.
+    const auto side = [](const std::array<double, 2>& a, const std::array<double, 2>& b, double x,
+                         double y) {
+      return (b[0] - a[0]) * (y - a[1]) - (b[1] - a[1]) * (x - a[0]);
+    };
+    const auto want = expected([&](const Written& w) {
+      const double x = w.step.lon, y = w.step.lat;
+      const double d1 = side(t[0], t[1], x, y), d2 = side(t[1], t[2], x, y),
+                   d3 = side(t[2], t[0], x, y);
+      return !((d1 < 0 || d2 < 0 || d3 < 0) && (d1 > 0 || d2 > 0 || d3 > 0));
+    });
+    Filter f;
+    f.kind = Kind::intersects;
+    f.shape.parts = {{t[0], t[1], t[2]}};
+    EXPECT_EQ(fids(f), want) << k;
+  }
+  Filter none;
+  none.kind = Kind::intersects;  // no positions
+  EXPECT_THROW(fids(none), QueryError);
+}
+
+TEST_F(FeatureQueryTest, LinesMeetABoxOrAPolygonExactlyNotByTheirEnvelope) {
+  // A line going north-east: its envelope covers the box's corner area, the line does not.
+  const auto id = write_session(testing::sample_result(12, 7.0, 47.0), "line");
+  FeatureQuery q;
+  q.table = FeatureTable::trajectories;
+  q.session_id = id;
+  const auto line = fids(q);
+  ASSERT_EQ(line.size(), 1u);
+  q.filter = bbox(7.0001, 47.00000, 7.00012, 47.00002);  // south-east of the line
+  EXPECT_TRUE(fids(q).empty());
+  q.filter = bbox(7.00005, 47.00004, 7.00006, 47.00006);  // astride it
+  EXPECT_EQ(fids(q), line);
+  Filter f;
+  f.kind = Kind::intersects;
+  f.shape.parts = {{{7.0001, 47.0}, {7.00013, 47.0}, {7.00013, 47.00003}}};
+  q.filter = f;
+  EXPECT_TRUE(fids(q).empty());
+  f.shape.parts = {{{7.00005, 47.0}, {7.00013, 47.0}, {7.00005, 47.00008}}};
+  q.filter = f;
+  EXPECT_EQ(fids(q), line);
+}
+
 TEST_F(FeatureQueryTest, ResourceIdsIncludingLongLists) {
   Filter f;
   f.kind = Kind::resource_id;

@@ -173,6 +173,66 @@ TEST(WfsFilter, BboxInEveryAxisOrder) {
   EXPECT_THROW(bbox_from_kvp("46.6,6.6,46.5,6.7", c), WfsException);  // min > max
 }
 
+TEST(WfsFilter, IntersectsKeepsTheGeometryInLonLat) {
+  // A triangle in lat/lon order (the URN form of 4326), closed as GML rings are.
+  const Filter tri = parse(
+      "<fes:Intersects><fes:ValueReference>geom</fes:ValueReference><gml:Polygon gml:id=\"p\" "
+      "srsName=\"urn:ogc:def:crs:EPSG::4326\"><gml:exterior><gml:LinearRing><gml:posList>"
+      "46.5 6.6 46.5 6.7 46.6 6.6 46.5 6.6</gml:posList></gml:LinearRing></gml:exterior>"
+      "</gml:Polygon></fes:Intersects>");
+  ASSERT_EQ(tri.kind, Filter::Kind::intersects);
+  EXPECT_EQ(tri.shape.type, db::Shape::Type::polygon);
+  ASSERT_EQ(tri.shape.parts.size(), 1u);
+  ASSERT_EQ(tri.shape.parts[0].size(), 4u);
+  EXPECT_DOUBLE_EQ(tri.shape.parts[0][1][0], 6.7);  // lon first once parsed
+  EXPECT_DOUBLE_EQ(tri.shape.parts[0][1][1], 46.5);
+  // A hole (GML 2 names and gml:coordinates, x/y order).
+  const Filter holed = parse(
+      "<fes:Intersects><gml:Polygon srsName=\"EPSG:4326\"><gml:outerBoundaryIs><gml:LinearRing>"
+      "<gml:coordinates>0,0 10,0 10,10 0,10 0,0</gml:coordinates></gml:LinearRing>"
+      "</gml:outerBoundaryIs><gml:innerBoundaryIs><gml:LinearRing><gml:coordinates>4,4 6,4 6,6 "
+      "4,6 4,4</gml:coordinates></gml:LinearRing></gml:innerBoundaryIs></gml:Polygon>"
+      "</fes:Intersects>");
+  ASSERT_EQ(holed.shape.parts.size(), 2u);
+  EXPECT_DOUBLE_EQ(holed.shape.parts[1][2][0], 6);
+  // A line in LV95: each position reprojected (Bern's origin is 7.4386 E, 46.9511 N).
+  const Filter lv95 = parse(
+      "<fes:Intersects><gml:LineString srsName=\"EPSG:2056\"><gml:posList srsDimension=\"3\">"
+      "2600000 1200000 540 2600100 1200100 541</gml:posList></gml:LineString></fes:Intersects>");
+  EXPECT_EQ(lv95.shape.type, db::Shape::Type::line);
+  ASSERT_EQ(lv95.shape.parts.at(0).size(), 2u);
+  EXPECT_NEAR(lv95.shape.parts[0][0][0], 7.43863, 1e-4);
+  EXPECT_NEAR(lv95.shape.parts[0][0][1], 46.95108, 1e-4);
+  EXPECT_GT(lv95.shape.parts[0][1][0], lv95.shape.parts[0][0][0]);
+  // An envelope under Intersects is a polygon of its four corners.
+  const Filter env = parse(
+      "<fes:Intersects><gml:Envelope srsName=\"EPSG:4326\"><gml:lowerCorner>6.6 46.5"
+      "</gml:lowerCorner><gml:upperCorner>6.7 46.6</gml:upperCorner></gml:Envelope>"
+      "</fes:Intersects>");
+  EXPECT_EQ(env.kind, Filter::Kind::intersects);
+  EXPECT_EQ(env.shape.parts.at(0).size(), 4u);
+  const Filter pt = parse(
+      "<fes:Intersects><gml:Point srsName=\"EPSG:4326\"><gml:pos>6.6 46.5</gml:pos></gml:Point>"
+      "</fes:Intersects>");
+  EXPECT_EQ(pt.shape.type, db::Shape::Type::point);
+  // Errors name what is wrong.
+  const auto msg = [](const std::string& xml) { return std::string(error_of(xml).what()); };
+  EXPECT_NE(msg("<fes:Intersects><gml:Polygon><gml:exterior><gml:LinearRing><gml:posList>1 2 3 "
+                "4</gml:posList></gml:LinearRing></gml:exterior></gml:Polygon></fes:Intersects>")
+                .find("at least 3 positions"),
+            std::string::npos);
+  EXPECT_NE(msg("<fes:Intersects><gml:Curve/></fes:Intersects>").find("Intersects takes"),
+            std::string::npos);
+  EXPECT_NE(msg("<fes:Intersects><gml:Point srsName=\"EPSG:32632\"><gml:pos>1 2</gml:pos>"
+                "</gml:Point></fes:Intersects>")
+                .find("not offered"),
+            std::string::npos);
+  EXPECT_NE(msg("<fes:Intersects><gml:LineString><gml:posList>1 2 3</gml:posList>"
+                "</gml:LineString></fes:Intersects>")
+                .find("no whole number of positions"),
+            std::string::npos);
+}
+
 TEST(WfsFilter, TemporalDuringOnTheTimeColumn) {
   const Filter f = parse(
       "<fes:During><fes:ValueReference>time</fes:ValueReference><gml:TimePeriod gml:id=\"p\">"
