@@ -1,5 +1,6 @@
 #include "server/wfs_getfeature.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 
@@ -35,6 +36,22 @@ void append_fixed(std::string& out, double v, int decimals) {
   out.append(buf, static_cast<std::size_t>(end - buf));
 }
 
+PropertySelection select_properties(const db::FeatureSchema& s,
+                                    const std::vector<std::string>& names) {
+  PropertySelection sel;
+  if (names.empty()) return sel;
+  const auto named = [&](const std::string& n) {
+    return std::find(names.begin(), names.end(), n) != names.end();
+  };
+  sel.geometry = named(s.geometry_column);
+  // The columns DescribeFeatureType declares minOccurs=1 (session_id, index, t, …) are written
+  // even when not named: without them the document would not validate against our own schema,
+  // and WFS 2.0 §7.9.2.4.4 lets the server add the mandatory properties to those asked for.
+  sel.columns.reserve(s.columns.size());
+  for (const db::FeatureColumn& c : s.columns) sel.columns.push_back(!c.nullable || named(c.name));
+  return sel;
+}
+
 FeatureEncoder::FeatureEncoder(EncodeOptions o) : o_(std::move(o)) {
   decimals_ = o_.mapper && !o_.mapper->geographic() ? 3 : 9;
 }
@@ -64,7 +81,8 @@ void FeatureEncoder::coordinates(const db::FeatureRow& row, bool three_d, bool g
   }
 }
 
-void FeatureEncoder::gml_feature(const db::FeatureSchema& s, const db::FeatureRow& row) {
+void FeatureEncoder::gml_feature(const db::FeatureSchema& s, const db::FeatureRow& row,
+                                 const PropertySelection& sel) {
   const std::string_view table = db::to_string(s.table);
   const bool v32 = o_.format == WfsFormat::gml32, gml2 = o_.format == WfsFormat::gml2;
   std::string id(table);
@@ -75,7 +93,7 @@ void FeatureEncoder::gml_feature(const db::FeatureSchema& s, const db::FeatureRo
   out_ += gml2 ? " fid=\"" : " gml:id=\"";
   out_ += id;
   out_ += "\">";
-  if (!row.coordinates.empty()) {
+  if (sel.geometry && !row.coordinates.empty()) {
     const bool line = s.geometry == db::GeometryKind::line_string_z;
     const bool three_d = s.geometry != db::GeometryKind::point;
     const char* element = line ? "gml:LineString" : "gml:Point";
@@ -108,7 +126,7 @@ void FeatureEncoder::gml_feature(const db::FeatureSchema& s, const db::FeatureRo
   for (std::size_t i = 0; i < s.columns.size() && i < row.values.size(); ++i) {
     const db::FeatureColumn& col = s.columns[i];
     const db::FeatureValue& v = row.values[i];
-    if (std::holds_alternative<std::monostate>(v)) continue;
+    if (!sel.column(i) || std::holds_alternative<std::monostate>(v)) continue;
     if (const double* d = std::get_if<double>(&v); d && !std::isfinite(*d)) continue;
     out_ += "<traverse:";
     out_ += col.name;
@@ -139,13 +157,14 @@ void FeatureEncoder::gml_feature(const db::FeatureSchema& s, const db::FeatureRo
   out_ += '>';
 }
 
-void FeatureEncoder::json_feature(const db::FeatureSchema& s, const db::FeatureRow& row) {
+void FeatureEncoder::json_feature(const db::FeatureSchema& s, const db::FeatureRow& row,
+                                  const PropertySelection& sel) {
   out_ += "{\"type\":\"Feature\",\"id\":\"";
   out_ += db::to_string(s.table);
   out_ += '.';
   append_int(out_, row.fid);
   out_ += "\",\"geometry\":";
-  if (row.coordinates.empty()) {
+  if (!sel.geometry || row.coordinates.empty()) {
     out_ += "null";
   } else {
     const bool line = s.geometry == db::GeometryKind::line_string_z;
@@ -160,6 +179,7 @@ void FeatureEncoder::json_feature(const db::FeatureSchema& s, const db::FeatureR
   for (std::size_t i = 0; i < s.columns.size() && i < row.values.size(); ++i) {
     const db::FeatureColumn& col = s.columns[i];
     const db::FeatureValue& v = row.values[i];
+    if (!sel.column(i)) continue;
     if (!first) out_ += ',';
     first = false;
     api::JsonWriter::append_string(out_, col.name);
@@ -185,32 +205,34 @@ void FeatureEncoder::json_feature(const db::FeatureSchema& s, const db::FeatureR
   out_ += "}}";
 }
 
-void FeatureEncoder::add(const db::FeatureSchema& s, const db::FeatureRow& row) {
+void FeatureEncoder::add(const db::FeatureSchema& s, const db::FeatureRow& row,
+                         const PropertySelection& sel) {
   switch (o_.format) {
     case WfsFormat::gml32:
       out_ += "<wfs:member>";
-      gml_feature(s, row);
+      gml_feature(s, row, sel);
       out_ += "</wfs:member>\n";
       break;
     case WfsFormat::gml311:
     case WfsFormat::gml2:
       out_ += "<gml:featureMember>";
-      gml_feature(s, row);
+      gml_feature(s, row, sel);
       out_ += "</gml:featureMember>\n";
       break;
     case WfsFormat::geojson:
       if (count_ > 0) out_ += ",\n";
-      json_feature(s, row);
+      json_feature(s, row, sel);
       break;
   }
   ++count_;
 }
 
-void FeatureEncoder::add_bare(const db::FeatureSchema& s, const db::FeatureRow& row) {
+void FeatureEncoder::add_bare(const db::FeatureSchema& s, const db::FeatureRow& row,
+                              const PropertySelection& sel) {
   if (o_.format == WfsFormat::geojson)
-    json_feature(s, row);
+    json_feature(s, row, sel);
   else
-    gml_feature(s, row);
+    gml_feature(s, row, sel);
   ++count_;
 }
 

@@ -4,6 +4,7 @@
 // (no tree). gml:id is "<type>.<fid>", stable across pages.
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "db/feature_query.hpp"
 #include "server/wfs_crs.hpp"
@@ -18,20 +19,36 @@ struct EncodeOptions {
   const CrsMapper* mapper = nullptr;                    // nullptr: EPSG:4326 as stored
 };
 
+// The properties a feature of one type is written with (PROPERTYNAME). Default: all of them.
+struct PropertySelection {
+  bool geometry = true;
+  std::vector<bool> columns;  // one per schema column; empty = every column
+  bool column(std::size_t i) const { return columns.empty() || (i < columns.size() && columns[i]); }
+};
+// The selection for property names as WfsQuery::property_names holds them (empty = all): the
+// geometry when it is named, and the columns named plus every mandatory one.
+PropertySelection select_properties(const db::FeatureSchema& schema,
+                                    const std::vector<std::string>& names);
+
 // The members of a collection, appended one by one.
 class FeatureEncoder {
  public:
   explicit FeatureEncoder(EncodeOptions o);
-  // One feature (a wfs:member / gml:featureMember / GeoJSON Feature) of the given type.
-  void add(const db::FeatureSchema& schema, const db::FeatureRow& row);
+  // One feature (a wfs:member / gml:featureMember / GeoJSON Feature) of the given type, with
+  // the selected properties (the id is always written).
+  void add(const db::FeatureSchema& schema, const db::FeatureRow& row,
+           const PropertySelection& properties = {});
   // A feature alone (GetFeatureById in 2.0): the type's element itself, or a GeoJSON Feature.
-  void add_bare(const db::FeatureSchema& schema, const db::FeatureRow& row);
+  void add_bare(const db::FeatureSchema& schema, const db::FeatureRow& row,
+                const PropertySelection& properties = {});
   std::int64_t count() const { return count_; }
   std::string& members() { return out_; }
 
  private:
-  void gml_feature(const db::FeatureSchema& schema, const db::FeatureRow& row);
-  void json_feature(const db::FeatureSchema& schema, const db::FeatureRow& row);
+  void gml_feature(const db::FeatureSchema& schema, const db::FeatureRow& row,
+                   const PropertySelection& properties);
+  void json_feature(const db::FeatureSchema& schema, const db::FeatureRow& row,
+                    const PropertySelection& properties);
   void coordinates(const db::FeatureRow& row, bool three_d, bool gml2);
   EncodeOptions o_;
   std::string out_;

@@ -81,6 +81,7 @@ db::Filter all_of(std::vector<db::Filter> parts) {
 struct Part {
   const db::FeatureSchema* schema = nullptr;
   db::FeatureQuery query;
+  PropertySelection properties;  // PROPERTYNAME
   std::int64_t matched = 0;
 };
 
@@ -162,6 +163,7 @@ Response get_feature(Context& c, const WfsRequest& req) {
       p.query.table = t;
       p.query.filter = all_of(std::move(filters));
       p.query.session_id = req.session_id;
+      p.properties = select_properties(*p.schema, q.property_names);
       if (!q.sort_by.empty()) p.query.sort = sort_keys(q.sort_by, *p.schema);
       if (std::find(schema_types.begin(), schema_types.end(), t) == schema_types.end())
         schema_types.push_back(t);
@@ -196,10 +198,10 @@ Response get_feature(Context& c, const WfsRequest& req) {
     r.content_type = mime_type(req.format);
     if (req.version == WfsVersion::v2_0_0 && req.format != WfsFormat::gml311 &&
         req.format != WfsFormat::gml2) {
-      encoder.add_bare(*parts[0].schema, *row);
+      encoder.add_bare(*parts[0].schema, *row, parts[0].properties);
       r.body = bare_feature(req.format, encoder.members());
     } else {
-      encoder.add(*parts[0].schema, *row);
+      encoder.add(*parts[0].schema, *row, parts[0].properties);
       CollectionInfo info;
       info.matched = info.returned = 1;
       info.timestamp = db::iso_utc(db::now_unix());
@@ -239,6 +241,7 @@ Response get_feature(Context& c, const WfsRequest& req) {
       std::optional<FeatureEncoder> encoder;
       std::unique_ptr<db::FeatureCursor> cursor;
       const db::FeatureSchema* schema = nullptr;
+      PropertySelection properties;
       std::string head;
       WfsFormat format = WfsFormat::gml32;
       bool tail_written = false;
@@ -248,6 +251,7 @@ Response get_feature(Context& c, const WfsRequest& req) {
     eo.mapper = page->mapper ? &*page->mapper : nullptr;
     page->encoder.emplace(eo);
     page->schema = parts[0].schema;
+    page->properties = parts[0].properties;
     page->format = req.format;
     db::FeatureQuery q = parts[0].query;
     q.start_index = req.start_index;
@@ -273,7 +277,7 @@ Response get_feature(Context& c, const WfsRequest& req) {
           page->tail_written = true;
           break;
         }
-        page->encoder->add(*page->schema, *row);
+        page->encoder->add(*page->schema, *row, page->properties);
       }
       members.swap(out);
       return !page->tail_written;
@@ -291,7 +295,7 @@ Response get_feature(Context& c, const WfsRequest& req) {
       p.query.count = take;
       if (encoder.count() == 0) encoder.members().reserve(static_cast<std::size_t>(count) * 900);
       reader.read_features(p.query, [&](const db::FeatureRow& row) {
-        encoder.add(*p.schema, row);
+        encoder.add(*p.schema, row, p.properties);
         return true;
       });
       left = count - encoder.count();

@@ -215,17 +215,89 @@ std::optional<std::pair<db::FeatureTable, std::int64_t>> parse_feature_id(std::s
 
 namespace {
 
-// A PROPERTYNAME ("length_m", "traverse:length_m", "(a,b)") that no queried type has → 400.
-void check_property_names(const std::vector<db::FeatureTable>& tables, std::string name) {
-  while (!name.empty() && (name.front() == '(' || name.front() == ' ')) name.erase(0, 1);
-  while (!name.empty() && (name.back() == ')' || name.back() == ' ')) name.pop_back();
-  if (const auto colon = name.find(':'); colon != std::string::npos) name = name.substr(colon + 1);
-  if (name.empty() || name == "*" || name == "geom" || name == "fid") return;  // '*': all (OWSLib)
-  for (const auto t : tables)
-    for (const auto& c : db::feature_schema(t).columns)
-      if (c.name == name) return;
-  throw WfsException("InvalidParameterValue", "propertyName",
-                     "propertyName: '" + name + "' is not a property of the requested type");
+// The types a query's property names are checked against: its typeNames, else those of its
+// ids (RESOURCEID alone, GetFeatureById). Ids that are no ids are refused where ids are read.
+std::vector<db::FeatureTable> types_of_query(const WfsQuery& q) {
+  if (!q.tables.empty()) return q.tables;
+  std::vector<db::FeatureTable> out;
+  for (const std::string& id : q.resource_ids)
+    if (const auto parsed = parse_feature_id(id);
+        parsed && std::find(out.begin(), out.end(), parsed->first) == out.end())
+      out.push_back(parsed->first);
+  return out;
+}
+
+std::string properties_of(const std::vector<db::FeatureTable>& tables) {
+  std::string out;
+  for (const auto t : tables) {
+    const db::FeatureSchema& s = db::feature_schema(t);
+    out += (out.empty() ? "" : "; ") + type_name(t) + ": " + s.geometry_column;
+    for (const auto& c : s.columns) out += ", " + c.name;
+  }
+  return out;
+}
+
+// One property name as sent ("length_m", "traverse:length_m", "traverse:steps/traverse:length_m")
+// → its local name, which one of the types must have ("fid" passes: the id is always written;
+// "*" passes: everything). `what` starts the message ("propertyName", "PropertyName (line 4)").
+std::string checked_property_name(std::string_view sent,
+                                  const std::vector<db::FeatureTable>& tables,
+                                  const std::string& locator, const std::string& what) {
+  const std::string name(local_part(trim(sent)));
+  if (name.empty())
+    throw WfsException("InvalidParameterValue", locator,
+                       what + ": '" + trim(sent) + "' names no property");
+  if (name == "*" || name == "fid" || tables.empty()) return name;
+  for (const auto t : tables) {
+    const db::FeatureSchema& s = db::feature_schema(t);
+    if (name == s.geometry_column) return name;
+    for (const auto& c : s.columns)
+      if (c.name == name) return name;
+  }
+  throw WfsException("InvalidParameterValue", locator,
+                     what + ": '" + std::string(trim(sent)) +
+                         "' is not a property of the requested type (" + properties_of(tables) +
+                         ")");
+}
+
+// The query's property_names from a KVP list; "*" among them (OWSLib) or none: all.
+void set_property_names(WfsQuery& q, const std::vector<std::string>& sent) {
+  const std::vector<db::FeatureTable> tables = types_of_query(q);
+  bool all = sent.empty();
+  for (const std::string& s : sent) {
+    std::string name = checked_property_name(s, tables, "propertyName", "propertyName");
+    if (name == "*") all = true;
+    q.property_names.push_back(std::move(name));
+  }
+  if (all) q.property_names.clear();
+}
+
+// KVP PROPERTYNAME: "a,b" (one list for every query) or "(a,b)(c)" (one list per typeNames
+// group, or one for all); "()" asks for nothing in particular, which is everything.
+std::vector<std::vector<std::string>> property_name_lists(std::string_view text,
+                                                          std::size_t groups) {
+  const std::string t = trim(text);
+  if (t.empty() || t.front() != '(') return {split(t, ',')};
+  std::vector<std::vector<std::string>> out;
+  for (std::size_t i = 0; i < t.size();) {
+    if (std::isspace(static_cast<unsigned char>(t[i]))) {
+      ++i;
+      continue;
+    }
+    const auto close = t.find(')', i);
+    const auto open = t.find('(', i + 1);
+    if (t[i] != '(' || close == std::string::npos || open < close)
+      throw WfsException("InvalidParameterValue", "propertyName",
+                         "propertyName: '" + t + "' at character " + std::to_string(i + 1) +
+                             ": expected lists in parentheses, e.g. (length_m,motion)(distance_m)");
+    out.push_back(split(std::string_view(t).substr(i + 1, close - i - 1), ','));
+    i = close + 1;
+  }
+  if (out.size() != groups && out.size() != 1)
+    throw WfsException("InvalidParameterValue", "propertyName",
+                       "propertyName: " + std::to_string(out.size()) + " lists for " +
+                           std::to_string(groups) + " typeNames groups");
+  return out;
 }
 
 }  // namespace
@@ -292,10 +364,12 @@ WfsRequest parse_kvp_request(const std::vector<std::pair<std::string, std::strin
       check_stored_query(r);
       const std::string srs = get("srsname") ? trim(*get("srsname")) : std::string();
       const std::string* ids = get_any({"resourceid", "featureid"});
+      const std::string* property_names = get("propertyname");
       if (!r.stored_query_id.empty()) {
         WfsQuery q;
         q.resource_ids = {r.feature_id};
         q.srs_name = srs;
+        if (property_names) set_property_names(q, property_name_lists(*property_names, 1).at(0));
         r.queries.push_back(std::move(q));
         break;
       }
@@ -312,6 +386,9 @@ WfsRequest parse_kvp_request(const std::vector<std::pair<std::string, std::strin
         throw WfsException("InvalidParameterValue", "filter",
                            "filter: " + std::to_string(filters.size()) + " filters for " +
                                std::to_string(groups.size()) + " typeNames groups");
+      const std::vector<std::vector<std::string>> property_lists =
+          property_names ? property_name_lists(*property_names, groups.size())
+                         : std::vector<std::vector<std::string>>{};
       for (std::size_t i = 0; i < groups.size(); ++i) {
         WfsQuery q;
         q.tables = tables_of(groups[i], names_locator);
@@ -319,10 +396,8 @@ WfsRequest parse_kvp_request(const std::vector<std::pair<std::string, std::strin
         if (const std::string* b = get("bbox")) q.bbox = trim(*b);
         if (ids) q.resource_ids = split(*ids, ',');
         if (const std::string* s = get("sortby")) q.sort_by = *s;
-        // All properties are always returned; a PROPERTYNAME must still name real ones.
-        if (const std::string* names_sent = get("propertyname"))
-          for (const std::string& name : split(*names_sent, ','))
-            check_property_names(q.tables, name);
+        if (!property_lists.empty())
+          set_property_names(q, property_lists[property_lists.size() == 1 ? 0 : i]);
         if (!filters.empty())
           q.filter = parse_xml(filters.size() == 1 ? filters[0] : filters[i], "filter");
         r.queries.push_back(std::move(q));
@@ -399,6 +474,17 @@ WfsRequest parse_xml_request(std::string_view body) {
         q.tables = tables_of(*names, "typeNames");
         if (const std::string* s = c.attribute("srsName")) q.srs_name = trim(*s);
         if (const XmlElement* f = c.child("Filter")) q.filter = *f;
+        // wfs:PropertyName (2.0, 1.1) or ogc:PropertyName (1.0), one per property.
+        bool star = false;
+        for (const XmlElement& pn : c.children) {
+          if (pn.name != "PropertyName") continue;
+          std::string name =
+              checked_property_name(pn.text, q.tables, "PropertyName",
+                                    "PropertyName (line " + std::to_string(pn.line) + ")");
+          star = star || name == "*";
+          q.property_names.push_back(std::move(name));
+        }
+        if (star) q.property_names.clear();
         if (const XmlElement* sort = c.child("SortBy")) {
           for (const XmlElement& sp : sort->children) {
             if (sp.name != "SortProperty") continue;

@@ -42,6 +42,9 @@ struct WfsQuery {
   std::vector<std::string> resource_ids;  // RESOURCEID / FEATUREID: "steps.12"
   std::string sort_by;                    // "col [ASC|DESC|A|D],…"
   std::string srs_name;                   // "" = the version's default
+  // PROPERTYNAME / wfs:PropertyName: local names ("length_m", "geom"), checked against the
+  // types; empty = every property (also for "*").
+  std::vector<std::string> property_names;
 };
 
 struct WfsRequest {

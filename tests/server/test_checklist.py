@@ -1,7 +1,9 @@
 """The black-box checklist of ../shared/reference/gis-clients.md, item by item, against a real
 server: what QGIS's WFS and OAPIF providers and the OGC CITE suites expect."""
 import json
+import os
 import re
+import subprocess
 import urllib.parse
 import xml.etree.ElementTree as ET
 
@@ -350,6 +352,110 @@ class Checklist(WalksTest):
         root = self.xml(f"SERVICE=WFS&VERSION=2.0.0&REQUEST=GetFeature&TYPENAMES=traverse:steps&RESULTTYPE=hits&SESSION={sid}")
         self.assertEqual(int(root.get("numberMatched")), n)
 
+
+    # 17. PROPERTYNAME (issue 5): only the properties asked for, in schema order, plus the
+    # mandatory ones (minOccurs=1: session_id, index, t); the geometry only when named; the id
+    # always. The GML stays well-formed and valid against the served schema.
+    def test_17_property_name(self):
+        # A third walk, so that a page of every step (over 2,000) is streamed.
+        r = self.upload(simulate("intermittent-gnss", self.tmp))
+        self.assertEqual(r.status, 201, r)
+        self.assertEqual(self.server.wait_done(r.json()["id"], self.tokens["reader"])["status"], "done")
+        asked = ["length_m", "motion"]
+        expected = ["session_id", "index", "t"] + asked
+        stored = {r["fid"]: r for r in self.store.rows("steps")}
+        xsd_dir = os.path.join(os.path.dirname(os.path.abspath(__file__)), "xsd")
+        tn = {"2.0.0": "TYPENAMES", "1.1.0": "TYPENAME"}
+
+        def lint(body, version, name):
+            p = subprocess.run(["xmllint", "--noout", "-"], input=body, capture_output=True)
+            self.assertEqual(p.returncode, 0, p.stderr.decode()[:500])
+            # Valid against DescribeFeatureType, with the OGC schemas from tests/server/xsd.
+            schema = os.path.join(self.tmp, f"steps-{name}.xsd")
+            with open(schema, "wb") as f:
+                f.write(self.wfs(f"SERVICE=WFS&VERSION={version}&REQUEST=DescribeFeatureType"
+                                 f"&{tn[version]}=traverse:steps").body)
+            wfs_ns, wfs_xsd = {
+                "2.0.0": ("http://www.opengis.net/wfs/2.0",
+                          "http://schemas.opengis.net/wfs/2.0/wfs.xsd"),
+                "1.1.0": ("http://www.opengis.net/wfs", "http://schemas.opengis.net/wfs/1.1.0/wfs.xsd"),
+            }[version]
+            driver = os.path.join(self.tmp, f"driver-{name}.xsd")
+            with open(driver, "w") as f:
+                f.write('<xs:schema xmlns:xs="http://www.w3.org/2001/XMLSchema">'
+                        f'<xs:import namespace="{wfs_ns}" schemaLocation="{wfs_xsd}"/>'
+                        f'<xs:import namespace="http://traverse.example/ns" schemaLocation="{schema}"/>'
+                        '</xs:schema>')
+            doc = os.path.join(self.tmp, f"{name}.xml")
+            with open(doc, "wb") as f:
+                f.write(body)
+            p = subprocess.run(["xmllint", "--noout", "--nonet", "--schema", driver, doc],
+                               capture_output=True, text=True, timeout=120,
+                               env=dict(os.environ, XML_CATALOG_FILES=os.path.join(xsd_dir, "catalog.xml")))
+            self.assertEqual((p.returncode, p.stderr.strip()), (0, f"{doc} validates"))
+
+        def gml_steps(version, extra, name):
+            count = "COUNT" if version == "2.0.0" else "MAXFEATURES"
+            body = self.wfs(f"SERVICE=WFS&VERSION={version}&REQUEST=GetFeature&{tn[version]}=traverse:steps"
+                            f"&{count}=6{extra}").body
+            lint(body, version, name)
+            gml = NS["gml"] if version == "2.0.0" else NS["gml31"]
+            steps = list(ET.fromstring(body).iter("{http://traverse.example/ns}steps"))
+            self.assertEqual(len(steps), 6, body[:500])
+            out = []
+            for step in steps:
+                fid = int(step.get("{%s}id" % gml).split(".")[1])
+                props = {c.tag.split("}")[1]: c for c in step}
+                out.append((fid, [c.tag.split("}")[1] for c in step], props))
+            return out
+
+        for version in ("2.0.0", "1.1.0"):
+            with self.subTest(version=version):
+                names = ",".join(("traverse:" if version == "1.1.0" else "") + n for n in asked)
+                for fid, order, props in gml_steps(version, "&PROPERTYNAME=" + names, "sel-" + version):
+                    self.assertEqual(order, expected)
+                    self.assertAlmostEqual(float(props["length_m"].text), stored[fid]["length_m"], places=6)
+                    self.assertEqual(props["motion"].text, stored[fid]["motion"])
+                    self.assertEqual(props["session_id"].text, stored[fid]["session_id"])
+                # The geometry comes only when named, first; without PROPERTYNAME (or with '*')
+                # everything comes.
+                for fid, order, _ in gml_steps(version, "&PROPERTYNAME=motion,geom", "geom-" + version):
+                    self.assertEqual(order, ["geom", "session_id", "index", "t", "motion"])
+                for extra in ("", "&PROPERTYNAME=*"):
+                    for _, order, _ in gml_steps(version, extra, "all-" + version + str(len(extra))):
+                        self.assertIn("frequency_hz", order)
+                        self.assertEqual(order[0], "geom")
+
+        r = self.wfs("SERVICE=WFS&VERSION=2.0.0&REQUEST=GetFeature&TYPENAMES=traverse:steps"
+                     "&OUTPUTFORMAT=application/json&PROPERTYNAME=length_m,motion")
+        self.assertGreater(len(stored), 2000)
+        self.assertEqual(r.headers.get("transfer-encoding"), "chunked")  # the streamed page
+        gj = json.loads(r.body)
+        self.assertEqual(len(gj["features"]), len(stored))
+        for f in gj["features"]:
+            self.assertRegex(f["id"], r"^steps\.\d+$")
+            self.assertIsNone(f["geometry"])
+            self.assertEqual(list(f["properties"]), expected)
+            self.assertEqual(f["properties"]["motion"], stored[int(f["id"].split(".")[1])]["motion"])
+
+        # XML POST, and GetFeatureById with PROPERTYNAME.
+        post = ('<wfs:GetFeature service="WFS" version="2.0.0" count="3" '
+                'xmlns:wfs="http://www.opengis.net/wfs/2.0"><wfs:Query typeNames="traverse:steps">'
+                '<wfs:PropertyName>traverse:motion</wfs:PropertyName></wfs:Query></wfs:GetFeature>')
+        r = self.server.request("POST", "/wfs", body=post.encode(), token=self.tokens["reader"],
+                                headers={"Content-Type": "text/xml"})
+        self.assertEqual(r.status, 200, r.body[:500])
+        for step in ET.fromstring(r.body).iter("{http://traverse.example/ns}steps"):
+            self.assertEqual([c.tag.split("}")[1] for c in step], ["session_id", "index", "t", "motion"])
+        fid = min(stored)
+        by_id = ("SERVICE=WFS&VERSION=2.0.0&REQUEST=GetFeature&STOREDQUERY_ID="
+                 f"urn:ogc:def:query:OGC-WFS::GetFeatureById&ID=steps.{fid}")
+        root = ET.fromstring(self.wfs(by_id + "&PROPERTYNAME=length_m").body)
+        self.assertEqual([c.tag.split("}")[1] for c in root], ["session_id", "index", "t", "length_m"])
+        self.assertIn("time", [c.tag.split("}")[1] for c in ET.fromstring(self.wfs(by_id).body)])
+        root = self.xml("SERVICE=WFS&VERSION=2.0.0&REQUEST=GetFeature&TYPENAMES=traverse:steps"
+                        "&PROPERTYNAME=colour", status=400)
+        self.assertEqual(self.exception_code(root), "InvalidParameterValue")
 
 if __name__ == "__main__":
     import unittest

@@ -228,6 +228,97 @@ TEST(WfsGeoJson, FeatureCollectionWithTypedProperties) {
       doc.rfind("{\"type\":\"FeatureCollection\",\"numberMatched\":2,\"numberReturned\":2", 0), 0u);
 }
 
+// The names of a GML feature element's children, in document order.
+std::vector<std::string> child_names(const XmlElement& feature) {
+  std::vector<std::string> out;
+  for (const auto& c : feature.children) out.push_back(c.name);
+  return out;
+}
+
+db::FeatureRow step_row_with_values() {
+  db::FeatureRow r = step_row();
+  r.values[4] = 0.75;                     // length_m
+  r.values[5] = 1.8;                      // frequency_hz
+  r.values[8] = std::string("backward");  // motion
+  return r;
+}
+
+using Names = std::vector<std::string>;
+
+TEST(WfsPropertySelection, NamedPlusMandatoryGeometryOnlyWhenNamed) {
+  const auto& s = db::feature_schema(db::FeatureTable::steps);
+  const PropertySelection all = select_properties(s, {});
+  EXPECT_TRUE(all.geometry);
+  for (std::size_t i = 0; i < s.columns.size(); ++i) EXPECT_TRUE(all.column(i)) << i;
+  const PropertySelection some = select_properties(s, {"motion", "length_m"});
+  EXPECT_FALSE(some.geometry);
+  Names written;
+  for (std::size_t i = 0; i < s.columns.size(); ++i)
+    if (some.column(i)) written.push_back(s.columns[i].name);
+  // Schema order, whatever the order asked; session_id, index and t are minOccurs=1.
+  EXPECT_EQ(written, (Names{"session_id", "index", "t", "length_m", "motion"}));
+  const PropertySelection geom = select_properties(s, {"geom"});
+  EXPECT_TRUE(geom.geometry);
+  EXPECT_FALSE(geom.column(3));  // time
+  EXPECT_TRUE(geom.column(1));   // index
+  // "fid" is not a property: the id is written anyway, and only the mandatory columns with it.
+  const PropertySelection fid = select_properties(s, {"fid"});
+  EXPECT_FALSE(fid.geometry);
+  EXPECT_FALSE(fid.column(4));
+}
+
+TEST(WfsPropertySelection, GmlOfEveryVersionWritesOnlyTheSelection) {
+  const auto& s = db::feature_schema(db::FeatureTable::steps);
+  const PropertySelection sel = select_properties(s, {"motion", "length_m"});
+  for (const WfsFormat f : {WfsFormat::gml32, WfsFormat::gml311, WfsFormat::gml2}) {
+    EncodeOptions o;
+    o.format = f;
+    FeatureEncoder enc(o);
+    enc.add(s, step_row_with_values(), sel);
+    CollectionInfo info;
+    info.matched = info.returned = 1;
+    const XmlElement doc = parse_xml(feature_collection(f, info, enc.members()));
+    const XmlElement* feature =
+        find(doc, [](const XmlElement& e) { return e.qname == "traverse:steps"; });
+    ASSERT_TRUE(feature) << enc.members();
+    EXPECT_EQ(child_names(*feature), (Names{"session_id", "index", "t", "length_m", "motion"}))
+        << enc.members();
+    EXPECT_TRUE(feature->attribute(f == WfsFormat::gml2 ? "fid" : "id"));
+    EXPECT_EQ(enc.members().find("gml:Point"), std::string::npos);
+    // With the geometry named it comes first, as the schema has it.
+    FeatureEncoder with_geom(o);
+    with_geom.add(s, step_row_with_values(), select_properties(s, {"motion", "geom"}));
+    const XmlElement doc2 = parse_xml(feature_collection(f, info, with_geom.members()));
+    const XmlElement* f2 =
+        find(doc2, [](const XmlElement& e) { return e.qname == "traverse:steps"; });
+    ASSERT_TRUE(f2);
+    EXPECT_EQ(child_names(*f2), (Names{"geom", "session_id", "index", "t", "motion"}));
+  }
+}
+
+TEST(WfsPropertySelection, GeoJsonWritesOnlyTheSelectionAndANullGeometry) {
+  const auto& s = db::feature_schema(db::FeatureTable::steps);
+  EncodeOptions o;
+  o.format = WfsFormat::geojson;
+  FeatureEncoder enc(o);
+  enc.add(s, step_row_with_values(), select_properties(s, {"length_m", "motion"}));
+  const std::string& m = enc.members();
+  EXPECT_EQ(m,
+            "{\"type\":\"Feature\",\"id\":\"steps.7\",\"geometry\":null,\"properties\":{"
+            "\"session_id\":\"sess<&>\",\"index\":6,\"t\":3.5,\"length_m\":0.75,"
+            "\"motion\":\"backward\"}}");
+  FeatureEncoder bare(o);
+  bare.add_bare(s, step_row_with_values(), select_properties(s, {"geom"}));
+  EXPECT_NE(bare.members().find("\"geometry\":{\"type\":\"Point\""), std::string::npos);
+  EXPECT_EQ(bare.members().find("\"time\""), std::string::npos) << bare.members();
+  EXPECT_EQ(bare.members().find("\"length_m\""), std::string::npos);
+  // No selection: everything, as before.
+  FeatureEncoder every(o);
+  every.add(s, step_row_with_values());
+  EXPECT_NE(every.members().find("\"frequency_hz\":1.8"), std::string::npos);
+  EXPECT_NE(every.members().find("\"floor\":null"), std::string::npos);
+}
+
 TEST(WfsCrs, AxisOrderPerForm) {
   auto order = [](const char* s) {
     const auto c = parse_crs_name(s);

@@ -196,5 +196,144 @@ TEST(WfsXmlRequest, CapabilitiesStoredQueryAndErrors) {
   }
 }
 
+Kvp get_steps(Kvp extra) {
+  Kvp kvp = {{"SERVICE", "WFS"}, {"REQUEST", "GetFeature"}, {"TYPENAMES", "traverse:steps"}};
+  kvp.insert(kvp.end(), extra.begin(), extra.end());
+  return kvp;
+}
+
+using Names = std::vector<std::string>;
+
+TEST(WfsPropertyName, KvpListWithOrWithoutPrefixAndStarMeansAll) {
+  const WfsRequest r =
+      parse_kvp_request(get_steps({{"propertyName", "traverse:length_m, motion,geom"}}));
+  ASSERT_EQ(r.queries.size(), 1u);
+  EXPECT_EQ(r.queries[0].property_names, (Names{"length_m", "motion", "geom"}));
+  EXPECT_TRUE(parse_kvp_request(get_steps({})).queries.at(0).property_names.empty());
+  EXPECT_TRUE(
+      parse_kvp_request(get_steps({{"PROPERTYNAME", "*"}})).queries.at(0).property_names.empty());
+  EXPECT_TRUE(parse_kvp_request(get_steps({{"PROPERTYNAME", "length_m,traverse:*"}}))
+                  .queries.at(0)
+                  .property_names.empty());
+  // An XPath step from the type ("traverse:steps/traverse:motion") names the property too.
+  EXPECT_EQ(parse_kvp_request(get_steps({{"PROPERTYNAME", "traverse:steps/traverse:motion"}}))
+                .queries.at(0)
+                .property_names,
+            Names{"motion"});
+}
+
+TEST(WfsPropertyName, PerQueryListsInParentheses) {
+  const WfsRequest r =
+      parse_kvp_request({{"SERVICE", "WFS"},
+                         {"REQUEST", "GetFeature"},
+                         {"TYPENAMES", "(traverse:steps)(traverse:trajectories)"},
+                         {"PROPERTYNAME", "(length_m) (distance_m,traverse:geom)"}});
+  ASSERT_EQ(r.queries.size(), 2u);
+  EXPECT_EQ(r.queries[0].property_names, Names{"length_m"});
+  EXPECT_EQ(r.queries[1].property_names, (Names{"distance_m", "geom"}));
+  // One list for several queries applies to each; "()" asks for everything.
+  const WfsRequest one = parse_kvp_request({{"SERVICE", "WFS"},
+                                            {"REQUEST", "GetFeature"},
+                                            {"TYPENAMES", "(steps)(gnss_fixes)"},
+                                            {"PROPERTYNAME", "session_id"}});
+  EXPECT_EQ(one.queries.at(1).property_names, Names{"session_id"});
+  const WfsRequest empty = parse_kvp_request({{"SERVICE", "WFS"},
+                                              {"REQUEST", "GetFeature"},
+                                              {"TYPENAMES", "(steps)(gnss_fixes)"},
+                                              {"PROPERTYNAME", "()(h_acc_m)"}});
+  EXPECT_TRUE(empty.queries.at(0).property_names.empty());
+  EXPECT_EQ(empty.queries.at(1).property_names, Names{"h_acc_m"});
+}
+
+TEST(WfsPropertyName, ErrorsNameTheParameterAndTheProperty) {
+  auto e = error_of(get_steps({{"PROPERTYNAME", "length_m,colour"}}));
+  EXPECT_EQ(e.code, "InvalidParameterValue");
+  EXPECT_EQ(e.locator, "propertyName");
+  EXPECT_NE(std::string(e.what()).find("'colour'"), std::string::npos) << e.what();
+  EXPECT_NE(std::string(e.what()).find("traverse:steps: geom, session_id"), std::string::npos)
+      << e.what();
+  // A property of another type is not one of this one's.
+  e = error_of(get_steps({{"PROPERTYNAME", "distance_m"}}));
+  EXPECT_EQ(e.locator, "propertyName");
+  e = error_of({{"SERVICE", "WFS"},
+                {"REQUEST", "GetFeature"},
+                {"TYPENAMES", "(steps)(trajectories)"},
+                {"PROPERTYNAME", "(length_m)(distance_m)(motion)"}});
+  EXPECT_EQ(e.locator, "propertyName");
+  EXPECT_NE(std::string(e.what()).find("3 lists for 2 typeNames groups"), std::string::npos);
+  for (const char* bad : {"(length_m", "(length_m)motion", "((length_m))", "(length_m)(t"}) {
+    e = error_of(get_steps({{"PROPERTYNAME", bad}}));
+    EXPECT_EQ(e.locator, "propertyName") << bad;
+    EXPECT_NE(std::string(e.what()).find("parentheses"), std::string::npos) << bad << e.what();
+  }
+  e = error_of(get_steps({{"PROPERTYNAME", "traverse:"}}));
+  EXPECT_NE(std::string(e.what()).find("names no property"), std::string::npos) << e.what();
+  e = error_of(get_steps({{"PROPERTYNAME", "steps) OR (1=1"}}));
+  EXPECT_EQ(e.code, "InvalidParameterValue");
+}
+
+TEST(WfsPropertyName, GetFeatureByIdAndResourceIdTakeTheTypeFromTheId) {
+  const WfsRequest sent = parse_kvp_request({{"SERVICE", "WFS"},
+                                             {"REQUEST", "GetFeature"},
+                                             {"STOREDQUERY_ID", kGetFeatureById},
+                                             {"ID", "steps.3"},
+                                             {"PROPERTYNAME", "motion"}});
+  EXPECT_EQ(sent.queries.at(0).property_names, Names{"motion"});
+  const WfsRequest not_sent =
+      parse_kvp_request({{"SERVICE", "WFS"}, {"REQUEST", "GetFeatureById"}, {"ID", "steps.3"}});
+  EXPECT_TRUE(not_sent.queries.at(0).property_names.empty());
+  const WfsRequest ids = parse_kvp_request({{"SERVICE", "WFS"},
+                                            {"REQUEST", "GetFeature"},
+                                            {"RESOURCEID", "trajectories.1"},
+                                            {"PROPERTYNAME", "distance_m"}});
+  EXPECT_EQ(ids.queries.at(0).property_names, Names{"distance_m"});
+  EXPECT_EQ(error_of({{"SERVICE", "WFS"},
+                      {"REQUEST", "GetFeature"},
+                      {"STOREDQUERY_ID", kGetFeatureById},
+                      {"ID", "steps.3"},
+                      {"PROPERTYNAME", "distance_m"}})
+                .locator,
+            "propertyName");
+}
+
+TEST(WfsPropertyName, XmlQueryPropertyNamesIn20And10) {
+  const WfsRequest v2 = parse_xml_request(R"(<wfs:GetFeature service="WFS" version="2.0.0"
+    xmlns:wfs="http://www.opengis.net/wfs/2.0" xmlns:fes="http://www.opengis.net/fes/2.0">
+  <wfs:Query typeNames="traverse:steps">
+    <wfs:PropertyName>traverse:motion</wfs:PropertyName>
+    <wfs:PropertyName>length_m</wfs:PropertyName>
+    <fes:SortBy><fes:SortProperty><fes:ValueReference>t</fes:ValueReference>
+      </fes:SortProperty></fes:SortBy>
+  </wfs:Query>
+  <wfs:Query typeNames="traverse:trajectories"/>
+</wfs:GetFeature>)");
+  ASSERT_EQ(v2.queries.size(), 2u);
+  EXPECT_EQ(v2.queries[0].property_names, (Names{"motion", "length_m"}));
+  EXPECT_TRUE(v2.queries[1].property_names.empty());
+  // 1.0: ogc:PropertyName; those inside the filter and the sort are not selections.
+  const WfsRequest v1 = parse_xml_request(R"(<wfs:GetFeature service="WFS" version="1.0.0"
+    xmlns:wfs="http://www.opengis.net/wfs" xmlns:ogc="http://www.opengis.net/ogc">
+  <wfs:Query typeName="traverse:gnss_fixes">
+    <ogc:PropertyName>traverse:geom</ogc:PropertyName>
+    <ogc:PropertyName>accepted</ogc:PropertyName>
+    <ogc:Filter><ogc:PropertyIsEqualTo><ogc:PropertyName>reason</ogc:PropertyName>
+      <ogc:Literal>ok</ogc:Literal></ogc:PropertyIsEqualTo></ogc:Filter>
+  </wfs:Query>
+</wfs:GetFeature>)");
+  EXPECT_EQ(v1.queries.at(0).property_names, (Names{"geom", "accepted"}));
+  try {
+    parse_xml_request(R"(<wfs:GetFeature service="WFS" version="1.1.0"
+    xmlns:wfs="http://www.opengis.net/wfs"><wfs:Query typeName="traverse:steps">
+    <wfs:PropertyName>motion</wfs:PropertyName>
+    <wfs:PropertyName>colour</wfs:PropertyName></wfs:Query></wfs:GetFeature>)");
+    FAIL() << "an unknown property accepted";
+  } catch (const WfsException& e) {
+    EXPECT_EQ(e.code, "InvalidParameterValue");
+    EXPECT_EQ(e.locator, "PropertyName");
+    EXPECT_NE(std::string(e.what()).find("line 4"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("'colour'"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace traverse::server
