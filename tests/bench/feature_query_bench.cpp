@@ -176,6 +176,16 @@ std::string inline_args(const FeatureSql& q) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc > 2 || (argc == 2 && argv[1][0] == '-')) {
+    std::printf(
+        "usage: feature_query_bench [DIR]\n"
+        "Times the feature reader over a store of %d walks of %d steps (1 million): a bbox page\n"
+        "of 1,000 steps, its count, a deep page, a session page, the time extent; medians of 50\n"
+        "runs. DIR keeps the store for later runs (default: a directory in the temp dir).\n"
+        "Target: a bbox page in under 20 ms.\n",
+        kSessions, kStepsPerSession);
+    return argc == 2 && (std::string(argv[1]) == "-h" || std::string(argv[1]) == "--help") ? 0 : 2;
+  }
   const std::filesystem::path dir =
       argc > 1 ? std::filesystem::path(argv[1])
                : std::filesystem::temp_directory_path() / "traverse-feature-query-bench";
