@@ -7,8 +7,15 @@ namespace traverse::api {
 
 void JsonWriter::append_string(std::string& out, std::string_view s) {
   out += '"';
-  for (const char ch : s) {
-    const auto c = static_cast<unsigned char>(ch);
+  // Most strings (names, ids, enums) need no escape: they go in runs, not character by character
+  // (a page of features writes tens of thousands of them).
+  std::size_t run = 0;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    if (c >= 0x20 && c != '"' && c != '\\') continue;
+    out.append(s.data() + run, i - run);
+    run = i + 1;
+    const char ch = s[i];
     if (c == '"' || c == '\\') {
       out += '\\';
       out += ch;
@@ -23,10 +30,9 @@ void JsonWriter::append_string(std::string& out, std::string_view s) {
       out += "\\u00";
       out += kHex[c >> 4];
       out += kHex[c & 15];
-    } else {
-      out += ch;
     }
   }
+  out.append(s.data() + run, s.size() - run);
   out += '"';
 }
 
