@@ -80,6 +80,8 @@ class SqliteStore final : public Store {
   // Deletes the session's features and writes these (result or partial), with the session's
   // summary columns and trajectory document; inside the caller's transaction.
   void write_result(const std::string& session_id, const SessionResult& r);
+  // Inserts or replaces the subject; inside the caller's transaction.
+  void write_subject(const Subject& s);
   // Session status once a job ends: processing or queued while another job of it is pending.
   void end_job(const Job& job, bool ok, const std::string& error);
 };

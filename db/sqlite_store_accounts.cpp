@@ -28,6 +28,12 @@ void SqliteStore::put_subject(const Subject& s) {
   if (s.id.empty()) throw StoreError("a subject needs an id");
   std::lock_guard lock(write_mutex_);
   sqlite::WriteTransaction tx(writer_);
+  write_subject(s);
+  tx.commit();
+}
+
+void SqliteStore::write_subject(const Subject& s) {
+  if (s.id.empty()) throw StoreError("a subject needs an id");
   sqlite::Statement st(
       writer_,
       "INSERT INTO subjects (id, height_m, leg_length_m, step_a_m, "
@@ -39,7 +45,6 @@ void SqliteStore::put_subject(const Subject& s) {
   st.bind(s.id).bind(s.height_m).bind(s.leg_length_m).bind(s.step_a_m).bind(s.step_b_m_per_hz);
   st.bind(s.sessions_learnt).bind(now_iso()).run();
   touch_contents(writer_, "subjects");
-  tx.commit();
 }
 
 void SqliteStore::touch_device(const Device& d) {

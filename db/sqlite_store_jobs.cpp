@@ -79,6 +79,7 @@ void SqliteStore::finish_job(const Job& job, const SessionResult& result) {
   sqlite::WriteTransaction tx(writer_);
   check_processing(writer_, job);
   write_result(job.session_id, result);
+  if (result.learnt_subject) write_subject(*result.learnt_subject);
   end_job(job, true, "");
   tx.commit();
 }

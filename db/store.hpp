@@ -89,6 +89,13 @@ struct ControlPointRow {
   std::optional<int> floor;
   std::string name;
 };
+struct Subject {
+  std::string id;
+  std::optional<double> height_m, leg_length_m;
+  std::optional<double> step_a_m, step_b_m_per_hz;  // step model length = a + b f
+  int sessions_learnt = 0;                          // sessions with GNSS that taught the model
+  std::string updated_at;
+};
 struct SessionResult {
   std::vector<StepRow> steps;
   TrajectoryRow trajectory;
@@ -96,6 +103,9 @@ struct SessionResult {
   std::vector<ControlPointRow> control_points;
   std::string summary_json = "{}";  // stored in sessions.summary_json
   std::string geojson;  // the FeatureCollection `traverse reconstruct` writes (EPSG:4326)
+  // The subject's step model as this walk taught it (GNSS calibration): stored with the result,
+  // so that whoever sees the session done also sees what it taught.
+  std::optional<Subject> learnt_subject;
 };
 
 struct NewSession {
@@ -133,13 +143,6 @@ struct JobCounts {
   int queued = 0, processing = 0, done = 0, failed = 0;
 };
 
-struct Subject {
-  std::string id;
-  std::optional<double> height_m, leg_length_m;
-  std::optional<double> step_a_m, step_b_m_per_hz;  // step model length = a + b f
-  int sessions_learnt = 0;                          // sessions with GNSS that taught the model
-  std::string updated_at;
-};
 struct Device {
   std::string id, model, placement, forward_axis, calibration_json = "{}", last_seen;
 };

@@ -171,6 +171,13 @@ struct HttpServer::Impl {
     boost::system::error_code ec;
     stream.expires_after(ms(settings.body_timeout_s));
     co_await http::async_write_header(stream, head, asio::redirect_error(asio::use_awaitable, ec));
+    if (request.method == "HEAD") {  // the headers only: the page is never read
+      resp.stream = nullptr;
+      if (log)
+        log(request, resp.status, 0,
+            std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+      co_return !ec;
+    }
     std::size_t bytes = 0;
     std::string part;
     int logged_status = resp.status;
@@ -418,7 +425,12 @@ struct HttpServer::Impl {
         log(request, resp.status, bytes,
             std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
       stream.expires_after(ms(settings.body_timeout_s));
-      if (resp.shared_body) {
+      if (request.method == "HEAD") {  // the headers GET would have, and no body (RFC 9110 9.3.2)
+        http::response<http::empty_body> res{static_cast<http::status>(resp.status), version};
+        set_head(res, resp, keep_alive);
+        res.content_length(bytes);
+        co_await http::async_write(stream, res, asio::redirect_error(asio::use_awaitable, ec));
+      } else if (resp.shared_body) {
         auto res = to_beast_shared(resp, version, keep_alive);
         co_await http::async_write(stream, res, asio::redirect_error(asio::use_awaitable, ec));
       } else {

@@ -111,8 +111,8 @@ void WorkerPool::process(const db::Job& job, int worker) {
     std::optional<db::Subject> learnt;
     db::SessionResult result = reconstruct_session(std::move(session), *params, subject, &learnt);
     steps = static_cast<int>(result.steps.size());
+    if (learnt && !learnt->id.empty()) result.learnt_subject = std::move(learnt);
     store_.finish_job(job, result);
-    if (learnt && !learnt->id.empty()) store_.put_subject(*learnt);
   } catch (const std::exception& e) {
     failure = e.what();
     try {

@@ -114,6 +114,30 @@ class Streaming(ServerTest):
                                                         5 if "limit=5" in path else 10000))
         conn.close()
 
+    def test_head_gives_the_headers_and_no_body(self):
+        conn = http.client.HTTPConnection("127.0.0.1", self.server.port, timeout=60)
+        h = {"Authorization": basic(self.tokens["reader"])}
+        small = "/ogc/collections/steps/items?limit=5"
+        conn.request("GET", small, headers=h)
+        r = conn.getresponse()
+        length = len(r.read())
+        for path, chunked in ((small, False), ("/ogc/collections/steps/items?limit=10000", True),
+                              ("/wfs?SERVICE=WFS&VERSION=2.0.0&REQUEST=GetFeature&TYPENAMES=traverse:steps",
+                               True)):
+            conn.request("HEAD", path, headers=h)
+            r = conn.getresponse()
+            self.assertEqual(r.status, 200, path)
+            self.assertEqual(r.read(), b"")
+            if chunked:
+                self.assertEqual(r.getheader("Transfer-Encoding"), "chunked", path)
+            else:
+                self.assertEqual(int(r.getheader("Content-Length")), length)
+        # The connection is still in step: no body was sent after the headers.
+        conn.request("GET", small, headers=h)
+        r = conn.getresponse()
+        self.assertEqual(len(json.loads(r.read())["features"]), 5)
+        conn.close()
+
     def test_clients_leaving_midway_release_their_page(self):
         request = (f"GET /wfs?SERVICE=WFS&VERSION=2.0.0&REQUEST=GetFeature&TYPENAMES=traverse:steps "
                    f"HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer {self.tokens['reader']}\r\n\r\n").encode()

@@ -51,6 +51,27 @@ TEST_F(JobsTest, LifecycleOldestFirst) {
   EXPECT_THROW(store_->finish_job(*job, sample_result(1)), StoreError);
 }
 
+TEST_F(JobsTest, WhatAWalkTaughtIsStoredWithItsResult) {
+  const auto id = upload("walk").session.id;
+  auto job = store_->claim_job();
+  ASSERT_TRUE(job);
+  SessionResult r = sample_result(5);
+  Subject learnt;
+  learnt.id = "walker-7";
+  learnt.step_a_m = 0.31;
+  learnt.step_b_m_per_hz = 0.22;
+  learnt.sessions_learnt = 1;
+  r.learnt_subject = learnt;
+  const std::uint64_t before = store_->generation();
+  store_->finish_job(*job, r);
+  EXPECT_EQ(store_->generation(), before + 1);  // one commit: the session done and the subject
+  EXPECT_EQ(store_->session(id)->status, SessionStatus::done);
+  const auto s = store_->subject("walker-7");
+  ASSERT_TRUE(s);
+  EXPECT_DOUBLE_EQ(*s->step_a_m, 0.31);
+  EXPECT_EQ(s->sessions_learnt, 1);
+}
+
 TEST_F(JobsTest, RecoverAfterSimulatedCrash) {
   const auto id = upload("walk").session.id;
   auto job = store_->claim_job();
