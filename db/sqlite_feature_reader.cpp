@@ -618,13 +618,13 @@ class CursorSlot {
 // whatever commits meanwhile (WAL readers keep their snapshot).
 class SqliteFeatureCursor final : public FeatureCursor {
  public:
-  SqliteFeatureCursor(CursorSlot slot, ReadPool::Lease lease, const FeatureQuery& q)
-      : slot_(std::move(slot)), lease_(std::move(lease)), schema_(feature_schema(q.table)) {
-    const auto select = feature_select_sql(q);  // checks the query before anything runs
+  SqliteFeatureCursor(CursorSlot slot, ReadPool::Lease lease, const FeatureSchema& schema,
+                      const FeatureSql& select, const FeatureSql& count_sql)
+      : slot_(std::move(slot)), lease_(std::move(lease)), schema_(schema) {
     lease_->exec("BEGIN");
     try {
       {
-        Prepared count(*lease_, feature_count_sql(q));  // the first read fixes the snapshot
+        Prepared count(*lease_, count_sql);  // the first read fixes the snapshot
         count.step();
         matched_ = sqlite3_column_int64(count.get(), 0);
       }
@@ -666,14 +666,15 @@ class SqliteFeatureCursor final : public FeatureCursor {
 }  // namespace
 
 std::unique_ptr<FeatureCursor> SqliteFeatureReader::open_features(const FeatureQuery& q) const {
-  check_paging(q);
-  feature_select_sql(q);  // a bad query is refused before a connection is taken
+  // A bad query is refused before a connection is taken.
+  const FeatureSql select = feature_select_sql(q), count = feature_count_sql(q);
   CursorSlot slot(cursors_);
   const int allowed = std::max(1, pool_.max_size() / 2);
   if (slot.count() > allowed)
     throw ReaderBusy(std::to_string(allowed) +
                      " large pages are being written to other clients; try again in a moment");
-  return std::make_unique<SqliteFeatureCursor>(std::move(slot), pool_.acquire(), q);
+  return std::make_unique<SqliteFeatureCursor>(std::move(slot), pool_.acquire(),
+                                               feature_schema(q.table), select, count);
 }
 
 std::optional<FeatureRow> SqliteFeatureReader::feature(FeatureTable t, std::int64_t fid) const {

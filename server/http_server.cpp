@@ -224,6 +224,12 @@ struct HttpServer::Impl {
     co_return !ec;
   }
 
+  Response body_late() const {
+    return problem(408, "Request Timeout",
+                   "the body did not arrive within " +
+                       std::to_string(static_cast<int>(settings.body_timeout_s)) + " s");
+  }
+
   Response too_large(std::uint64_t announced) const {
     return problem(413, "Payload Too Large",
                    "the body is " + std::to_string(announced) +
@@ -334,12 +340,7 @@ struct HttpServer::Impl {
           co_await asio::async_read(stream, asio::buffer(body.data() + have, n - have),
                                     asio::redirect_error(asio::use_awaitable, ec));
         if (ec == beast::error::timeout) {
-          co_await refuse(
-              stream, r,
-              problem(408, "Request Timeout",
-                      "the body did not arrive within " +
-                          std::to_string(static_cast<int>(settings.body_timeout_s)) + " s"),
-              version, t0);
+          co_await refuse(stream, r, body_late(), version, t0);
           break;
         }
         if (ec) {  // the client went away mid-body: nothing to answer, nothing stored
@@ -360,12 +361,7 @@ struct HttpServer::Impl {
                                         " bytes (--max-upload-mb)"),
                             version, t0);
           } else if (ec == beast::error::timeout) {
-            co_await refuse(
-                stream, r,
-                problem(408, "Request Timeout",
-                        "the body did not arrive within " +
-                            std::to_string(static_cast<int>(settings.body_timeout_s)) + " s"),
-                version, t0);
+            co_await refuse(stream, r, body_late(), version, t0);
           } else if (ec == http::error::partial_message || ec == http::error::end_of_stream) {
             if (log) log(r, 400, 0, 0);
           } else {
