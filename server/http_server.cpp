@@ -153,6 +153,24 @@ struct HttpServer::Impl {
     boost::system::error_code ec;
     stream.expires_after(ms(settings.idle_timeout_s));
     co_await http::async_write(stream, res, asio::redirect_error(asio::use_awaitable, ec));
+    if (!ec) co_await linger(stream);
+  }
+
+  // A refused client may still be sending its body. Closing now, with its bytes unread, would
+  // reset the connection, and a reset can discard the answer before the client reads it. So the
+  // sending side is shut first, and what still arrives is read and dropped: until the client
+  // closes, a second passes without data, or five seconds in all.
+  asio::awaitable<void> linger(beast::tcp_stream& stream) {
+    boost::system::error_code ec;
+    stream.socket().shutdown(tcp::socket::shutdown_send, ec);
+    const auto until = Clock::now() + std::chrono::seconds(5);
+    std::vector<char> sink(1 << 16);
+    while (!ec && Clock::now() < until) {
+      stream.expires_after(
+          std::min<Clock::duration>(std::chrono::seconds(1), until - Clock::now()));
+      co_await stream.async_read_some(asio::buffer(sink),
+                                      asio::redirect_error(asio::use_awaitable, ec));
+    }
   }
 
   // Writes a response whose body is made part by part (Response::stream); each part is made
