@@ -30,6 +30,10 @@ namespace http = beast::http;
 using tcp = asio::ip::tcp;
 using Clock = std::chrono::steady_clock;
 
+double elapsed_ms(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
 std::chrono::milliseconds ms(double s) {
   return std::chrono::milliseconds(static_cast<long long>(s * 1000));
 }
@@ -147,9 +151,7 @@ struct HttpServer::Impl {
                                unsigned version, Clock::time_point t0) {
     const std::size_t bytes = resp.body.size();
     auto res = to_beast(resp, version, false);
-    if (log)
-      log(r, resp.status, bytes,
-          std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    if (log) log(r, resp.status, bytes, elapsed_ms(t0));
     boost::system::error_code ec;
     stream.expires_after(ms(settings.idle_timeout_s));
     co_await http::async_write(stream, res, asio::redirect_error(asio::use_awaitable, ec));
@@ -180,10 +182,7 @@ struct HttpServer::Impl {
                                        unsigned version, bool keep_alive, Clock::time_point t0) {
     const bool chunked = version >= 11;
     http::response<http::empty_body> res{static_cast<http::status>(resp.status), version};
-    res.set(http::field::server, "traverse");
-    if (!resp.content_type.empty()) res.set(http::field::content_type, resp.content_type);
-    for (const auto& [k, v] : resp.headers) res.set(k, v);
-    res.keep_alive(keep_alive && chunked);  // without chunks, the end of the body is the close
+    set_head(res, resp, keep_alive && chunked);  // without chunks, the close ends the body
     if (chunked) res.chunked(true);
     http::response_serializer<http::empty_body> head{res};
     boost::system::error_code ec;
@@ -191,9 +190,7 @@ struct HttpServer::Impl {
     co_await http::async_write_header(stream, head, asio::redirect_error(asio::use_awaitable, ec));
     if (request.method == "HEAD") {  // the headers only: the page is never read
       resp.stream = nullptr;
-      if (log)
-        log(request, resp.status, 0,
-            std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+      if (log) log(request, resp.status, 0, elapsed_ms(t0));
       co_return !ec;
     }
     std::size_t bytes = 0;
@@ -220,16 +217,12 @@ struct HttpServer::Impl {
       else
         co_await asio::async_write(stream, asio::buffer(part),
                                    asio::redirect_error(asio::use_awaitable, ec));
-      if (ec) {
-        logged_status = 499;  // the client went away (nginx's "client closed request")
-        break;
-      }
+      if (ec) break;
     }
-    if (ec && logged_status == resp.status) logged_status = 499;
+    // A failed write, of the headers or of a part: the client went away (nginx's 499).
+    if (ec && logged_status != 500) logged_status = 499;
     resp.stream = nullptr;  // releases what the body held (a snapshot of the store) at once
-    if (log)
-      log(request, logged_status, bytes,
-          std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    if (log) log(request, logged_status, bytes, elapsed_ms(t0));
     if (ec) {
       // The chunk that ends the body is never sent: the client knows the answer is incomplete.
       boost::system::error_code ignored;
@@ -395,7 +388,7 @@ struct HttpServer::Impl {
       }
       const bool keep_alive = keep_alive_req && !stopping;
       Request request = to_request(head_store ? *head_store : head.get(), std::move(body), remote);
-      request.body_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+      request.body_ms = elapsed_ms(t0);
       Response resp;
       const std::string encoding = request.header("content-encoding");
       bool handled = false;
@@ -435,9 +428,7 @@ struct HttpServer::Impl {
       }
       const std::size_t bytes = resp.body_size();
       // Logged (and counted) before the write, so that a client's next request already sees it.
-      if (log)
-        log(request, resp.status, bytes,
-            std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+      if (log) log(request, resp.status, bytes, elapsed_ms(t0));
       stream.expires_after(ms(settings.body_timeout_s));
       if (request.method == "HEAD") {  // the headers GET would have, and no body (RFC 9110 9.3.2)
         http::response<http::empty_body> res{static_cast<http::status>(resp.status), version};

@@ -6,7 +6,6 @@
 #include <charconv>
 #include <chrono>
 #include <cmath>
-#include <functional>
 #include <memory>
 #include <optional>
 
@@ -323,36 +322,21 @@ Response items_page(const Context& c, const Request& r, const Collection& col) {
   if (worth_streaming(schema, std::min(p.limit, matched - std::min(p.offset, matched)))) {
     // Written as it is read, with no cap on its size; numberMatched is the cursor's, from the
     // snapshot its rows come from.
-    struct Page {
-      explicit Page(const ServiceCrs& crs) : projector(crs) {}
-      Projector projector;
-      std::unique_ptr<db::FeatureCursor> cursor;
-      std::string head;
-      std::function<void(std::string&, std::int64_t, std::int64_t)> tail;
-      std::int64_t returned = 0;
-      bool done = false;
-    };
-    auto page = std::make_shared<Page>(*p.crs);
-    page->cursor = reader.open_features(q);
-    page->head = head(page->cursor->matched());
-    page->tail = tail;
+    auto cursor = reader.open_features(q);
+    const std::int64_t snapshot_matched = cursor->matched();
+    auto projector = std::make_shared<const Projector>(*p.crs);
+    auto returned = std::make_shared<std::int64_t>(0);
     Response resp = geojson("", *p.crs);
-    resp.stream = [page, s = &schema](std::string& out) {
-      out += page->head;
-      page->head.clear();
-      while (out.size() < kStreamPartBytes) {
-        const db::FeatureRow* row = page->cursor->next();
-        if (!row) {
-          page->tail(out, page->cursor->matched(), page->returned);
-          page->done = true;
-          break;
-        }
-        if (page->returned++) out += ',';
-        append_feature_open(out, *s, *row, page->projector);
-        out += '}';
-      }
-      return !page->done;
-    };
+    resp.stream = page_body(
+        head(snapshot_matched), std::move(cursor),
+        [projector, returned, s = &schema](std::string& out, const db::FeatureRow& row) {
+          if ((*returned)++) out += ',';
+          append_feature_open(out, *s, row, *projector);
+          out += '}';
+        },
+        [tail, snapshot_matched, returned](std::string& out) {
+          tail(out, snapshot_matched, *returned);
+        });
     return resp;
   }
 

@@ -236,52 +236,34 @@ Response get_feature(Context& c, const WfsRequest& req) {
           std::min(count, parts[0].matched - std::min(req.start_index, parts[0].matched)))) {
     // Written as it is read; the count in the document is the cursor's, from the snapshot
     // its rows come from.
-    struct Page {
+    struct Encoding {  // what the rows are encoded with, for as long as the body lasts
       std::optional<CrsMapper> mapper;
       std::optional<FeatureEncoder> encoder;
-      std::unique_ptr<db::FeatureCursor> cursor;
-      const db::FeatureSchema* schema = nullptr;
-      PropertySelection properties;
-      std::string head;
-      WfsFormat format = WfsFormat::gml32;
-      bool tail_written = false;
     };
-    auto page = std::make_shared<Page>();
-    if (mapper) page->mapper.emplace(out_crs->crs.epsg);
-    eo.mapper = page->mapper ? &*page->mapper : nullptr;
-    page->encoder.emplace(eo);
-    page->schema = parts[0].schema;
-    page->properties = parts[0].properties;
-    page->format = req.format;
+    auto enc = std::make_shared<Encoding>();
+    if (mapper) enc->mapper.emplace(out_crs->crs.epsg);
+    eo.mapper = enc->mapper ? &*enc->mapper : nullptr;
+    enc->encoder.emplace(eo);
     db::FeatureQuery q = parts[0].query;
     q.start_index = req.start_index;
     q.count = count;
-    page->cursor = reader.open_features(q);
-    info.matched = page->cursor->matched();
+    auto cursor = reader.open_features(q);
+    info.matched = cursor->matched();
     info.returned = std::clamp<std::int64_t>(info.matched - req.start_index, 0, count);
     page_links(info);
-    page->head = collection_head(req.format, info, info.returned == 0);
     Response r;
     r.content_type = mime_type(req.format);
-    r.stream = [page](std::string& out) {
-      std::string& members = page->encoder->members();
-      members.swap(out);  // the encoder appends to the server's buffer, which keeps its capacity
-      if (!page->head.empty()) {
-        members += page->head;
-        page->head.clear();
-      }
-      while (members.size() < kStreamPartBytes) {
-        const db::FeatureRow* row = page->cursor->next();
-        if (!row) {
-          members += collection_tail(page->format);
-          page->tail_written = true;
-          break;
-        }
-        page->encoder->add(*page->schema, *row, page->properties);
-      }
-      members.swap(out);
-      return !page->tail_written;
-    };
+    r.stream = page_body(
+        collection_head(req.format, info, info.returned == 0), std::move(cursor),
+        [enc, schema = parts[0].schema, properties = parts[0].properties](
+            std::string& out, const db::FeatureRow& row) {
+          // The encoder appends to the server's buffer, which keeps its capacity.
+          std::string& members = enc->encoder->members();
+          members.swap(out);
+          enc->encoder->add(*schema, row, properties);
+          members.swap(out);
+        },
+        [format = req.format](std::string& out) { out += collection_tail(format); });
     return r;
   }
   if (!req.hits) {
