@@ -38,6 +38,14 @@ std::chrono::milliseconds ms(double s) {
   return std::chrono::milliseconds(static_cast<long long>(s * 1000));
 }
 
+// "1", "0.5": seconds as a person would write them.
+std::string seconds(double s) {
+  std::string text = std::to_string(s);
+  text.erase(text.find_last_not_of('0') + 1);
+  if (text.back() == '.') text.pop_back();
+  return text;
+}
+
 // Inflates a gzip body; false when it is not gzip or exceeds the limit (then `too_large`).
 bool gunzip(const std::string& in, std::uint64_t limit, std::string& out, bool& too_large) {
   z_stream zs{};
@@ -106,6 +114,48 @@ http::response<http::span_body<const char>> to_beast_shared(const Response& resp
   res.prepare_payload();
   return res;
 }
+
+// Beast's own expiry closes the socket when it fires, and a closed socket cannot carry the 408
+// the client is owed. This deadline cancels the pending read instead and leaves the socket open.
+// Everything runs on the connection's strand; the generation tells a countdown that fired from
+// one already re-armed.
+class ReadDeadline {
+ public:
+  explicit ReadDeadline(const std::shared_ptr<beast::tcp_stream>& stream)
+      : stream_(stream), timer_(stream->get_executor()) {}
+  ~ReadDeadline() { timer_.cancel(); }
+
+  // (Re)starts the countdown for the next read; the stream's own expiry is off meanwhile.
+  void arm(double seconds) {
+    stream_->expires_never();
+    const unsigned generation = ++state_->generation;
+    state_->expired = false;
+    timer_.expires_after(ms(seconds));
+    timer_.async_wait([stream = stream_, state = state_, generation](boost::system::error_code ec) {
+      if (ec || generation != state->generation) return;
+      state->expired = true;
+      boost::system::error_code ignored;
+      stream->socket().cancel(ignored);
+    });
+  }
+  void disarm() {
+    ++state_->generation;
+    timer_.cancel();
+  }
+  // A read that ended in operation_aborted because this deadline passed becomes a timeout.
+  void classify(boost::system::error_code& ec) const {
+    if (ec == asio::error::operation_aborted && state_->expired) ec = beast::error::timeout;
+  }
+
+ private:
+  struct State {
+    unsigned generation = 0;
+    bool expired = false;
+  };
+  std::shared_ptr<beast::tcp_stream> stream_;
+  asio::steady_timer timer_;
+  std::shared_ptr<State> state_ = std::make_shared<State>();
+};
 
 }  // namespace
 
@@ -237,8 +287,7 @@ struct HttpServer::Impl {
 
   Response body_late() const {
     return problem(408, "Request Timeout",
-                   "the body did not arrive within " +
-                       std::to_string(static_cast<int>(settings.body_timeout_s)) + " s");
+                   "the body paused for more than " + seconds(settings.body_timeout_s) + " s");
   }
 
   Response too_large(std::uint64_t announced) const {
@@ -270,6 +319,7 @@ struct HttpServer::Impl {
       id = next_connection++;
     }
     beast::flat_buffer buffer;
+    ReadDeadline deadline(shared);
     bool first = true;
     while (!stopping || first) {
       first = false;
@@ -277,12 +327,13 @@ struct HttpServer::Impl {
       http::request_parser<http::empty_body> head;
       head.header_limit(64 * 1024);
       head.body_limit(settings.max_body_bytes);
-      stream.expires_after(ms(buffer.size()
-                                  ? settings.header_timeout_s
-                                  : std::min(settings.idle_timeout_s, settings.header_timeout_s)));
+      deadline.arm(buffer.size() ? settings.header_timeout_s
+                                 : std::min(settings.idle_timeout_s, settings.header_timeout_s));
       set_idle(id, shared, buffer.size() == 0);
       co_await http::async_read_header(stream, buffer, head,
                                        asio::redirect_error(asio::use_awaitable, ec));
+      deadline.disarm();
+      deadline.classify(ec);
       set_idle(id, shared, false);
       const auto t0 = Clock::now();
       if (ec == http::error::body_limit) {  // the announced Content-Length is too large
@@ -301,7 +352,7 @@ struct HttpServer::Impl {
         co_await refuse(stream, r,
                         problem(408, "Request Timeout",
                                 "the request headers did not arrive within " +
-                                    std::to_string(settings.header_timeout_s) + " s"),
+                                    seconds(settings.header_timeout_s) + " s"),
                         11, t0);
         break;
       }
@@ -332,6 +383,7 @@ struct HttpServer::Impl {
       // gets it now: the headers passed the size check.
       if (beast::iequals(head.get()[http::field::expect], "100-continue")) {
         http::response<http::empty_body> go{http::status::continue_, version};
+        stream.expires_after(ms(settings.body_timeout_s));
         co_await http::async_write(stream, go, asio::redirect_error(asio::use_awaitable, ec));
         if (ec) break;
       }
@@ -346,10 +398,15 @@ struct HttpServer::Impl {
         const std::size_t have = std::min(buffer.size(), n);
         std::memcpy(body.data(), buffer.data().data(), have);
         buffer.consume(have);
-        stream.expires_after(ms(settings.body_timeout_s));
-        if (have < n)
-          co_await asio::async_read(stream, asio::buffer(body.data() + have, n - have),
-                                    asio::redirect_error(asio::use_awaitable, ec));
+        // The timeout is on each pause, not on the whole body (as nginx's client_body_timeout):
+        // a large upload over a slow link may take long, a stalled one may not.
+        for (std::size_t got = have; got < n && !ec;) {
+          deadline.arm(settings.body_timeout_s);
+          got += co_await stream.async_read_some(asio::buffer(body.data() + got, n - got),
+                                                 asio::redirect_error(asio::use_awaitable, ec));
+        }
+        deadline.disarm();
+        deadline.classify(ec);
         if (ec == beast::error::timeout) {
           co_await refuse(stream, r, body_late(), version, t0);
           break;
@@ -361,9 +418,13 @@ struct HttpServer::Impl {
       } else {
         http::request_parser<http::string_body> parser(std::move(head));
         parser.body_limit(settings.max_body_bytes);
-        stream.expires_after(ms(settings.body_timeout_s));
-        co_await http::async_read(stream, buffer, parser,
-                                  asio::redirect_error(asio::use_awaitable, ec));
+        while (!ec && !parser.is_done()) {
+          deadline.arm(settings.body_timeout_s);
+          co_await http::async_read_some(stream, buffer, parser,
+                                         asio::redirect_error(asio::use_awaitable, ec));
+        }
+        deadline.disarm();
+        deadline.classify(ec);
         if (ec) {
           if (ec == http::error::body_limit) {
             co_await refuse(stream, r,

@@ -16,7 +16,7 @@ struct HttpSettings {
   unsigned short port = 8080;  // 0: an ephemeral port (see HttpServer::port)
   std::uint64_t max_body_bytes = 256ull << 20;
   double header_timeout_s = 15;  // a client that does not finish its headers in time
-  double body_timeout_s = 120;   // … or its body (slow or stalled uploads)
+  double body_timeout_s = 120;   // … or pauses this long within its body (a stalled upload)
   double idle_timeout_s = 30;    // keep-alive connection with no new request
   int threads = 2;
 };

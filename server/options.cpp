@@ -31,7 +31,8 @@ options (environment variable in brackets; a config file may set the same names)
   --response-cache-mb N  memory for WFS / OGC API answers kept until the store next changes
                       (default 64; 0 turns it off) [TRAVERSE_RESPONSE_CACHE_MB]
   --request-timeout-s S  a client that takes longer than S seconds to send its headers, or
-                      its body, is answered 408 and dropped (default 60)
+                      pauses for longer than S seconds while sending its body, is answered
+                      408 and dropped (default 60)
                       [TRAVERSE_REQUEST_TIMEOUT_S]
   --wfs-crs LIST      the CRSs the WFS offers, comma-separated EPSG codes or UTM (the zone of
                       the data) (default EPSG:4326,EPSG:3857,EPSG:2056,UTM) [TRAVERSE_WFS_CRS]

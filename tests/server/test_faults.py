@@ -97,14 +97,17 @@ class Refusals(ServerTest):
         answer = s.recv(65536).decode()
         waited = time.time() - t0
         s.close()
-        self.assertTrue(answer.startswith("HTTP/1.1 408") or answer == "", answer[:100])
+        self.assertTrue(answer.startswith("HTTP/1.1 408"), answer[:100])
+        self.assertIn("paused for more than 1 s", answer)
         self.assertLess(waited, 5)
         s = socket.create_connection(("127.0.0.1", self.server.port), timeout=10)
         s.sendall(b"GET /healthz HTTP/1.1\r\nHo")  # headers never finished
         t0 = time.time()
-        s.recv(65536)
+        answer = s.recv(65536).decode()
         self.assertLess(time.time() - t0, 5)
         s.close()
+        self.assertTrue(answer.startswith("HTTP/1.1 408"), answer[:100])
+        self.assertIn("headers did not arrive within 1 s", answer)
         self.assertEqual(self.server.request("GET", "/healthz").status, 200)
         self.assert_nothing_stored()
 
@@ -112,6 +115,29 @@ class Refusals(ServerTest):
         self.assert_problem(self.server.request("GET", "/api/v1/nothing", token=self.tokens["reader"]), 404)
         self.assert_problem(self.server.request("PUT", "/api/v1/sessions", token=self.tokens["admin"]), 405)
         self.assert_problem(self.server.request("GET", "/api/v1/sessions/ffff", token=self.tokens["reader"]), 404, "ffff")
+
+
+class SlowClients(ServerTest):
+    server_args = ("--request-timeout-s", "1")
+
+    def test_slow_but_steady_body_is_read(self):
+        """The body timeout (1 s here) is on each pause: a body that takes 2 s in all arrives."""
+        body = simulate("straight", self.tmp)
+        pieces = [body[i * len(body) // 5:(i + 1) * len(body) // 5] for i in range(5)]
+        s = socket.create_connection(("127.0.0.1", self.server.port), timeout=30)
+        s.sendall(b"POST /api/v1/sessions HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
+                  b"Authorization: Bearer " + self.tokens["device"].encode() +
+                  b"\r\nConnection: close\r\nContent-Length: %d\r\n\r\n" % len(body))
+        t0 = time.time()
+        for piece in pieces:
+            time.sleep(0.45)
+            s.sendall(piece)
+        answer = b""
+        while chunk := s.recv(65536):
+            answer += chunk
+        s.close()
+        self.assertGreater(time.time() - t0, 2)
+        self.assertTrue(answer.startswith(b"HTTP/1.1 20"), answer[:300])
 
 
 class Crash(ServerTest):
