@@ -677,7 +677,8 @@ struct Engine::Impl {
     s.sigma_azimuth_deg = sigma / kDeg;
     s.azimuth_source = source;
     s.disturbed = disturbed;
-    if (have_compass) s.compass_azimuth_deg = wrap_2pi(w.z + misalignment_rad) / kDeg;
+    // w.z is the compass's offset from the gyro azimuth; the compass's own azimuth adds ψ_g.
+    if (have_compass) s.compass_azimuth_deg = wrap_2pi(psi_g + w.z + misalignment_rad) / kDeg;
     if (have_gyro && std::isfinite(gyro_alignment))
       s.gyro_azimuth_deg = wrap_2pi(psi_g + gyro_alignment + misalignment_rad) / kDeg;
     traverse.store(s);
@@ -814,8 +815,8 @@ struct Engine::Impl {
       ++sum.fixes_accepted;
       adaptation.on_fix(local);
       if (anchor.resolved && !(anchor.kind == Anchor::Kind::gnss && f.t <= anchor.t)) {
-        const auto shift =
-            traverse.update_position(anchor.e_m + local.e_m, anchor.n_m + local.n_m, f.h_acc_m);
+        const auto shift = traverse.update_position(anchor.e_m + local.e_m, anchor.n_m + local.n_m,
+                                                    correlated_sigma(f));
         screened.moved_position = shift.e_m != 0 || shift.n_m != 0;
         sum.position_updates += screened.moved_position;
         screener.dr_updated(dr_state());
@@ -823,6 +824,23 @@ struct Engine::Impl {
     }
     fixes_out.push_back(screened);
   }
+
+  // A receiver's fixes are its own filter's output: an error made now is still there a second
+  // later. Taken as independent, a minute of 1 Hz fixes indoors (each "12 m") would count as
+  // one fix of 1.5 m and drag the walk onto the receiver's wrong position. Modelled as a
+  // first-order Gauss–Markov error of correlation time τ, a fix Δt after the last one adds
+  // only what is new: its σ grows by √((1 + ρ) / (1 − ρ)), ρ = exp(−Δt / τ) (3.2× at 1 Hz).
+  double correlated_sigma(const GnssFix& f) {
+    double sigma = f.h_acc_m;
+    if (std::isfinite(last_position_fix_t)) {
+      const double rho = std::exp(-std::max(f.t - last_position_fix_t, 1e-3) / kFixCorrelationS);
+      sigma *= std::sqrt((1 + rho) / (1 - rho));
+    }
+    last_position_fix_t = f.t;
+    return sigma;
+  }
+  static constexpr double kFixCorrelationS = 3.0;  // Android's fused fixes: a few seconds
+  double last_position_fix_t = kNaN;
 
   // The traverse in the local plane of the anchor.
   DrState dr_state() const {

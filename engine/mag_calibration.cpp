@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -264,6 +265,36 @@ std::optional<IronCalibration> fit_sphere(std::span<const Vec3> samples,
 
 namespace {
 
+// Cells filled before the platform's own calibration settled (Android's output shifts in its
+// first seconds), or inside a disturbance, lie off the sphere the other cells agree on. When
+// the fit misses, the cells it misses most (beyond twice its RMS, at most a quarter of them)
+// are set aside and the fit is tried again, up to three times; the checks stay the same.
+std::optional<IronCalibration> fit_sphere_trimmed(std::vector<Vec3> means,
+                                                  const IronFitSettings& settings) {
+  IronFitSettings loose = settings;
+  loose.max_relative_residual = 1;
+  const std::size_t min_kept = means.size() - means.size() / 4;
+  for (int round = 0; round < 3; ++round) {
+    const auto rough = fit_sphere(means, loose);
+    if (!rough) return std::nullopt;
+    const Vec3 c{rough->offset[0], rough->offset[1], rough->offset[2]};
+    std::vector<std::pair<double, std::size_t>> miss(means.size());
+    for (std::size_t i = 0; i < means.size(); ++i)
+      miss[i] = {std::abs(norm(means[i] - c) - rough->field_ut), i};
+    std::sort(miss.begin(), miss.end(), std::greater<>());
+    std::size_t drop = 0;
+    while (drop < miss.size() && miss[drop].first > 2 * rough->residual_ut &&
+           means.size() - drop > min_kept)
+      ++drop;
+    if (drop == 0) return std::nullopt;
+    std::vector<Vec3> kept;
+    for (std::size_t k = drop; k < miss.size(); ++k) kept.push_back(means[miss[k].second]);
+    means = std::move(kept);
+    if (auto cal = fit_sphere(means, settings)) return cal;
+  }
+  return std::nullopt;
+}
+
 // Sectors per 15° latitude band (south to north): round(24·cos(band centre)).
 // Binning needs the direction to a fraction of a bin (10° and more), not to the last digit: a
 // rational approximation of atan2 (error below 0.3°) keeps the per-sample cost of the
@@ -401,6 +432,7 @@ std::optional<IronCalibration> MagCalibrationCollector::fit(std::optional<double
   }
   if (auto cal = fit_ellipsoid(means, field_ut, settings)) return cal;
   auto cal = fit_sphere(means, settings);
+  if (!cal) cal = fit_sphere_trimmed(means, settings);
   if (cal && field_ut) {
     // Keep the requested magnitude: a sphere fit's scale is its radius.
     const double s = *field_ut / cal->field_ut;

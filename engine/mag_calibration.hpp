@@ -97,6 +97,7 @@ class MagCalibrationCollector {
  public:
   static constexpr int kBands = 12, kBins = 184;
   static constexpr int kMinCellsToRecentre = 16;
+  static constexpr std::uint64_t kCellMemory = 128;
 
   explicit MagCalibrationCollector(Vec3 initial_centre_ut = {}) : centre_(initial_centre_ut) {}
 
@@ -105,7 +106,8 @@ class MagCalibrationCollector {
   int occupied_bins() const { return occupied_; }
   std::uint64_t samples() const { return samples_; }
   Vec3 centre() const { return centre_; }
-  // Ellipsoid on the cell means, else sphere, else nullopt.
+  // Ellipsoid on the cell means, else sphere (with the cells it misses most set aside when
+  // it misses: fit_sphere_trimmed in the .cpp), else nullopt.
   std::optional<IronCalibration> fit(std::optional<double> field_ut = std::nullopt,
                                      const IronFitSettings& settings = {}) const;
 

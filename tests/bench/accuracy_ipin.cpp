@@ -114,13 +114,15 @@ int run_ipin_bench(const std::string& data_dir, const std::string& only, bool re
     }
     if (const char* dump = std::getenv("TRAVERSE_BENCH_DUMP")) {  // for plotting while tuning
       std::ofstream o(std::string(dump) + "/" + path.stem().string() + ".csv");
-      o << "kind,t,e,n,azimuth,source,disturbed\n";
+      o << "kind,t,e,n,azimuth,source,disturbed,length,compass,gyro,motion\n";
       for (const auto& st : r.steps)
         o << "step," << st.t << "," << st.e_m - a.e_m << "," << st.n_m - a.n_m << ","
-          << st.azimuth_deg << "," << to_string(st.azimuth_source) << "," << st.disturbed << "\n";
+          << st.azimuth_deg << "," << to_string(st.azimuth_source) << "," << st.disturbed << ","
+          << st.length_m << "," << st.compass_azimuth_deg << "," << st.gyro_azimuth_deg << ","
+          << to_string(st.motion) << "\n";
       for (const auto& l : landmarks) {
         const auto tl = ltp.to_local(l.lat, l.lon, 0);
-        o << "landmark," << l.t << "," << tl.e_m << "," << tl.n_m << ",0,,0\n";
+        o << "landmark," << l.t << "," << tl.e_m << "," << tl.n_m << ",0,,0,,,,\n";
       }
     }
     pooled.insert(pooled.end(), errors.begin(), errors.end());

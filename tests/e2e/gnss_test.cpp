@@ -114,3 +114,36 @@ TEST(Gnss, AThirtyMetreMultipathEpisodeMovesTheWalkByLessThanTwoMetres) {
     EXPECT_GE(rejected, moved_fixes - 2);
   }
 }
+
+TEST(Gnss, AReceiverStuckIndoorsDoesNotDragTheWalk) {
+  // Indoors a phone's receiver may repeat one wrong position for a minute, each fix claiming
+  // 12 m (IPIN 2023 trial 23). The fixes pass the screening one by one; taken as independent
+  // they would add up to one fix of 1.5 m and pull the walk onto the receiver's position.
+  const auto sim = traverse::sim::simulate("straight");
+  traverse::Session clean = sim.session;
+  auto config = traverse::config_for(clean);
+  traverse::geo::resolve_earth_field(clean, config);
+  traverse::Session stuck = clean;
+  std::size_t first = 0;
+  int frozen = 0;
+  for (std::size_t i = 0; i < stuck.gnss.t.size(); ++i) {
+    if (stuck.gnss.t[i] < 80 || stuck.gnss.t[i] >= 140) continue;
+    if (frozen++ == 0) first = i;
+    stuck.gnss.lat[i] = clean.gnss.lat[first] + 8.0 / 111320.0;
+    stuck.gnss.lon[i] = clean.gnss.lon[first];
+    stuck.gnss.h_acc_m[i] = 12;
+  }
+  ASSERT_GE(frozen, 50);
+  const auto a = traverse::reconstruct(clean, config, traverse::Mode::realtime);
+  const auto b = traverse::reconstruct(stuck, config, traverse::Mode::realtime);
+  ASSERT_EQ(a.steps.size(), b.steps.size());
+  double worst = 0;
+  for (std::size_t i = 0; i < a.steps.size(); ++i)
+    worst = std::max(worst,
+                     std::hypot(a.steps[i].e_m - b.steps[i].e_m, a.steps[i].n_m - b.steps[i].n_m));
+  int accepted = 0;
+  for (const auto& f : b.fixes) accepted += f.fix.t >= 80 && f.fix.t < 140 && f.accepted;
+  std::printf("a receiver stuck for 60 s: the walk moved by %.2f m at most (%d fixes accepted)\n",
+              worst, accepted);
+  EXPECT_LT(worst, 4.0);
+}

@@ -109,3 +109,25 @@ TEST(HeadingSources, WithoutKnownPointsTheWalkIsLocal) {
   // Metres from the start: the loop closes near where it began.
   EXPECT_LT(std::hypot(placed.steps.back().x, placed.steps.back().y), 10.0);
 }
+
+// Seed Figure 4's two curves: where the field is clean the compass's own azimuth and the
+// gyroscope's agree with the walk's, so both can be drawn beside it.
+TEST(HeadingSources, TheCompassAndGyroAzimuthsOfAStepFollowTheWalk) {
+  const auto sim = traverse::sim::simulate("loop");
+  traverse::Session s = sim.session;
+  auto config = traverse::config_for(s);
+  traverse::geo::resolve_earth_field(s, config);
+  const auto r = traverse::reconstruct(s, config, traverse::Mode::realtime);
+  auto gap = [](double a, double b) { return std::abs(std::remainder(a - b, 360.0)); };
+  int n = 0;
+  double compass = 0, gyro = 0;
+  for (const auto& st : r.steps) {
+    if (st.disturbed || !std::isfinite(st.compass_azimuth_deg)) continue;
+    ++n;
+    compass += gap(st.compass_azimuth_deg, st.azimuth_deg);
+    gyro += gap(st.gyro_azimuth_deg, st.azimuth_deg);
+  }
+  ASSERT_GT(n, 100);
+  EXPECT_LT(compass / n, 5.0);  // the step's compass azimuth, not its offset from the gyro
+  EXPECT_LT(gyro / n, 25.0);    // integrated alone from its first alignment: it drifts
+}

@@ -266,6 +266,29 @@ TEST(MagCalibrationCollector, LongWalkInOneDirectionDoesNotSwampTheFit) {
   EXPECT_LT((soft_of(*cal) - distortion().inverse()).cwiseAbs().maxCoeff(), 0.02);
 }
 
+TEST(MagCalibrationCollector, CellsFromBeforeTheOffsetChangedAreSetAside) {
+  // Android's calibrated field shifts in its first seconds (IPIN 2023 trial 23: by 24 µT):
+  // a few seconds of a gesture with one offset, then a wider one with another. The cells only
+  // the first part filled lie off the sphere the others agree on.
+  const Eigen::Vector3d before(-7, 19, -5), after(1, -4, 2);
+  const Eigen::Matrix3d tilted = Eigen::AngleAxisd(110 * kDeg, Eigen::Vector3d::UnitY()).matrix();
+  MagCalibrationCollector c;
+  for (const Vec3& s : orientations(400, 0.2, 40, tilted, before, 3)) c.add(s);
+  for (const Vec3& s : orientations(3000, 0.2, 75, Eigen::Matrix3d::Identity(), after, 4)) c.add(s);
+  const auto cal = c.fit();
+  ASSERT_TRUE(cal);
+  EXPECT_EQ(IronModel::sphere, cal->model);  // a 75° cap: too little for the soft iron
+  for (std::size_t i = 0; i < 3; ++i)
+    EXPECT_NEAR(after(static_cast<int>(i)), cal->offset[i], 1.5) << i;
+  EXPECT_NEAR(48, cal->field_ut, 1.5);
+  // The later gesture alone, for comparison, and the earlier one never wins.
+  MagCalibrationCollector later;
+  for (const Vec3& s : orientations(3000, 0.2, 75, Eigen::Matrix3d::Identity(), after, 4))
+    later.add(s);
+  ASSERT_TRUE(later.fit());
+  EXPECT_LT(std::abs(later.fit()->offset[1] - cal->offset[1]), 1.5);
+}
+
 TEST(MagCalibrationCollector, RecentresOnALargeHardIron) {
   // |offset| = 78 µT > 48 µT: the origin is outside the ellipsoid, so each direction about the
   // origin crosses it twice until the first fit moves the centre inside.
