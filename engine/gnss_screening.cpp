@@ -15,6 +15,8 @@ std::string_view to_string(FixReason r) {
       return "accuracy";
     case FixReason::duplicate:
       return "duplicate";
+    case FixReason::frozen:
+      return "frozen";
     case FixReason::speed:
       return "speed";
     case FixReason::jump:
@@ -118,6 +120,10 @@ void GnssScreener::dr_updated(const DrState& after) {
     offset_e_ -= se;
     offset_n_ -= sn;
   }
+  if (frozen_from_.valid) {
+    frozen_from_.e += se;
+    frozen_from_.n += sn;
+  }
   last_dr_ = after;
 }
 
@@ -138,9 +144,22 @@ FixVerdict GnssScreener::screen(const LocalFix& f, const DrState& dr) {
       return v;
     }
   }
+  // The run of epochs at one position starts where the position last changed; DR's walk is
+  // measured from there (a slow walker covers less than a metre between two epochs).
+  const bool same_position =
+      have_screened_ && std::hypot(f.e_m - last_screened_.e_m, f.n_m - last_screened_.n_m) <=
+                            settings.frozen_position_m;
+  if (!same_position) frozen_from_ = dr;
+  const bool frozen =
+      same_position && dr.valid && frozen_from_.valid &&
+      std::hypot(dr.e - frozen_from_.e, dr.n - frozen_from_.n) >= settings.frozen_walked_m;
   have_screened_ = true;
   last_screened_ = f;
   last_dr_ = dr;
+  if (frozen) {
+    v.reason = FixReason::frozen;
+    return v;
+  }
 
   const std::optional<bool> jump = jumps(f, dr);
   bool too_fast = std::isfinite(f.speed_m_s) && f.speed_m_s > settings.max_reported_speed_m_s;

@@ -5,6 +5,8 @@
 // The tests, in order, each only when it can be made:
 //   accuracy    the reported horizontal accuracy is missing, non-positive or too large;
 //   duplicate   the same epoch again (GetSensorData logs every fix twice, a few ms apart);
+//   frozen      a later epoch at the very same position while dead reckoning walked on: the
+//               receiver repeats its last solution (indoors, for a minute at a time);
 //   speed       the reported speed, or (when there is no track) reaching it from the last
 //               accepted fix, needs more than a walker's speed;
 //   jump        it leaves the track of the recent accepted fixes (multipath); where there is a
@@ -40,8 +42,9 @@ struct DrState {
   bool valid = false;
 };
 
-enum class FixReason { accepted, reacquired, accuracy, duplicate, speed, jump, innovation };
-// "accepted", "accepted (re-acquired)", "accuracy", "duplicate", "speed", "jump", "innovation".
+enum class FixReason { accepted, reacquired, accuracy, duplicate, frozen, speed, jump, innovation };
+// "accepted", "accepted (re-acquired)", "accuracy", "duplicate", "frozen", "speed", "jump",
+// "innovation".
 std::string_view to_string(FixReason r);
 
 struct FixVerdict {
@@ -60,6 +63,10 @@ struct GnssScreenerSettings {
   // A later record of the same epoch: duplicates come 1–80 ms apart, epochs 1 s apart.
   double same_epoch_s = 0.5;
   double same_position_m = 0.01;
+  // Frozen: within the log's resolution (1e-6° is 0.11 m) of the last epoch, while DR moved
+  // at least this far since the position last changed (standing still, it stays put too).
+  double frozen_position_m = 0.15;
+  double frozen_walked_m = 1.0;
   // A brisk walk is 2 m/s, a run for the bus 3 m/s; the two fixes' errors are allowed on top.
   double max_speed_m_s = 3.0;
   double speed_allowance_sigma = 2.0;  // × √(h₁² + h₂²)
@@ -103,6 +110,7 @@ struct GnssScreener {
   void accept(const LocalFix& f, const DrState& dr);
 
   DrState last_dr_{};           // the DR given with the last screened fix
+  DrState frozen_from_{};       // the DR where the fixes' position last changed
   bool have_screened_ = false;  // the last fix that passed the accuracy test (duplicates)
   LocalFix last_screened_{};
   bool have_accepted_ = false;

@@ -115,35 +115,62 @@ TEST(Gnss, AThirtyMetreMultipathEpisodeMovesTheWalkByLessThanTwoMetres) {
   }
 }
 
+// The walk moved by a spoilt stretch of fixes, at worst (real time), against the clean walk.
+double worst_shift(const traverse::Session& clean, const traverse::Session& spoilt) {
+  auto config = traverse::config_for(clean);
+  traverse::Session c = clean, s = spoilt;
+  traverse::geo::resolve_earth_field(c, config);
+  const auto a = traverse::reconstruct(c, config, traverse::Mode::realtime);
+  const auto b = traverse::reconstruct(s, config, traverse::Mode::realtime);
+  EXPECT_EQ(a.steps.size(), b.steps.size());
+  double worst = 0;
+  for (std::size_t i = 0; i < std::min(a.steps.size(), b.steps.size()); ++i)
+    worst = std::max(worst,
+                     std::hypot(a.steps[i].e_m - b.steps[i].e_m, a.steps[i].n_m - b.steps[i].n_m));
+  return worst;
+}
+
 TEST(Gnss, AReceiverStuckIndoorsDoesNotDragTheWalk) {
   // Indoors a phone's receiver may repeat one wrong position for a minute, each fix claiming
-  // 12 m (IPIN 2023 trial 23). The fixes pass the screening one by one; taken as independent
-  // they would add up to one fix of 1.5 m and pull the walk onto the receiver's position.
+  // 12 m (IPIN 2023 trial 23). Once the walk has gone on, the repeats are frozen.
   const auto sim = traverse::sim::simulate("straight");
-  traverse::Session clean = sim.session;
-  auto config = traverse::config_for(clean);
-  traverse::geo::resolve_earth_field(clean, config);
-  traverse::Session stuck = clean;
+  traverse::Session stuck = sim.session;
   std::size_t first = 0;
   int frozen = 0;
   for (std::size_t i = 0; i < stuck.gnss.t.size(); ++i) {
     if (stuck.gnss.t[i] < 80 || stuck.gnss.t[i] >= 140) continue;
     if (frozen++ == 0) first = i;
-    stuck.gnss.lat[i] = clean.gnss.lat[first] + 8.0 / 111320.0;
-    stuck.gnss.lon[i] = clean.gnss.lon[first];
+    stuck.gnss.lat[i] = sim.session.gnss.lat[first] + 8.0 / 111320.0;
+    stuck.gnss.lon[i] = sim.session.gnss.lon[first];
     stuck.gnss.h_acc_m[i] = 12;
   }
   ASSERT_GE(frozen, 50);
-  const auto a = traverse::reconstruct(clean, config, traverse::Mode::realtime);
-  const auto b = traverse::reconstruct(stuck, config, traverse::Mode::realtime);
-  ASSERT_EQ(a.steps.size(), b.steps.size());
-  double worst = 0;
-  for (std::size_t i = 0; i < a.steps.size(); ++i)
-    worst = std::max(worst,
-                     std::hypot(a.steps[i].e_m - b.steps[i].e_m, a.steps[i].n_m - b.steps[i].n_m));
-  int accepted = 0;
-  for (const auto& f : b.fixes) accepted += f.fix.t >= 80 && f.fix.t < 140 && f.accepted;
-  std::printf("a receiver stuck for 60 s: the walk moved by %.2f m at most (%d fixes accepted)\n",
-              worst, accepted);
-  EXPECT_LT(worst, 4.0);
+  auto config = traverse::config_for(stuck);
+  const auto r = traverse::reconstruct(stuck, config, traverse::Mode::realtime);
+  int rejected = 0;
+  for (const auto& f : r.fixes) rejected += f.fix.t > 82 && f.fix.t < 140 && f.reason == "frozen";
+  const double worst = worst_shift(sim.session, stuck);
+  std::printf("a receiver stuck for 60 s: %d fixes frozen, the walk moved by %.2f m at most\n",
+              rejected, worst);
+  EXPECT_GE(rejected, frozen - 4);
+  EXPECT_LT(worst, 1.5);
+}
+
+TEST(Gnss, AMinuteOfBiasedFixesCountsAsAFewNotSixty) {
+  // The receiver follows the walk 8 m off for a minute, each fix claiming 12 m: every fix passes
+  // the screening. Its errors are one error, not sixty: taken as independent they would add up
+  // to a fix of 1.5 m and pull the walk 3.1 m of the 8; as a correlated error, 1.3 m.
+  const auto sim = traverse::sim::simulate("straight");
+  traverse::Session biased = sim.session;
+  int moved = 0;
+  for (std::size_t i = 0; i < biased.gnss.t.size(); ++i) {
+    if (biased.gnss.t[i] < 80 || biased.gnss.t[i] >= 140) continue;
+    biased.gnss.lat[i] += 8.0 / 111320.0;
+    biased.gnss.h_acc_m[i] = 12;
+    ++moved;
+  }
+  ASSERT_GE(moved, 50);
+  const double worst = worst_shift(sim.session, biased);
+  std::printf("a minute of fixes 8 m off: the walk moved by %.2f m at most\n", worst);
+  EXPECT_LT(worst, 2.0);
 }

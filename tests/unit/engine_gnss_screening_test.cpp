@@ -22,6 +22,7 @@ TEST(GnssScreening, ReasonsHaveNames) {
   EXPECT_EQ(to_string(FixReason::reacquired), "accepted (re-acquired)");
   EXPECT_EQ(to_string(FixReason::accuracy), "accuracy");
   EXPECT_EQ(to_string(FixReason::duplicate), "duplicate");
+  EXPECT_EQ(to_string(FixReason::frozen), "frozen");
   EXPECT_EQ(to_string(FixReason::speed), "speed");
   EXPECT_EQ(to_string(FixReason::jump), "jump");
   EXPECT_EQ(to_string(FixReason::innovation), "innovation");
@@ -53,6 +54,27 @@ TEST(GnssScreening, TheSecondRecordOfAnEpochIsADuplicate) {
   EXPECT_TRUE(s.screen(fix_at(1.9308, 10, 20), none).accepted);
   // Another provider 0.27 s later at another place is no duplicate (it is judged on).
   EXPECT_NE(s.screen(fix_at(2.2, 13, 20), none).reason, FixReason::duplicate);
+}
+
+// Indoors (IPIN 2023 trial 23) the receiver repeats one position for a minute while the walker
+// goes on: once dead reckoning has walked a metre from where the position last changed, the
+// repeats are frozen. Standing still, the same position is a good fix.
+TEST(GnssScreening, ARepeatedPositionWhileWalkingIsFrozen) {
+  GnssScreener s;
+  double var = 1.0;
+  // Standing: DR stays, the fixes stay; all accepted.
+  for (int i = 0; i < 5; ++i)
+    EXPECT_TRUE(s.screen(fix_at(i, 0.05 * (i % 2), 0), dr_at(0, 0, var)).accepted) << i;
+  // Walking slowly (0.6 m/s) while the position does not change: the first repeats are kept
+  // (DR has not gone a metre yet), then frozen.
+  EXPECT_TRUE(s.screen(fix_at(5, 0, 0), dr_at(0.6, 0, var)).accepted);
+  EXPECT_EQ(s.screen(fix_at(6, 0, 0), dr_at(1.2, 0, var)).reason, FixReason::frozen);
+  EXPECT_EQ(s.screen(fix_at(7, 0.1, 0), dr_at(1.8, 0, var)).reason, FixReason::frozen);
+  // A position update moves DR onto the fixes: the walk since the run began still counts.
+  s.dr_updated(dr_at(1.0, 0, var));
+  EXPECT_EQ(s.screen(fix_at(8, 0.1, 0), dr_at(1.6, 0, var)).reason, FixReason::frozen);
+  // The receiver moves again: a new position is judged as any other.
+  EXPECT_TRUE(s.screen(fix_at(9, 2.0, 0), dr_at(2.2, 0, var)).accepted);
 }
 
 TEST(GnssScreening, ImpliedSpeedBeyondAWalkerIsRejectedWithoutATrack) {
