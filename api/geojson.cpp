@@ -80,6 +80,7 @@ void summary_properties(JsonWriter& w, const TrajectoryInfo& in) {
   w.open('{');
   w.field("method", s.mag_calibration);
   w.field("orientation_coverage", s.mag_coverage);
+  w.field("restarts", s.mag_calibration_restarts);
   w.field("wmm_field_ut", s.wmm_field_ut);
   w.field("wmm_dip_deg", s.wmm_dip_deg);
   if (s.iron) {

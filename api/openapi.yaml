@@ -1662,6 +1662,9 @@ components:
             orientation_coverage:
               type: number
               nullable: true
+            restarts:
+              type: integer
+              description: times the calibration collector started again because its samples disagreed (a sensor whose own calibration was still settling)
             wmm_field_ut:
               type: number
               nullable: true

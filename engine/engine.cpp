@@ -122,6 +122,9 @@ struct Engine::Impl {
   bool stored_mag = false;
   double next_fit_t = 0;
   double fitted_coverage = 0;
+  int failed_fits = 0;  // in a row, before any fit
+  static constexpr double kRestartCoverage = 0.35;
+  static constexpr int kRestartAfterFailures = 3;
   HeadingFilter heading;
   AltitudeFilter altitude;
   BuildingGrid grid;
@@ -469,6 +472,14 @@ struct Engine::Impl {
       if (auto fit = iron_collector.fit()) {
         iron = fit;
         fitted_coverage = cov;
+        failed_fits = 0;
+      } else if (!iron && cov >= kRestartCoverage && ++failed_fits >= kRestartAfterFailures) {
+        // Cells that cover this much and still fit no sphere, even with the worst quarter set
+        // aside, disagree with each other: the start was stale (Android's own calibration
+        // settling: IPIN 2023 trial 23 rep03 reads 960 µT in its first seconds). Start again.
+        iron_collector = MagCalibrationCollector();
+        failed_fits = 0;
+        ++sum.mag_calibration_restarts;
       }
     }
     if (!iron && !horizontal) {

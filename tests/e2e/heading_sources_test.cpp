@@ -5,10 +5,16 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
 
+#include "api/getsensordata.hpp"
 #include "engine/engine.hpp"
 #include "geo/georeference.hpp"
 #include "sim/simulator.hpp"
+#include "tests/data_dir.hpp"
 #include "tests/sim_truth.hpp"
 
 namespace {
@@ -130,4 +136,38 @@ TEST(HeadingSources, TheCompassAndGyroAzimuthsOfAStepFollowTheWalk) {
   ASSERT_GT(n, 100);
   EXPECT_LT(compass / n, 5.0);  // the step's compass azimuth, not its offset from the gyro
   EXPECT_LT(gyro / n, 25.0);    // integrated alone from its first alignment: it drifts
+}
+
+// A phone's calibrated field can start far off while the platform's own calibration settles
+// (IPIN 2023 trial 23 rep03 reads 960 µT in its first seconds, trial 01 rep03 is 60 µT off):
+// those first cells disagree with every later one, so the collector starts again, and every
+// recording gets the 3-D calibration its gesture allows, near Android's own (offset ≈ 0).
+TEST(HeadingSources, EveryIpinRecordingIsCalibratedOnceItsSensorSettles) {
+  const auto data = traverse::testing::shared_data_dir();
+  if (!data || !std::filesystem::is_directory(*data / "ipin2023-t3"))
+    GTEST_SKIP() << "no ipin2023-t3 recordings under ../shared/data or $TRAVERSE_DATA";
+  int files = 0, restarts = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(*data / "ipin2023-t3")) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("IPIN2023_T3_", 0) != 0 || entry.path().extension() != ".txt") continue;
+    ++files;
+    std::ifstream in(entry.path(), std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    auto parsed = traverse::api::parse_getsensordata(ss.str());
+    traverse::Session& s = parsed.session;
+    s.control_points.resize(1);
+    auto config = traverse::config_for(s);
+    traverse::geo::resolve_earth_field(s, config);
+    const auto r = traverse::reconstruct(s, config, traverse::Mode::realtime);
+    const auto& m = r.summary;
+    EXPECT_TRUE(m.mag_calibration == "sphere" || m.mag_calibration == "ellipsoid")
+        << name << ": " << m.mag_calibration;
+    if (m.iron) {
+      EXPECT_LT(std::hypot(m.iron->offset[0], m.iron->offset[1], m.iron->offset[2]), 8.0) << name;
+    }
+    restarts += m.mag_calibration_restarts > 0;
+  }
+  ASSERT_GT(files, 0);
+  EXPECT_GE(restarts, 1);
 }
