@@ -97,7 +97,6 @@ class MagCalibrationCollector {
  public:
   static constexpr int kBands = 12, kBins = 184;
   static constexpr int kMinCellsToRecentre = 16;
-  static constexpr std::uint64_t kCellMemory = 128;
 
   explicit MagCalibrationCollector(Vec3 initial_centre_ut = {}) : centre_(initial_centre_ut) {}
 
