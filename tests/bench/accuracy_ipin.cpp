@@ -70,13 +70,14 @@ int run_ipin_bench(const std::string& data_dir, const std::string& only, bool re
       files.push_back(e.path());
   std::sort(files.begin(), files.end());
 
+  char grid_buf[64] = "";
+  if (grid_azimuth_deg)
+    std::snprintf(grid_buf, sizeof grid_buf, ", wall azimuth %.1f deg given", *grid_azimuth_deg);
   std::printf(
       "\nIPIN 2023 Track 3, %s known, mode %s%s (horizontal error at the landmarks, +15 m where "
       "the floor is wrong)\n",
       last_known ? "first and last landmarks" : "first landmark", realtime ? "realtime" : "post",
-      grid_azimuth_deg
-          ? (", wall azimuth " + std::to_string(*grid_azimuth_deg) + " deg given").c_str()
-          : "");
+      grid_buf);
   std::printf("%-44s %4s %6s %7s %7s %7s %7s %6s\n", "file", "n", "steps", "p50 m", "p75 m",
               "max m", "dist m", "floor!");
   std::vector<double> pooled;
