@@ -2,6 +2,7 @@
 // update the position in real time and teach the walker's step model and the heading offset.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -14,6 +15,16 @@
 namespace {
 
 using traverse::testing::mean_azimuth_error;
+
+// How far a spoilt stretch of fixes moved the walk, at worst: the same steps, side by side.
+double worst_shift(const traverse::Reconstruction& clean, const traverse::Reconstruction& spoilt) {
+  EXPECT_EQ(clean.steps.size(), spoilt.steps.size());
+  double worst = 0;
+  for (std::size_t i = 0; i < std::min(clean.steps.size(), spoilt.steps.size()); ++i)
+    worst = std::max(worst, std::hypot(clean.steps[i].e_m - spoilt.steps[i].e_m,
+                                       clean.steps[i].n_m - spoilt.steps[i].n_m));
+  return worst;
+}
 
 }  // namespace
 
@@ -98,11 +109,7 @@ TEST(Gnss, AThirtyMetreMultipathEpisodeMovesTheWalkByLessThanTwoMetres) {
   for (const auto mode : {traverse::Mode::realtime, traverse::Mode::post}) {
     const auto a = traverse::reconstruct(clean, config, mode);
     const auto b = traverse::reconstruct(reflected, config, mode);
-    ASSERT_EQ(a.steps.size(), b.steps.size());
-    double worst = 0;
-    for (std::size_t i = 0; i < a.steps.size(); ++i)
-      worst = std::max(
-          worst, std::hypot(a.steps[i].e_m - b.steps[i].e_m, a.steps[i].n_m - b.steps[i].n_m));
+    const double worst = worst_shift(a, b);
     int rejected = 0;
     for (const auto& f : b.fixes)
       if (f.fix.t >= 80 && f.fix.t < 100 && !f.accepted) ++rejected;
@@ -113,21 +120,6 @@ TEST(Gnss, AThirtyMetreMultipathEpisodeMovesTheWalkByLessThanTwoMetres) {
     EXPECT_LT(worst, 2.0);
     EXPECT_GE(rejected, moved_fixes - 2);
   }
-}
-
-// The walk moved by a spoilt stretch of fixes, at worst (real time), against the clean walk.
-double worst_shift(const traverse::Session& clean, const traverse::Session& spoilt) {
-  auto config = traverse::config_for(clean);
-  traverse::Session c = clean, s = spoilt;
-  traverse::geo::resolve_earth_field(c, config);
-  const auto a = traverse::reconstruct(c, config, traverse::Mode::realtime);
-  const auto b = traverse::reconstruct(s, config, traverse::Mode::realtime);
-  EXPECT_EQ(a.steps.size(), b.steps.size());
-  double worst = 0;
-  for (std::size_t i = 0; i < std::min(a.steps.size(), b.steps.size()); ++i)
-    worst = std::max(worst,
-                     std::hypot(a.steps[i].e_m - b.steps[i].e_m, a.steps[i].n_m - b.steps[i].n_m));
-  return worst;
 }
 
 TEST(Gnss, AReceiverStuckIndoorsDoesNotDragTheWalk) {
@@ -145,11 +137,14 @@ TEST(Gnss, AReceiverStuckIndoorsDoesNotDragTheWalk) {
     stuck.gnss.h_acc_m[i] = 12;
   }
   ASSERT_GE(frozen, 50);
-  auto config = traverse::config_for(stuck);
-  const auto r = traverse::reconstruct(stuck, config, traverse::Mode::realtime);
+  traverse::Session clean = sim.session;
+  auto config = traverse::config_for(clean);
+  traverse::geo::resolve_earth_field(clean, config);
+  const auto a = traverse::reconstruct(clean, config, traverse::Mode::realtime);
+  const auto b = traverse::reconstruct(stuck, config, traverse::Mode::realtime);
   int rejected = 0;
-  for (const auto& f : r.fixes) rejected += f.fix.t > 82 && f.fix.t < 140 && f.reason == "frozen";
-  const double worst = worst_shift(sim.session, stuck);
+  for (const auto& f : b.fixes) rejected += f.fix.t > 82 && f.fix.t < 140 && f.reason == "frozen";
+  const double worst = worst_shift(a, b);
   std::printf("a receiver stuck for 60 s: %d fixes frozen, the walk moved by %.2f m at most\n",
               rejected, worst);
   EXPECT_GE(rejected, frozen - 4);
@@ -170,7 +165,11 @@ TEST(Gnss, AMinuteOfBiasedFixesCountsAsAFewNotSixty) {
     ++moved;
   }
   ASSERT_GE(moved, 50);
-  const double worst = worst_shift(sim.session, biased);
+  traverse::Session clean = sim.session;
+  auto config = traverse::config_for(clean);
+  traverse::geo::resolve_earth_field(clean, config);
+  const double worst = worst_shift(traverse::reconstruct(clean, config, traverse::Mode::realtime),
+                                   traverse::reconstruct(biased, config, traverse::Mode::realtime));
   std::printf("a minute of fixes 8 m off: the walk moved by %.2f m at most\n", worst);
   EXPECT_LT(worst, 2.0);
 }
