@@ -193,6 +193,12 @@ void StepDetector::on_candidate(Peak p) {
 
   if (n_pending_ >= static_cast<std::size_t>(settings_.confirm_steps)) {
     walking_ = true;
+    // A new walk is measured by its own steps: the memory of what came before (another
+    // walker's pace, or a calibration gesture whose swings are ten times a step) would set the
+    // bar for this one's steps above them, and the walk would break up at its first weak step.
+    double sum = 0;
+    for (std::size_t i = 0; i < n_pending_; ++i) sum += pending_[i].amplitude;
+    recent_amplitude_ = sum / static_cast<double>(n_pending_);
     const double first_interval = pending_[1].t - pending_[0].t;
     for (std::size_t i = 0; i + 1 < n_pending_; ++i)
       emit(pending_[i], i == 0 ? pending_[0].t - first_interval : pending_[i - 1].t);

@@ -194,6 +194,19 @@ TEST(StepDetector, AWalkEndsWhenThePersonStops) {
   EXPECT_NEAR(steps[first_of_second_walk].frequency_hz, 1.8, 0.2);
 }
 
+TEST(StepDetector, AGentleWalkAfterVigorousSwingsKeepsEveryStep) {
+  // The IPIN 2023 recordings open with a calibration gesture: rhythmic swings of the phone some
+  // ten times stronger than the steps of the walk that follows 20 s later. The walk must be
+  // judged by its own steps, not by the swings' memory.
+  const Vertical swings_then_walk = [](double t) {
+    return t < 22.0 ? gait(1.4, 2.0, 22.0, 7.0)(t) : gait(1.6, 40.0, 70.0, 1.0)(t);
+  };
+  const Recording run = feed(even_times(0.0, 72.0, 100.0), swings_then_walk, 0.05);
+  std::size_t walk_steps = 0;
+  for (const StepEvent& e : run.steps) walk_steps += e.t > 39.0;
+  EXPECT_NEAR(static_cast<double>(walk_steps), 48.0, 1.0);
+}
+
 TEST(StepDetector, AGapInTheInputEndsTheWalk) {
   StepDetector detector;
   std::vector<StepEvent> steps;
