@@ -51,6 +51,8 @@ StepDetector::StepDetector(StepDetectorSettings s) : settings_(s) {
           "amplitude_ratio must be in [0, 1), found " + std::to_string(s.amplitude_ratio));
   require(s.amplitude_tau_steps >= 1.0,
           "amplitude_tau_steps must be >= 1, found " + std::to_string(s.amplitude_tau_steps));
+  require(s.weak_step_share > 0.0 && s.weak_step_share <= 1.0,
+          "weak_step_share must be in (0, 1], found " + std::to_string(s.weak_step_share));
   require(s.min_interval_s > 0.0 && s.max_interval_s > 2.0 * s.min_interval_s,
           "need 0 < min_interval_s < max_interval_s / 2, found " +
               std::to_string(s.min_interval_s) + " and " + std::to_string(s.max_interval_s));
@@ -110,6 +112,12 @@ double StepDetector::threshold(double now) const {
                   settings_.amplitude_ratio * recent_amplitude_ * fade);
 }
 
+bool StepDetector::in_rhythm(double t) const {
+  if (!walking_ || have_held_ || !(last_interval_ > 0)) return false;
+  return std::abs(t - last_step_t_ - last_interval_) <=
+         settings_.interval_tolerance * last_interval_;
+}
+
 void StepDetector::sample(double t, double value) {
   const double y = lowpass_.update(value);
   const double now = t - delay_s_;
@@ -120,7 +128,10 @@ void StepDetector::sample(double t, double value) {
       extreme_t_ = now;
     } else if (extreme_ - y >= h) {
       const Peak p{extreme_t_, extreme_ - last_valley_};
-      if (have_valley_ && p.amplitude >= threshold(p.t)) on_candidate(p);
+      if (have_valley_ &&
+          (p.amplitude >= threshold(p.t) ||
+           (in_rhythm(p.t) && p.amplitude >= settings_.weak_step_share * threshold(p.t))))
+        on_candidate(p);
       seeking_peak_ = false;
       extreme_ = y;
       extreme_t_ = now;

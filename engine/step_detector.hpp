@@ -24,6 +24,7 @@ struct StepDetectorSettings {
   double lowpass_hz = 2.5;           // the step fundamental (1–2.5 Hz) passes, jolts do not
   double min_amplitude_mps2 = 1.2;   // peak-to-valley floor: sway, shuffling, handling stay below
   double amplitude_ratio = 0.35;     // a step reaches at least this share of recent steps
+  double weak_step_share = 0.5;      // of that bar, for a candidate exactly in a walk's rhythm
   double amplitude_tau_steps = 8.0;  // memory of the recent step amplitude, in steps
   double amplitude_memory_s = 5.0;   // after a walk, that memory fades with this time constant
   double min_interval_s = 0.28;      // fastest step: ≈ 3.6 Hz (running)
@@ -75,6 +76,10 @@ class StepDetector {
   void emit(const Peak& p, double t_start);
   void end_walk();
   double threshold(double now) const;  // amplitude a candidate needs
+  // While walking: t is where the next step is due (the last interval, within the tolerance).
+  // A turn's steps are weak (IPIN 2023: 0.9 m/s² against 2 on the straight), and sway that
+  // happens to be that regular is rare, so such a candidate needs only weak_step_share of the bar.
+  bool in_rhythm(double t) const;
 
   StepDetectorSettings settings_;
   double dt_ = 0;

@@ -207,6 +207,23 @@ TEST(StepDetector, AGentleWalkAfterVigorousSwingsKeepsEveryStep) {
   EXPECT_NEAR(static_cast<double>(walk_steps), 48.0, 1.0);
 }
 
+TEST(StepDetector, WeakStepsOfATurnInTheWalksRhythmAreKept) {
+  // 1.8 Hz for 40 s; at 20 s a turn of four steps whose bounce is a quarter of the others'.
+  const Vertical walk_with_turn = [](double t) {
+    const double a = t > 20.0 && t < 22.2 ? 0.25 : 1.0;
+    return kG + a * (gait(1.8, 2.0, 42.0)(t) - kG);
+  };
+  const auto times = even_times(0.0, 44.0, 100.0);
+  const Recording kept = feed(times, walk_with_turn, 0.05);
+  StepDetectorSettings strict;
+  strict.weak_step_share = 1.0;  // every candidate needs the full bar
+  const Recording dropped = feed(times, walk_with_turn, 0.05, 1, strict);
+  EXPECT_NEAR(static_cast<double>(kept.steps.size()), 72.0, 1.0);
+  EXPECT_LE(dropped.steps.size() + 3, kept.steps.size());  // the turn's steps need the rhythm
+  for (std::size_t i = 1; i < kept.steps.size(); ++i)
+    EXPECT_LT(kept.steps[i].t - kept.steps[i - 1].t, 0.7) << "gap before " << kept.steps[i].t;
+}
+
 TEST(StepDetector, AGapInTheInputEndsTheWalk) {
   StepDetector detector;
   std::vector<StepEvent> steps;
@@ -236,6 +253,9 @@ TEST(StepDetector, BadSettingsAreAPreciseError) {
   EXPECT_THROW(StepDetector{s}, std::invalid_argument);
   s = {};
   s.max_interval_s = 0.3;
+  EXPECT_THROW(StepDetector{s}, std::invalid_argument);
+  s = {};
+  s.weak_step_share = 0.0;
   EXPECT_THROW(StepDetector{s}, std::invalid_argument);
 }
 
