@@ -1,0 +1,67 @@
+// Steps on real walks (IPIN 2023 Track 3): the phone held in front of the body, a calibration
+// gesture first, a turn at every landmark. Between two landmarks the walker walks, so the steps
+// follow each other without a gap, and their lengths add up to about the landmark polyline.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "api/getsensordata.hpp"
+#include "engine/engine.hpp"
+#include "geo/georeference.hpp"
+#include "geo/local_tangent_plane.hpp"
+#include "tests/data_dir.hpp"
+
+namespace {
+
+TEST(IpinSteps, NoStepIsMissedBetweenLandmarks) {
+  const auto data = traverse::testing::shared_data_dir();
+  if (!data || !std::filesystem::is_directory(*data / "ipin2023-t3"))
+    GTEST_SKIP() << "no ipin2023-t3 recordings under ../shared/data or $TRAVERSE_DATA";
+  int files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(*data / "ipin2023-t3")) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("IPIN2023_T3_", 0) != 0 || entry.path().extension() != ".txt") continue;
+    // Trial 52 climbs stairs between its landmarks: its polyline is not the walked path.
+    if (name.find("Trial52") != std::string::npos) continue;
+    ++files;
+    std::ifstream in(entry.path(), std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    auto parsed = traverse::api::parse_getsensordata(ss.str());
+    traverse::Session& s = parsed.session;
+    const auto landmarks = s.control_points;
+    ASSERT_GE(landmarks.size(), 3u) << name;
+    s.control_points.resize(1);
+    auto config = traverse::config_for(s);
+    traverse::geo::resolve_earth_field(s, config);
+    const auto r = traverse::reconstruct(s, config, traverse::Mode::realtime);
+    const traverse::geo::LocalTangentPlane ltp(landmarks[0].lat, landmarks[0].lon, 0);
+    double walked = 0, polyline = 0;
+    for (std::size_t k = 0; k + 1 < landmarks.size(); ++k) {
+      const auto a = ltp.to_local(landmarks[k].lat, landmarks[k].lon, 0);
+      const auto b = ltp.to_local(landmarks[k + 1].lat, landmarks[k + 1].lon, 0);
+      const double leg = std::hypot(b.e_m - a.e_m, b.n_m - a.n_m);
+      polyline += leg;
+      double previous = NAN;
+      for (const auto& step : r.steps) {
+        if (step.t <= landmarks[k].t || step.t > landmarks[k + 1].t) continue;
+        walked += step.length_m;
+        // A leg of a few metres is walked: no pause of more than the slowest step inside it
+        // (before the detector kept a turn's weak steps, 2 s gaps were common there).
+        if (leg >= 3.0 && std::isfinite(previous)) {
+          EXPECT_LT(step.t - previous, 1.6) << name << ": no step before " << step.t << " s";
+        }
+        previous = step.t;
+      }
+    }
+    // Trial 21 rep01's walker takes longer steps than the seeded model says (0.85 of the path).
+    EXPECT_NEAR(walked / polyline, 1.0, 0.2) << name;
+  }
+  ASSERT_GT(files, 0);
+}
+
+}  // namespace
