@@ -5,16 +5,12 @@
 
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <string>
 
-#include "api/getsensordata.hpp"
 #include "engine/engine.hpp"
 #include "geo/georeference.hpp"
 #include "sim/simulator.hpp"
-#include "tests/data_dir.hpp"
+#include "tests/ipin_recordings.hpp"
 #include "tests/sim_truth.hpp"
 
 namespace {
@@ -143,19 +139,13 @@ TEST(HeadingSources, TheCompassAndGyroAzimuthsOfAStepFollowTheWalk) {
 // those first cells disagree with every later one, so the collector starts again, and every
 // recording gets the 3-D calibration its gesture allows, near Android's own (offset ≈ 0).
 TEST(HeadingSources, EveryIpinRecordingIsCalibratedOnceItsSensorSettles) {
-  const auto data = traverse::testing::shared_data_dir();
-  if (!data || !std::filesystem::is_directory(*data / "ipin2023-t3"))
+  const auto paths = traverse::testing::ipin_recording_paths();
+  if (paths.empty())
     GTEST_SKIP() << "no ipin2023-t3 recordings under ../shared/data or $TRAVERSE_DATA";
   int files = 0, restarts = 0;
-  for (const auto& entry : std::filesystem::directory_iterator(*data / "ipin2023-t3")) {
-    const std::string name = entry.path().filename().string();
-    if (name.rfind("IPIN2023_T3_", 0) != 0 || entry.path().extension() != ".txt") continue;
+  for (const auto& path : paths) {
+    auto [name, s] = traverse::testing::read_ipin_recording(path);
     ++files;
-    std::ifstream in(entry.path(), std::ios::binary);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    auto parsed = traverse::api::parse_getsensordata(ss.str());
-    traverse::Session& s = parsed.session;
     s.control_points.resize(1);
     auto config = traverse::config_for(s);
     traverse::geo::resolve_earth_field(s, config);

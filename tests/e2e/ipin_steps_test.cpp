@@ -4,35 +4,25 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <string>
 
-#include "api/getsensordata.hpp"
 #include "engine/engine.hpp"
 #include "geo/georeference.hpp"
 #include "geo/local_tangent_plane.hpp"
-#include "tests/data_dir.hpp"
+#include "tests/ipin_recordings.hpp"
 
 namespace {
 
 TEST(IpinSteps, NoStepIsMissedBetweenLandmarks) {
-  const auto data = traverse::testing::shared_data_dir();
-  if (!data || !std::filesystem::is_directory(*data / "ipin2023-t3"))
+  const auto paths = traverse::testing::ipin_recording_paths();
+  if (paths.empty())
     GTEST_SKIP() << "no ipin2023-t3 recordings under ../shared/data or $TRAVERSE_DATA";
   int files = 0;
-  for (const auto& entry : std::filesystem::directory_iterator(*data / "ipin2023-t3")) {
-    const std::string name = entry.path().filename().string();
-    if (name.rfind("IPIN2023_T3_", 0) != 0 || entry.path().extension() != ".txt") continue;
+  for (const auto& path : paths) {
     // Trial 52 climbs stairs between its landmarks: its polyline is not the walked path.
-    if (name.find("Trial52") != std::string::npos) continue;
+    if (path.filename().string().find("Trial52") != std::string::npos) continue;
+    auto [name, s] = traverse::testing::read_ipin_recording(path);
     ++files;
-    std::ifstream in(entry.path(), std::ios::binary);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    auto parsed = traverse::api::parse_getsensordata(ss.str());
-    traverse::Session& s = parsed.session;
     const auto landmarks = s.control_points;
     ASSERT_GE(landmarks.size(), 3u) << name;
     s.control_points.resize(1);
