@@ -89,6 +89,8 @@ void summary_properties(JsonWriter& w, const TrajectoryInfo& in) {
     w.field("field_ut", s.iron->field_ut);
     w.field("residual_ut", s.iron->residual_ut);
   }
+  // The fitted field's strength is far from the Earth's: the heading models a shared compass error.
+  w.field("bent_field", s.shared_compass_error);
   if (s.horizontal) {
     w.field("x_scale", s.horizontal->x_scale);
     w.field("y_scale", s.horizontal->y_scale);

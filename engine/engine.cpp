@@ -59,6 +59,12 @@ constexpr std::size_t kHistoryMax = 8192;
 // calibration).
 constexpr double kCompassSigmaCalibratedDeg = 15.0;
 constexpr double kCompassSigmaUncalibratedDeg = 40.0;
+// The compass error shared by many steps (heading_filter.hpp), modelled once the fitted field's
+// strength is this far off the World Magnetic Model's. The IPIN 2023 museum's is 22–40 µT against
+// 49; σ tuned there (pooled 75th percentile, post 4.29 → 3.41 m, first and last known 3.62 →
+// 2.93 m, real time 4.81 → 4.79 m); 10–15° about alike. The simulator's field is the Earth's.
+constexpr double kAnomalousFieldShare = 0.15;
+constexpr double kSharedCompassErrorSigmaDeg = 10.0;
 // Attitude errors from gravity sensing while walking, for Eq. 4.
 constexpr double kAttitudeSigmaWithGyroDeg = 1.5;
 constexpr double kAttitudeSigmaAccelOnlyDeg = 3.0;
@@ -473,6 +479,7 @@ struct Engine::Impl {
         iron = fit;
         fitted_coverage = cov;
         failed_fits = 0;
+        judge_field(fit->field_ut);
       } else if (!iron && cov >= kRestartCoverage && ++failed_fits >= kRestartAfterFailures) {
         // Cells that cover this much and still fit no sphere, even with the worst quarter set
         // aside, disagree with each other: the start was stale (Android's own calibration
@@ -485,6 +492,15 @@ struct Engine::Impl {
     if (!iron && !horizontal) {
       if (auto hc = horizontal_collector.fit()) horizontal = hc;
     }
+  }
+
+  // A field whose strength is far from the Earth's is bent by the structure around it, and bent
+  // alike for many steps: from then on the compass's shared error is part of the heading model.
+  void judge_field(double field_ut) {
+    if (heading.settings.compass_error_sigma_deg > 0 || !config.field_strength_ut) return;
+    if (std::abs(field_ut / *config.field_strength_ut - 1) <= kAnomalousFieldShare) return;
+    heading.add_compass_error(kSharedCompassErrorSigmaDeg * kDeg);
+    sum.shared_compass_error = true;
   }
 
   void remember(const HistoryEntry& e) {
@@ -669,6 +685,7 @@ struct Engine::Impl {
     const bool displaced = displaces(moved);
     azimuth += motion_offset;
     const double ground_m = displaced ? len.length_m * alt.horizontal_factor : 0.0;
+    last_ground_m = ground_m;
     traverse.add({ground_m, displaced ? len.sigma_m : 0.0, azimuth, displaced ? sigma : 0.0});
     adaptation.on_step({ev.t, ev.frequency_hz, ground_m, raw_azimuth + motion_offset});
 
@@ -698,15 +715,12 @@ struct Engine::Impl {
       rec.valid = true;
       rec.psi_g = psi_g;
       rec.offset = misalignment_rad + gnss_offset + motion_offset;
-      rec.o = heading.o;
-      rec.b = heading.b;
-      rec.p[0] = heading.p_oo;
-      rec.p[1] = heading.p_ob;
-      rec.p[2] = heading.p_bb;
+      save_state(rec.o, rec.b, rec.c, rec.p);
       if (!rec_predicted) {  // the filter started at this step: nothing was predicted
         rec.o_pred = rec.o;
         rec.b_pred = rec.b;
-        for (int i = 0; i < 3; ++i) rec.p_pred[i] = rec.p[i];
+        rec.c_pred = rec.c;
+        for (int i = 0; i < 6; ++i) rec.p_pred[i] = rec.p[i];
       }
     }
     rec_predicted = false;
@@ -728,25 +742,37 @@ struct Engine::Impl {
     if (!straight_walk.update(psi_g, gs.straight_steps, gs.straight_deg * kDeg)) return false;
     const auto g = grid.snap(psi_g + heading.o + misalignment_rad);
     if (!g) return false;
-    heading.update(wrap_pi(*g - psi_g - misalignment_rad), gs.sigma_deg * kDeg);
+    heading.update_offset(wrap_pi(*g - psi_g - misalignment_rad), gs.sigma_deg * kDeg);
     ++grid.aligned_steps;
     return true;
   }
 
   bool rec_predicted = false;
+  void save_state(double& o, double& b, double& c, double (&p)[6]) const {
+    o = heading.o;
+    b = heading.b;
+    c = heading.c;
+    p[0] = heading.p_oo;
+    p[1] = heading.p_ob;
+    p[2] = heading.p_bb;
+    p[3] = heading.p_oc;
+    p[4] = heading.p_bc;
+    p[5] = heading.p_cc;
+  }
+
   void record_prediction(HeadingRecord& rec, double dt) {
     if (!heading.initialised) return;
     rec.dt = dt;
-    rec.o_pred = heading.o;
-    rec.b_pred = heading.b;
-    rec.p_pred[0] = heading.p_oo;
-    rec.p_pred[1] = heading.p_ob;
-    rec.p_pred[2] = heading.p_bb;
+    rec.phi = heading.compass_error_decay(last_ground_m);
+    save_state(rec.o_pred, rec.b_pred, rec.c_pred, rec.p_pred);
     rec_predicted = true;
   }
 
+  // The compass error decorrelates with the ground covered since the previous step: the
+  // previous step's length stands for this one's, which is not known yet.
+  double last_ground_m = 0;
   void predict_heading(double dt) {
-    heading.predict(dt);
+    heading.predict(dt, last_ground_m);
     const double tilt = kTiltLeak * tilt_rotation_rad;
     const double scale = kScaleFactorSigma * vertical_rotation_rad;
     heading.add_offset_variance(tilt * tilt + scale * scale);

@@ -89,8 +89,9 @@ struct EngineSummary {
   std::string mag_calibration = "none";  // "ellipsoid", "sphere", "horizontal", "stored", "none"
   std::optional<IronCalibration> iron;
   std::optional<HorizontalCalibration> horizontal;
-  double mag_coverage = 0;           // solid-angle fraction seen by the 3-D collector
-  int mag_calibration_restarts = 0;  // the collector started again: its cells disagreed
+  double mag_coverage = 0;            // solid-angle fraction seen by the 3-D collector
+  int mag_calibration_restarts = 0;   // the collector started again: its cells disagreed
+  bool shared_compass_error = false;  // the field was bent: the heading models the shared error
   double wmm_field_ut = kNaN, wmm_dip_deg = kNaN;  // the Earth's field there, for comparison
   double declination_deg = 0;
   std::string declination_source = "none";   // "stored", "wmm", "none"

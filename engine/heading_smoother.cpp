@@ -1,5 +1,6 @@
 #include "engine/heading_smoother.hpp"
 
+#include <Eigen/Dense>
 #include <cmath>
 #include <numbers>
 
@@ -8,63 +9,64 @@
 
 namespace traverse {
 
+namespace {
+using Mat3 = Eigen::Matrix3d;
+using Vec3d = Eigen::Vector3d;
+
+Mat3 unpack(const double (&p)[6]) {
+  Mat3 m;
+  m << p[0], p[1], p[3], p[1], p[2], p[4], p[3], p[4], p[5];
+  return m;
+}
+}  // namespace
+
 void smooth_headings(std::vector<Step>& steps, const std::vector<HeadingRecord>& r) {
   const std::size_t n = std::min(steps.size(), r.size());
   if (n == 0) return;
   constexpr double kDeg = std::numbers::pi / 180.0;
   // Backward pass: x_s(k) = x(k) + C (x_s(k+1) − x_pred(k+1)), C = P(k) Fᵀ P_pred(k+1)⁻¹,
-  // with F = [[1, −dt], [0, 1]] the filter's transition between the two steps.
-  std::vector<double> o_s(n), b_s(n), p_s(n);
-  double so = r[n - 1].o, sb = r[n - 1].b;
-  double s_oo = r[n - 1].p[0], s_ob = r[n - 1].p[1], s_bb = r[n - 1].p[2];
-  o_s[n - 1] = so;
-  b_s[n - 1] = sb;
-  p_s[n - 1] = s_oo;
+  // with F = [[1, −dt, 0], [0, 1, 0], [0, 0, φ]] the filter's transition between the two steps.
+  std::vector<double> o_s(n), p_s(n);
+  Vec3d xs(r[n - 1].o, r[n - 1].b, r[n - 1].c);
+  Mat3 ps = unpack(r[n - 1].p);
+  o_s[n - 1] = xs(0);
+  p_s[n - 1] = ps(0, 0);
   for (std::size_t k = n - 1; k-- > 0;) {
     const HeadingRecord& a = r[k];
     const HeadingRecord& nx = r[k + 1];
+    const Vec3d x(a.o, a.b, a.c);
+    const Mat3 p = unpack(a.p);
     // Where the chain is broken (no filter, or a singular prediction) the smoothed state starts
     // again from the filtered one.
-    auto restart = [&] {
-      so = a.o;
-      sb = a.b;
-      s_oo = a.p[0];
-      s_ob = a.p[1];
-      s_bb = a.p[2];
-    };
-    if (!a.valid || !nx.valid) {
-      restart();
-    } else {
-      const double dt = nx.dt;
-      // P Fᵀ
-      const double pf00 = a.p[0] - dt * a.p[1], pf01 = a.p[1];
-      const double pf10 = a.p[1] - dt * a.p[2], pf11 = a.p[2];
-      // P_pred⁻¹
-      const double q00 = nx.p_pred[0], q01 = nx.p_pred[1], q11 = nx.p_pred[2];
-      const double det = q00 * q11 - q01 * q01;
-      if (!(det > 0)) {
-        restart();
+    bool restart = !a.valid || !nx.valid;
+    if (!restart) {
+      Mat3 f = Mat3::Identity();
+      f(0, 1) = -nx.dt;
+      f(2, 2) = nx.phi;
+      const Mat3 q = unpack(nx.p_pred);
+      // Without a compass error state (σ_c = 0) its row and column are zero: invert the rest.
+      const int m = q(2, 2) > 0 ? 3 : 2;
+      const Eigen::MatrixXd qm = q.topLeftCorner(m, m);
+      const Eigen::LDLT<Eigen::MatrixXd> ldlt(qm);
+      if (ldlt.info() != Eigen::Success || !ldlt.isPositive() || !(qm.determinant() > 0)) {
+        restart = true;
       } else {
-        const double i00 = q11 / det, i01 = -q01 / det, i11 = q00 / det;
-        const double c00 = pf00 * i00 + pf01 * i01, c01 = pf00 * i01 + pf01 * i11;
-        const double c10 = pf10 * i00 + pf11 * i01, c11 = pf10 * i01 + pf11 * i11;
-        const double dox = wrap_pi(so - nx.o_pred), dbx = sb - nx.b_pred;
-        const double no = wrap_pi(a.o + c00 * dox + c01 * dbx);
-        const double nb = a.b + c10 * dox + c11 * dbx;
-        // P_s = P + C (P_s(k+1) − P_pred(k+1)) Cᵀ
-        const double d00 = s_oo - q00, d01 = s_ob - q01, d11 = s_bb - q11;
-        const double e00 = c00 * d00 + c01 * d01, e01 = c00 * d01 + c01 * d11;
-        const double e10 = c10 * d00 + c11 * d01, e11 = c10 * d01 + c11 * d11;
-        s_oo = a.p[0] + e00 * c00 + e01 * c01;
-        s_ob = a.p[1] + e00 * c10 + e01 * c11;
-        s_bb = a.p[2] + e10 * c10 + e11 * c11;
-        so = no;
-        sb = nb;
+        const Eigen::MatrixXd pf = (p * f.transpose()).leftCols(m);
+        const Eigen::MatrixXd gain = ldlt.solve(pf.transpose()).transpose();  // 3 × m
+        Vec3d d(wrap_pi(xs(0) - nx.o_pred), xs(1) - nx.b_pred, xs(2) - nx.c_pred);
+        Vec3d nxs = x + gain * d.head(m);
+        nxs(0) = wrap_pi(nxs(0));
+        const Eigen::MatrixXd dp = (ps - q).topLeftCorner(m, m);
+        ps = p + gain * dp * gain.transpose();
+        xs = nxs;
       }
     }
-    o_s[k] = so;
-    b_s[k] = sb;
-    p_s[k] = s_oo;
+    if (restart) {
+      xs = x;
+      ps = p;
+    }
+    o_s[k] = xs(0);
+    p_s[k] = ps(0, 0);
   }
   Traverse tr;
   for (std::size_t k = 0; k < n; ++k) {

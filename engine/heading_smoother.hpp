@@ -17,8 +17,11 @@ struct HeadingRecord {
   double psi_g = 0;    // mean gyro azimuth over the step, rad
   double offset = 0;   // added to the filter's azimuth: the misalignment, rad
   double dt = 0;       // time since the previous record, s
-  double o_pred = 0, b_pred = 0, p_pred[3] = {0, 0, 0};  // before the compass update (oo, ob, bb)
-  double o = 0, b = 0, p[3] = {0, 0, 0};                 // after it
+  double phi = 1;      // the compass error's decay since the previous record
+  // The filter's state (o, b, c) and covariance (oo, ob, bb, oc, bc, cc) before the compass
+  // update and after it.
+  double o_pred = 0, b_pred = 0, c_pred = 0, p_pred[6] = {0, 0, 0, 0, 0, 0};
+  double o = 0, b = 0, c = 0, p[6] = {0, 0, 0, 0, 0, 0};
 };
 
 // Smooths the azimuths of `steps` (aligned with `records`) and recomputes their positions and

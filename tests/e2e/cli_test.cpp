@@ -163,6 +163,7 @@ TEST(Cli, LoopIsReconstructedAsOnePointPerStepAndOneLine) {
   // What was calibrated is reported.
   EXPECT_EQ(props["calibration"]["gyro_bias"]["source"], "still period");
   EXPECT_NE(props["calibration"]["magnetometer"]["method"], "none");
+  EXPECT_EQ(props["calibration"]["magnetometer"]["bent_field"], false);  // the Earth's field
   EXPECT_EQ(props["calibration"]["declination"]["source"], "wmm");
   EXPECT_EQ(props["start"]["kind"], "control_point");
 }
@@ -291,6 +292,8 @@ TEST(Cli, RealGetSensorDataLogIsReconstructed) {
   const json& l = line(g);
   EXPECT_EQ(l["properties"]["start"]["kind"], "control_point");
   EXPECT_GT(l["properties"]["steps"].get<int>(), 100);
+  // The museum's field is 40 µT against the Earth's 49: the heading models its shared error.
+  EXPECT_EQ(l["properties"]["calibration"]["magnetometer"]["bent_field"], true);
   EXPECT_NE(r.err.find("AHRS"), std::string::npos);  // what was skipped is said
 }
 

@@ -40,6 +40,7 @@ TEST(HeadingSources, GyroscopeBridgesATwoMinuteCompassOutage) {
   traverse::geo::resolve_earth_field(s, config);
   const auto intact = traverse::reconstruct(s, config, traverse::Mode::realtime);
   const double baseline = mean_azimuth_error(intact, sim.truth, 300, 420);
+  EXPECT_FALSE(intact.summary.shared_compass_error);  // the simulated field is the Earth's
   drop_between(s.magnetometer, 300, 420);  // the compass is out for two minutes while walking
   for (const auto mode : {traverse::Mode::realtime, traverse::Mode::post}) {
     const auto r = traverse::reconstruct(s, config, mode);
@@ -157,6 +158,8 @@ TEST(HeadingSources, EveryIpinRecordingIsCalibratedOnceItsSensorSettles) {
       EXPECT_LT(std::hypot(m.iron->offset[0], m.iron->offset[1], m.iron->offset[2]), 8.0) << name;
     }
     restarts += m.mag_calibration_restarts > 0;
+    // The museum's field is 22–40 µT against the Earth's 49: bent, so the shared error is modelled.
+    EXPECT_TRUE(m.shared_compass_error) << name << ": field " << (m.iron ? m.iron->field_ut : 0);
   }
   ASSERT_GT(files, 0);
   EXPECT_GE(restarts, 1);
