@@ -497,7 +497,7 @@ struct Engine::Impl {
   // A field whose strength is far from the Earth's is bent by the structure around it, and bent
   // alike for many steps: from then on the compass's shared error is part of the heading model.
   void judge_field(double field_ut) {
-    if (heading.settings.compass_error_sigma_deg > 0 || !config.field_strength_ut) return;
+    if (sum.shared_compass_error || !config.field_strength_ut) return;
     if (std::abs(field_ut / *config.field_strength_ut - 1) <= kAnomalousFieldShare) return;
     heading.add_compass_error(kSharedCompassErrorSigmaDeg * kDeg);
     sum.shared_compass_error = true;
@@ -715,7 +715,7 @@ struct Engine::Impl {
       rec.valid = true;
       rec.psi_g = psi_g;
       rec.offset = misalignment_rad + gnss_offset + motion_offset;
-      save_state(rec.o, rec.b, rec.c, rec.p);
+      heading.save(rec.o, rec.b, rec.c, rec.p);
       if (!rec_predicted) {  // the filter started at this step: nothing was predicted
         rec.o_pred = rec.o;
         rec.b_pred = rec.b;
@@ -748,23 +748,11 @@ struct Engine::Impl {
   }
 
   bool rec_predicted = false;
-  void save_state(double& o, double& b, double& c, double (&p)[6]) const {
-    o = heading.o;
-    b = heading.b;
-    c = heading.c;
-    p[0] = heading.p_oo;
-    p[1] = heading.p_ob;
-    p[2] = heading.p_bb;
-    p[3] = heading.p_oc;
-    p[4] = heading.p_bc;
-    p[5] = heading.p_cc;
-  }
-
   void record_prediction(HeadingRecord& rec, double dt) {
     if (!heading.initialised) return;
     rec.dt = dt;
     rec.phi = heading.compass_error_decay(last_ground_m);
-    save_state(rec.o_pred, rec.b_pred, rec.c_pred, rec.p_pred);
+    heading.save(rec.o_pred, rec.b_pred, rec.c_pred, rec.p_pred);
     rec_predicted = true;
   }
 

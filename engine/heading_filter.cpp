@@ -120,6 +120,18 @@ void HeadingFilter::update_offset(double z, double sz) {
   scalar_update(*this, Vec3d(1, 0, 0), wrap_pi(z - o), sz * sz);
 }
 
+void HeadingFilter::save(double& o_out, double& b_out, double& c_out, double (&p)[6]) const {
+  o_out = o;
+  b_out = b;
+  c_out = c;
+  p[0] = p_oo;
+  p[1] = p_ob;
+  p[2] = p_bb;
+  p[3] = p_oc;
+  p[4] = p_bc;
+  p[5] = p_cc;
+}
+
 double HeadingFilter::sigma_offset() const {
   return std::sqrt(std::max(p_oo, 0.0));
 }

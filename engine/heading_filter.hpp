@@ -53,6 +53,8 @@ struct HeadingFilter {
   // A measurement of the offset itself, free of the compass's error (the building's grid).
   void update_offset(double z_rad, double sigma_z_rad);
   double sigma_offset() const;
+  // The state and covariance as the smoother's records keep them: p = (oo, ob, bb, oc, bc, cc).
+  void save(double& o_out, double& b_out, double& c_out, double (&p)[6]) const;
 };
 
 double wrap_pi(double a);   // (−π, π]

@@ -19,14 +19,6 @@ struct Walk {
   std::vector<HeadingRecord> records;
 };
 
-void save(const HeadingFilter& f, double& o, double& b, double& c, double (&p)[6]) {
-  o = f.o;
-  b = f.b;
-  c = f.c;
-  const double v[6] = {f.p_oo, f.p_ob, f.p_bb, f.p_oc, f.p_bc, f.p_cc};
-  for (int i = 0; i < 6; ++i) p[i] = v[i];
-}
-
 // A straight walk north (ψ_g = 0, true offset 0) of 200 steps; the compass residual carries a
 // deterministic ±20° zigzag, so the real-time offset wanders and the smoothed one need not.
 Walk walk(double sigma_c_deg) {
@@ -39,15 +31,15 @@ Walk walk(double sigma_c_deg) {
     r.valid = true;
     if (k == 0) {
       f.initialise(z, 15 * kDeg, true);
-      save(f, r.o_pred, r.b_pred, r.c_pred, r.p_pred);
+      f.save(r.o_pred, r.b_pred, r.c_pred, r.p_pred);
     } else {
       r.dt = 0.5;
       r.phi = f.compass_error_decay(0.7);
       f.predict(0.5, 0.7);
-      save(f, r.o_pred, r.b_pred, r.c_pred, r.p_pred);
+      f.save(r.o_pred, r.b_pred, r.c_pred, r.p_pred);
       f.update(z, 15 * kDeg);
     }
-    save(f, r.o, r.b, r.c, r.p);
+    f.save(r.o, r.b, r.c, r.p);
     Step s;
     s.index = k;
     s.t = 0.5 * k;
