@@ -135,4 +135,31 @@ void RawStore::remove(const std::string& sha256) const {
   if (std::filesystem::remove(path_of(sha256), ec)) fsync_directory(path_of(sha256).parent_path());
 }
 
+std::vector<std::string> RawStore::list() const {
+  std::vector<std::string> out;
+  std::error_code ec;
+  for (const auto& sub : std::filesystem::directory_iterator(dir_, ec)) {
+    if (!sub.is_directory()) continue;
+    for (const auto& f : std::filesystem::directory_iterator(sub.path(), ec)) {
+      const std::string name = f.path().filename().string();
+      if (f.is_regular_file() && is_sha256(name) &&
+          name.compare(0, 2, sub.path().filename().string()) == 0)
+        out.push_back(name);
+    }
+  }
+  if (ec) throw StoreError("raw store: cannot list " + dir_.string() + ": " + ec.message());
+  return out;
+}
+
+int RawStore::remove_temporaries() const {
+  int n = 0;
+  std::error_code ec;
+  for (const auto& f : std::filesystem::directory_iterator(dir_, ec))
+    if (f.path().filename().string().rfind(".upload.tmp-", 0) == 0 &&
+        std::filesystem::remove(f.path(), ec))
+      ++n;
+  if (n > 0) fsync_directory(dir_);
+  return n;
+}
+
 }  // namespace traverse::db

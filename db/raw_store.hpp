@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "db/store.hpp"
 
@@ -19,7 +20,9 @@ class RawStore {
   RawRef put(std::string_view bytes) const;
   std::string read(const std::string& sha256) const;  // StoreError when missing
   bool contains(const std::string& sha256) const;
-  void remove(const std::string& sha256) const;                    // no error when already gone
+  void remove(const std::string& sha256) const;  // no error when already gone
+  std::vector<std::string> list() const;         // the SHA-256 of every file kept
+  int remove_temporaries() const;  // writes a crash cut short; only while none is running
   std::filesystem::path path_of(const std::string& sha256) const;  // StoreError if not a SHA-256
 
   static bool is_sha256(std::string_view s);  // 64 lower-case hex characters

@@ -77,6 +77,18 @@ void SqliteStore::drop_raw_if_unreferenced(const std::string& sha256) {
   if (!raw_referenced(writer_, sha256)) raw_.remove(sha256);
 }
 
+int SqliteStore::drop_unreferenced_raw() {
+  std::lock_guard lock(write_mutex_);
+  raw_.remove_temporaries();
+  int n = 0;
+  for (const auto& sha : raw_.list()) {
+    if (raw_referenced(writer_, sha)) continue;
+    raw_.remove(sha);
+    ++n;
+  }
+  return n;
+}
+
 CreateResult SqliteStore::create_session(const NewSession& s) {
   if (s.status != SessionStatus::queued && s.status != SessionStatus::live)
     throw StoreError("a new session is queued or live, not " + std::string(to_string(s.status)));

@@ -33,6 +33,7 @@ class SqliteStore final : public Store {
   RawRef put_raw(std::string_view bytes) override;
   std::string read_raw(const std::string& sha256) const override;
   void drop_raw_if_unreferenced(const std::string& sha256) override;
+  int drop_unreferenced_raw() override;
 
   CreateResult create_session(const NewSession& s) override;
   std::optional<SessionRecord> session(const std::string& id) const override;

@@ -174,6 +174,10 @@ class Store {
   virtual std::string read_raw(const std::string& sha256) const = 0;  // throws if missing
   // Removes a raw file no session or push message refers to (an upload refused after put_raw).
   virtual void drop_raw_if_unreferenced(const std::string& sha256) = 0;
+  // At start-up, before any upload: the raw files no session or push message refers to are
+  // uploads a crash cut off between put_raw and their session (never acknowledged), and
+  // half-written temporaries. Removes them; returns how many raw files went.
+  virtual int drop_unreferenced_raw() = 0;
 
   // Sessions. create_session inserts the session and (unless live) its queued job in one
   // transaction. The same raw bytes, or the same client_id with the same bytes, give `existing`;

@@ -78,6 +78,9 @@ void App::start() {
   if (const int n = im.store->recover_jobs(); n > 0)
     im.log("recovered " + std::to_string(n) + " interrupted job" + (n > 1 ? "s" : "") +
            " (queued again)");
+  if (const int n = im.store->drop_unreferenced_raw(); n > 0)
+    im.log("removed " + std::to_string(n) + " raw upload" + (n > 1 ? "s" : "") +
+           " a crash cut off before it was acknowledged");
   im.push = std::make_unique<LivePush>(*im.store, im.log);
   const int workers = im.options.workers > 0 ? im.options.workers : static_cast<int>(cores);
   im.workers = std::make_unique<WorkerPool>(

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include "db_fixture.hpp"
 
 namespace traverse::db::testing {
@@ -55,6 +57,20 @@ TEST_F(RawStoreTest, DropRawOnlyWhenUnreferenced) {
   store_->drop_raw_if_unreferenced(loose.sha256);
   EXPECT_EQ(store_->read_raw(kept.sha256), "referenced");
   EXPECT_THROW(store_->read_raw(loose.sha256), StoreError);
+}
+
+TEST_F(RawStoreTest, AtStartUpUploadsWithoutASessionAndTemporariesGo) {
+  // A crash between put_raw and create_session leaves a complete raw file nobody refers to, and
+  // one during put_raw a temporary: neither was acknowledged.
+  const auto kept = upload("referenced").session.raw;
+  const auto cut = store_->put_raw("cut off before its session");
+  const auto temp = dir_ / "raw" / ".upload.tmp-0123456789ab";
+  std::ofstream(temp) << "half";
+  EXPECT_EQ(store_->drop_unreferenced_raw(), 1);
+  EXPECT_EQ(store_->read_raw(kept.sha256), "referenced");
+  EXPECT_THROW(store_->read_raw(cut.sha256), StoreError);
+  EXPECT_FALSE(std::filesystem::exists(temp));
+  EXPECT_EQ(store_->drop_unreferenced_raw(), 0);
 }
 
 }  // namespace
