@@ -15,6 +15,9 @@
 namespace traverse::db {
 namespace {
 
+// An upload being written: renamed to its SHA-256 once complete.
+constexpr std::string_view kTemporaryPrefix = ".upload.tmp-";
+
 [[noreturn]] void fail_errno(const std::string& what, const std::filesystem::path& p) {
   throw StoreError("raw store: " + what + " " + p.string() + ": " + std::strerror(errno));
 }
@@ -79,7 +82,7 @@ std::filesystem::path RawStore::path_of(const std::string& sha256) const {
 
 RawRef RawStore::put(std::string_view bytes) const {
   auto digest = std::async(std::launch::async, [bytes] { return sha256_hex(bytes); });
-  const auto temp = dir_ / (".upload.tmp-" + random_hex(12));
+  const auto temp = dir_ / (std::string(kTemporaryPrefix) + random_hex(12));
   std::error_code ec;
   try {
     write_all_synced(temp, bytes);
@@ -155,7 +158,7 @@ int RawStore::remove_temporaries() const {
   int n = 0;
   std::error_code ec;
   for (const auto& f : std::filesystem::directory_iterator(dir_, ec))
-    if (f.path().filename().string().rfind(".upload.tmp-", 0) == 0 &&
+    if (f.path().filename().string().starts_with(kTemporaryPrefix) &&
         std::filesystem::remove(f.path(), ec))
       ++n;
   if (n > 0) fsync_directory(dir_);
