@@ -716,12 +716,8 @@ struct Engine::Impl {
       rec.psi_g = psi_g;
       rec.offset = misalignment_rad + gnss_offset + motion_offset;
       heading.save(rec.o, rec.b, rec.c, rec.p);
-      if (!rec_predicted) {  // the filter started at this step: nothing was predicted
-        rec.o_pred = rec.o;
-        rec.b_pred = rec.b;
-        rec.c_pred = rec.c;
-        for (int i = 0; i < 6; ++i) rec.p_pred[i] = rec.p[i];
-      }
+      if (!rec_predicted)  // the filter started at this step: nothing was predicted
+        heading.save(rec.o_pred, rec.b_pred, rec.c_pred, rec.p_pred);
     }
     rec_predicted = false;
     records.push_back(rec);
