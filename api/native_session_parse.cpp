@@ -495,8 +495,9 @@ class Reader {
   }
 
   void read_calibration(od::value& v) {
-    static constexpr std::string_view kKnown[] = {
-        "mag_offset_ut", "mag_soft_iron", "gyro_bias_rad_s", "declination_deg", "misalignment_deg"};
+    static constexpr std::string_view kKnown[] = {"mag_offset_ut",   "mag_soft_iron",
+                                                  "gyro_bias_rad_s", "gyro_bias_removed",
+                                                  "declination_deg", "misalignment_deg"};
     od::object obj = object_of(v, "calibration");
     StoredCalibration& c = out_.session.calibration;
     members(obj, "calibration", [&](std::string_view key, const char* key_at, od::value& m) {
@@ -507,6 +508,12 @@ class Reader {
         c.mag_soft_iron = soft_iron(m, path);
       } else if (key == "gyro_bias_rad_s") {
         c.gyro_bias_rad_s = fixed_numbers<3>(m, path);
+      } else if (key == "gyro_bias_removed") {
+        // The stream is already bias-compensated (as a phone's OS delivers it): what the heading
+        // filter has to find is a residual, not a raw MEMS bias.
+        bool removed = false;
+        if (auto e = m.get_bool().get(removed)) fail_value(m, path, "true or false", e);
+        out_.session.gyroscope_bias_removed = removed;
       } else if (key == "declination_deg") {
         c.declination_deg = number_of(m, path, -180, 180, "an angle in degrees");
       } else if (key == "misalignment_deg") {

@@ -237,8 +237,8 @@ std::string write_native_session(const Session& s) {
   }
 
   const StoredCalibration& c = s.calibration;
-  if (c.mag_offset_ut || c.mag_soft_iron || c.gyro_bias_rad_s || c.declination_deg ||
-      c.misalignment_deg) {
+  if (c.mag_offset_ut || c.mag_soft_iron || c.gyro_bias_rad_s || s.gyroscope_bias_removed ||
+      c.declination_deg || c.misalignment_deg) {
     w.raw(",\n");
     w.member("calibration");
     w.raw("{");
@@ -272,6 +272,10 @@ std::string write_native_session(const Session& s) {
     if (c.gyro_bias_rad_s) {
       next("gyro_bias_rad_s");
       numbers(c.gyro_bias_rad_s->data(), 3, "calibration.gyro_bias_rad_s");
+    }
+    if (s.gyroscope_bias_removed) {  // a GetSensorData or Sensor Logger session keeps it
+      next("gyro_bias_removed");
+      w.raw("true");
     }
     if (c.declination_deg) {
       next("declination_deg");

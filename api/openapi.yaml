@@ -1379,6 +1379,10 @@ components:
               maxItems: 3
               items:
                 type: number
+            gyro_bias_removed:
+              type: boolean
+              default: false
+              description: The gyroscope stream is already bias-compensated (a phone OS's calibrated stream, such as Android's TYPE_GYROSCOPE); the heading filter then assumes a residual vertical bias of 0.2 deg/s instead of a raw one of 1.5 deg/s. Sessions read from GetSensorData and Sensor Logger files carry it.
             declination_deg:
               type: number
               minimum: -180

@@ -337,6 +337,41 @@ TEST(Cli, GridAzimuthIsTakenAndReported) {
   EXPECT_NE(bad.err.find("--grid-azimuth"), std::string::npos) << bad.err;
 }
 
+TEST(Cli, ANativeSessionCanDeclareItsGyroscopeCompensated) {
+  const fs::path s = scratch() / "compensated.session.json";
+  ASSERT_EQ(run("simulate straight -o " + s.string()).status, 0);
+  // Without its 15 s of standing the walk gives no still period to take the bias from: what
+  // the heading filter assumes of it is then what the session declares.
+  json session = json::parse(slurp(s));
+  for (const char* stream : {"accelerometer", "gyroscope", "magnetometer"}) {
+    json& st = session["streams"][stream];
+    std::size_t first = 0;
+    while (first < st["t"].size() && st["t"][first].get<double>() < 14.5) ++first;
+    for (const char* c : {"t", "x", "y", "z"})
+      st[c].erase(st[c].begin(), st[c].begin() + static_cast<std::ptrdiff_t>(first));
+  }
+  const fs::path raw = scratch() / "raw-bias.session.json";
+  std::ofstream(raw) << session.dump();
+  session["calibration"]["gyro_bias_removed"] = true;
+  const fs::path removed = scratch() / "removed-bias.session.json";
+  std::ofstream(removed) << session.dump();
+  const Outcome a = run("reconstruct " + raw.string() + " -q");
+  const Outcome b = run("reconstruct " + removed.string() + " -q");
+  ASSERT_EQ(a.status, 0) << a.err;
+  ASSERT_EQ(b.status, 0) << b.err;
+  EXPECT_EQ(line(json::parse(a.out))["properties"]["calibration"]["gyro_bias"]["source"], "none");
+  EXPECT_EQ(line(json::parse(b.out))["properties"]["calibration"]["gyro_bias"]["source"],
+            "removed by the OS");
+  session["calibration"]["gyro_bias_removed"] = "yes";
+  std::ofstream(removed) << session.dump();
+  const Outcome bad = run("reconstruct " + removed.string() + " -q");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("calibration.gyro_bias_removed: expected true or false, found a string "
+                         "\"yes\""),
+            std::string::npos)
+      << bad.err;
+}
+
 TEST(Cli, AltitudeFollowsTheGroundOfAHillyWalk) {
   // The city walk climbs 8 m and comes down again (a sin² profile, under 2 % steep: "level"
   // for the vertical mode, whose slopes start at 2.5 %): the barometric altitude follows it.

@@ -71,7 +71,8 @@ TEST(NativeSession, AllMembers) {
     {"t": 70, "lat": -33.5, "lon": -70.25}
   ],
   "calibration": {"mag_offset_ut": [1, 2, 3], "mag_soft_iron": [[1, 0, 0], [0, 2, 0], [0, 0, 3]],
-                  "gyro_bias_rad_s": [0.01, -0.02, 0.03], "declination_deg": 3.5,
+                  "gyro_bias_rad_s": [0.01, -0.02, 0.03], "gyro_bias_removed": true,
+                  "declination_deg": 3.5,
                   "misalignment_deg": -4}
 })";
   const Session s = parse_native_session(json).session;
@@ -118,6 +119,7 @@ TEST(NativeSession, AllMembers) {
   EXPECT_EQ((*c.gyro_bias_rad_s)[1], -0.02);
   EXPECT_EQ(c.declination_deg, 3.5);
   EXPECT_EQ(c.misalignment_deg, -4.0);
+  EXPECT_TRUE(s.gyroscope_bias_removed);
 }
 
 TEST(NativeSession, FlatSoftIron) {
@@ -272,7 +274,10 @@ TEST(NativeSession, ControlPoints) {
 TEST(NativeSession, Calibration) {
   EXPECT_EQ(error_of(document(R"("calibration":{"mag_offset":[1,2,3]})")),
             "line 3, calibration: unknown member \"mag_offset\" (known: mag_offset_ut, "
-            "mag_soft_iron, gyro_bias_rad_s, declination_deg, misalignment_deg)");
+            "mag_soft_iron, gyro_bias_rad_s, gyro_bias_removed, declination_deg, "
+            "misalignment_deg)");
+  EXPECT_EQ(error_of(document(R"("calibration":{"gyro_bias_removed":1})")),
+            "line 3, calibration.gyro_bias_removed: expected true or false, found the number 1");
   EXPECT_EQ(error_of(document(R"("calibration":{"mag_offset_ut":[1,2]})")),
             "line 3, calibration.mag_offset_ut: expected an array of 3 numbers, found 2");
   EXPECT_EQ(error_of(document(R"("calibration":{"gyro_bias_rad_s":[1,2,"z"]})")),
@@ -361,6 +366,7 @@ Session varied_session() {
   s.calibration.gyro_bias_rad_s = std::array<double, 3>{0.001, -0.002, 0.003};
   s.calibration.declination_deg = 3.17;
   s.calibration.misalignment_deg = -7.5;
+  s.gyroscope_bias_removed = true;
   return s;
 }
 
@@ -414,6 +420,7 @@ TEST(NativeSessionWriter, RoundTripIsBitIdentical) {
   EXPECT_EQ(r.calibration.gyro_bias_rad_s, s.calibration.gyro_bias_rad_s);
   EXPECT_EQ(r.calibration.declination_deg, s.calibration.declination_deg);
   EXPECT_EQ(r.calibration.misalignment_deg, s.calibration.misalignment_deg);
+  EXPECT_TRUE(r.gyroscope_bias_removed);
   // Writing what was read gives the same bytes.
   EXPECT_EQ(write_native_session(r), bytes);
 }
