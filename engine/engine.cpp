@@ -825,6 +825,7 @@ struct Engine::Impl {
     if (t_next_step <= anchor.t) return;
     anchor.resolved = true;
     traverse.store(anchor);
+    traverse.tie_to_anchor();
     if (std::isfinite(anchor.alt) && anchor.kind == Anchor::Kind::control_point)
       altitude.set_reference(anchor.t, anchor.alt);
   }
@@ -841,7 +842,8 @@ struct Engine::Impl {
       const LocalPlane plane(anchor.lat, anchor.lon);
       const double ze = anchor.e_m + plane.east(cp.lon), zn = anchor.n_m + plane.north(cp.lat);
       const double sigma = std::hypot(cp.sigma_m, anchor.sigma_m);
-      const double var = traverse.var_e + traverse.var_n + 2 * sigma * sigma + 1.0;
+      const double var =
+          traverse.relative_var_e() + traverse.relative_var_n() + 2 * sigma * sigma + 1.0;
       const double miss = std::hypot(ze - traverse.e, zn - traverse.n);
       if (miss > 10.0 * std::sqrt(var)) {
         late_issues.push_back(
@@ -925,9 +927,9 @@ struct Engine::Impl {
     if (!anchor.resolved) return d;
     d.e = traverse.e - anchor.e_m;
     d.n = traverse.n - anchor.n_m;
-    d.var_e = traverse.var_e + anchor.sigma_m * anchor.sigma_m;
-    d.var_n = traverse.var_n + anchor.sigma_m * anchor.sigma_m;
-    d.cov_en = traverse.cov_en;
+    d.var_e = traverse.relative_var_e() + anchor.sigma_m * anchor.sigma_m;
+    d.var_n = traverse.relative_var_n() + anchor.sigma_m * anchor.sigma_m;
+    d.cov_en = traverse.relative_cov_en();
     d.valid = true;
     return d;
   }

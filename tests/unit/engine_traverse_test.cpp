@@ -171,6 +171,27 @@ TEST(TraversePositionUpdate, CorrelatedMatchesTheInformationForm) {
   EXPECT_NEAR(t.n, pen * be + pn * bn, 1e-12);
 }
 
+TEST(TraversePositionUpdate, WhatCameBeforeTheAnchorIsNotCorrected) {
+  // Steps walked before the anchor left 100 m² behind it; since the anchor the traverse has
+  // grown by 4 and 1 m². A fix weighs against those alone: the hand-computed case above.
+  Traverse t;
+  t.var_e = 100;
+  t.var_n = 100;
+  t.cov_en = 30;
+  t.tie_to_anchor();
+  t.var_e += 4;
+  t.var_n += 1;
+  EXPECT_NEAR(t.relative_var_e(), 4.0, 1e-12);
+  EXPECT_NEAR(t.relative_cov_en(), 0.0, 1e-12);
+  const auto shift = t.update_position(10, 10, 1.0);
+  EXPECT_NEAR(shift.e_m, 8.0, 1e-12);
+  EXPECT_NEAR(shift.n_m, 5.0, 1e-12);
+  // The summit keeps the cumulative covariance (the anchor's is subtracted when it is placed).
+  EXPECT_NEAR(t.var_e, 100.8, 1e-12);
+  EXPECT_NEAR(t.var_n, 100.5, 1e-12);
+  EXPECT_NEAR(t.cov_en, 30.0, 1e-12);
+}
+
 TEST(TraversePositionUpdate, ACertainTraverseDoesNotMove) {
   Traverse t;  // no uncertainty yet: the fix has nothing to correct
   const auto shift = t.update_position(30, 30, 5);
