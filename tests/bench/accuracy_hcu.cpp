@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -115,6 +116,21 @@ int run_hcu_bench(const std::string& data_dir, bool realtime) {
       y = placed.steps[i].y;
     }
     errors.push_back(std::hypot(x - ref[k][1], y - ref[k][2]));
+  }
+  if (const char* dump = std::getenv("TRAVERSE_BENCH_DUMP")) {  // for plotting while tuning
+    std::ofstream o(std::string(dump) + "/hcu.csv");
+    o << "kind,t,e,n,azimuth,source,disturbed,length,compass,gyro,motion\n";
+    for (std::size_t i = 0; i < r.steps.size(); ++i) {
+      const auto& st = r.steps[i];
+      o << "step," << st.t << "," << placed.steps[i].x - placed.start.x << ","
+        << placed.steps[i].y - placed.start.y << "," << st.azimuth_deg << ","
+        << to_string(st.azimuth_source) << "," << st.disturbed << "," << st.length_m << ","
+        << st.compass_azimuth_deg << "," << st.gyro_azimuth_deg << "," << to_string(st.motion)
+        << "\n";
+    }
+    for (const auto& w : ref)
+      o << "landmark," << (w[0] - t0_ms) / 1000.0 << "," << w[1] - placed.start.x << ","
+        << w[2] - placed.start.y << ",0,,0,,,,\n";
   }
   double path = 0;
   for (std::size_t k = 1; k < ref.size(); ++k)
