@@ -16,3 +16,19 @@ int run_sim_bench();
 
 // The p-th percentile, linear between ranks (NaN for no values).
 double percentile(std::vector<double> values, double p);
+
+namespace traverse {
+struct Step;
+}
+// Metres east and north of the walk's start; a reference point (landmark, waypoint) at time t.
+struct EastNorth {
+  double e_m = 0, n_m = 0;
+};
+struct ReferencePoint {
+  double t = 0, e_m = 0, n_m = 0;
+};
+// With TRAVERSE_BENCH_DUMP=DIR set, writes DIR/NAME.csv: the steps (at `step_positions`) and the
+// reference points, for plotting while tuning.
+void dump_walk(const std::string& name, const std::vector<traverse::Step>& steps,
+               const std::vector<EastNorth>& step_positions,
+               const std::vector<ReferencePoint>& references);

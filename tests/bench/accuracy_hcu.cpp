@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -117,21 +116,12 @@ int run_hcu_bench(const std::string& data_dir, bool realtime) {
     }
     errors.push_back(std::hypot(x - ref[k][1], y - ref[k][2]));
   }
-  if (const char* dump = std::getenv("TRAVERSE_BENCH_DUMP")) {  // for plotting while tuning
-    std::ofstream o(std::string(dump) + "/hcu.csv");
-    o << "kind,t,e,n,azimuth,source,disturbed,length,compass,gyro,motion\n";
-    for (std::size_t i = 0; i < r.steps.size(); ++i) {
-      const auto& st = r.steps[i];
-      o << "step," << st.t << "," << placed.steps[i].x - placed.start.x << ","
-        << placed.steps[i].y - placed.start.y << "," << st.azimuth_deg << ","
-        << to_string(st.azimuth_source) << "," << st.disturbed << "," << st.length_m << ","
-        << st.compass_azimuth_deg << "," << st.gyro_azimuth_deg << "," << to_string(st.motion)
-        << "\n";
-    }
-    for (const auto& w : ref)
-      o << "landmark," << (w[0] - t0_ms) / 1000.0 << "," << w[1] - placed.start.x << ","
-        << w[2] - placed.start.y << ",0,,0,,,,\n";
-  }
+  std::vector<EastNorth> at;
+  for (const auto& p : placed.steps) at.push_back({p.x - placed.start.x, p.y - placed.start.y});
+  std::vector<ReferencePoint> refs;
+  for (const auto& w : ref)
+    refs.push_back({(w[0] - t0_ms) / 1000.0, w[1] - placed.start.x, w[2] - placed.start.y});
+  dump_walk("hcu", r.steps, at, refs);
   double path = 0;
   for (std::size_t k = 1; k < ref.size(); ++k)
     path += std::hypot(ref[k][1] - ref[k - 1][1], ref[k][2] - ref[k - 1][2]);

@@ -8,7 +8,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -113,19 +112,14 @@ int run_ipin_bench(const std::string& data_dir, const std::string& only, bool re
       errors.push_back(std::hypot(e - a.e_m - truth.e_m, n - a.n_m - truth.n_m) +
                        (floor_wrong ? 15.0 : 0.0));
     }
-    if (const char* dump = std::getenv("TRAVERSE_BENCH_DUMP")) {  // for plotting while tuning
-      std::ofstream o(std::string(dump) + "/" + path.stem().string() + ".csv");
-      o << "kind,t,e,n,azimuth,source,disturbed,length,compass,gyro,motion\n";
-      for (const auto& st : r.steps)
-        o << "step," << st.t << "," << st.e_m - a.e_m << "," << st.n_m - a.n_m << ","
-          << st.azimuth_deg << "," << to_string(st.azimuth_source) << "," << st.disturbed << ","
-          << st.length_m << "," << st.compass_azimuth_deg << "," << st.gyro_azimuth_deg << ","
-          << to_string(st.motion) << "\n";
-      for (const auto& l : landmarks) {
-        const auto tl = ltp.to_local(l.lat, l.lon, 0);
-        o << "landmark," << l.t << "," << tl.e_m << "," << tl.n_m << ",0,,0,,,,\n";
-      }
+    std::vector<EastNorth> at;
+    for (const auto& st : r.steps) at.push_back({st.e_m - a.e_m, st.n_m - a.n_m});
+    std::vector<ReferencePoint> refs;
+    for (const auto& l : landmarks) {
+      const auto tl = ltp.to_local(l.lat, l.lon, 0);
+      refs.push_back({l.t, tl.e_m, tl.n_m});
     }
+    dump_walk(path.stem().string(), r.steps, at, refs);
     pooled.insert(pooled.end(), errors.begin(), errors.end());
     file_p75.push_back(percentile(errors, 75));
     all_floors_wrong += floors_wrong;
