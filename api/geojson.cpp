@@ -128,6 +128,8 @@ void summary_properties(JsonWriter& w, const TrajectoryInfo& in) {
   w.field("heading_offset_updates", s.heading_offset_updates);
   w.field("heading_offset_deg", s.gnss_heading_offset_deg);
   w.field("heading_offset_sigma_deg", s.gnss_heading_offset_sigma_deg);
+  w.field("heading_drift_deg_s", s.gnss_heading_drift_deg_s);
+  w.field("heading_drift_sigma_deg_s", s.gnss_heading_drift_sigma_deg_s);
   if (in.fixes) {
     w.key("fixes");
     w.open('[');

@@ -1746,6 +1746,17 @@ components:
             heading_offset_sigma_deg:
               type: number
               nullable: true
+            heading_drift_deg_s:
+              type: number
+              description: >-
+                How the heading offset the GNSS baselines measure drifts, degrees per second
+                (from the first baseline on): near zero where a compass holds the azimuth; where
+                the azimuth rests on the gyroscope alone (no magnetometer), what the still
+                periods left of its bias. The step azimuths are corrected by the offset plus
+                this drift times the time since the first baseline, when that is significant.
+            heading_drift_sigma_deg_s:
+              type: number
+              nullable: true
             fixes:
               type: array
               description: In the trajectory document only (not in a session's summary).

@@ -687,6 +687,8 @@ struct Engine::Impl {
     } else if (have_gyro) {
       if (!heading.initialised) {
         heading.initialise(0, std::numbers::pi, gyro_bias.known);
+        // No compass: north is what the GNSS baselines say, whatever it is.
+        if (adaptation.counts().heading_updates == 0) adaptation.heading_unknown();
         gyro_alignment = heading.o;
       }
       predict_heading(dt);
@@ -704,15 +706,20 @@ struct Engine::Impl {
       step_model = adaptation.step_model();
       sum.step_model_adapted = true;
     }
-    // The offset is applied once it is significant (three times its σ: it is tested again at
-    // every update): a small, uncertain one would only add its own noise to an azimuth the
-    // compass and gyroscope already hold.
-    const double offset = adaptation.heading_offset_rad();
+    // The correction (the offset and its drift since the first baseline) is applied once it is
+    // significant (three times its σ: it is tested again at every step): a small, uncertain one
+    // would only add its own noise to an azimuth the compass and gyroscope already hold.
+    const double offset = adaptation.heading_correction_rad(ev.t);
     const double gnss_offset =
-        learnt.heading_updates > 0 && std::abs(offset) > 3 * adaptation.heading_offset_sigma_rad()
+        learnt.heading_updates > 0 &&
+                std::abs(offset) > 3 * adaptation.heading_correction_sigma_rad(ev.t)
             ? offset
             : 0.0;
     azimuth = raw_azimuth + gnss_offset;
+    // Without a compass the filter's σ is that of an azimuth aligned to nothing; once the
+    // baselines have given north, the azimuth is as good as they say.
+    if (!have_compass && gnss_offset != 0)
+      sigma = std::min(sigma, adaptation.heading_correction_sigma_rad(ev.t));
     const StepLength len = step_length(step_model, ev.frequency_hz);
     resolve_anchor_before(ev.t);
     pass_control_points_before(ev.t);
@@ -1002,6 +1009,8 @@ struct Engine::Impl {
       if (c.heading_updates > 0) {
         s.gnss_heading_offset_deg = adaptation.heading_offset_rad() / kDeg;
         s.gnss_heading_offset_sigma_deg = adaptation.heading_offset_sigma_rad() / kDeg;
+        s.gnss_heading_drift_deg_s = adaptation.heading_drift_rad_s() / kDeg;
+        s.gnss_heading_drift_sigma_deg_s = adaptation.heading_drift_sigma_rad_s() / kDeg;
       }
     }
     s.barometer = altitude.has_barometer();

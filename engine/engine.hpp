@@ -117,6 +117,8 @@ struct EngineSummary {
   int fixes = 0, fixes_accepted = 0, position_updates = 0;
   bool step_model_adapted = false;
   double gnss_heading_offset_deg = 0, gnss_heading_offset_sigma_deg = kNaN;
+  // How that offset drifts (the gyroscope's bias where no compass holds the azimuth), °/s.
+  double gnss_heading_drift_deg_s = 0, gnss_heading_drift_sigma_deg_s = kNaN;
   int heading_offset_updates = 0,
       step_model_updates = 0;  // after the start, in real time (post: all, in the adjustment)
   std::vector<ValidationIssue> issues;

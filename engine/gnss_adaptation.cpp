@@ -45,10 +45,20 @@ void GnssAdaptation::import_step_model(const StepModelEstimate& carried) {
   initialised_ = true;
 }
 
-void GnssAdaptation::initialise_heading_offset(double offset_rad, double sigma_rad) {
+void GnssAdaptation::heading_unknown() {
+  initialise_heading_offset(0.0, std::numbers::pi,
+                            settings.prior_sigma_drift_gyro_only_deg_s * kDeg);
+}
+
+void GnssAdaptation::initialise_heading_offset(double offset_rad, double sigma_rad,
+                                               double drift_sigma_rad_s) {
   heading_ = wrap_pi(offset_rad);
+  drift_ = 0;
   p_heading_ = sq(sigma_rad);
-  heading_t_ = kNaN;
+  p_heading_drift_ = 0;
+  p_drift_ = sq(std::isfinite(drift_sigma_rad_s) ? drift_sigma_rad_s
+                                                 : settings.prior_sigma_drift_deg_s * kDeg);
+  heading_t_ = t_ref_ = kNaN;
   heading_initialised_ = true;
 }
 
@@ -62,6 +72,21 @@ StepModelEstimate GnssAdaptation::export_step_model() const {
 
 double GnssAdaptation::heading_offset_sigma_rad() const {
   return heading_initialised_ ? std::sqrt(p_heading_) : settings.prior_sigma_heading_deg * kDeg;
+}
+
+double GnssAdaptation::heading_drift_sigma_rad_s() const {
+  return heading_initialised_ ? std::sqrt(p_drift_) : settings.prior_sigma_drift_deg_s * kDeg;
+}
+
+double GnssAdaptation::heading_correction_rad(double t) const {
+  const double h = std::isfinite(t_ref_) && std::isfinite(t) ? t - t_ref_ : 0.0;
+  return heading_ + drift_ * h;
+}
+
+double GnssAdaptation::heading_correction_sigma_rad(double t) const {
+  if (!heading_initialised_) return heading_offset_sigma_rad();
+  const double h = std::isfinite(t_ref_) && std::isfinite(t) ? t - t_ref_ : 0.0;
+  return std::sqrt(std::max(p_heading_ + 2 * h * p_heading_drift_ + h * h * p_drift_, 0.0));
 }
 
 void GnssAdaptation::on_step(const StepSample& s) {
@@ -81,6 +106,7 @@ void GnssAdaptation::on_step(const StepSample& s) {
   now_.sfc += s.frequency_hz * ca;
   now_.sfs += s.frequency_hz * sa;
   now_.var_d += sq(step_length(seed_, s.frequency_hz).sigma_m);
+  now_.d_t += s.length_m * s.t;
   if (knots_.size() == kKnots) {
     base_ = knots_.front().end;
     knots_.erase(knots_.begin());
@@ -130,7 +156,8 @@ GnssAdaptation::Cumulative GnssAdaptation::dr_at(double t) const {
             mix(p.ss, k.end.ss),
             mix(p.sfc, k.end.sfc),
             mix(p.sfs, k.end.sfs),
-            mix(p.var_d, k.end.var_d)};
+            mix(p.var_d, k.end.var_d),
+            mix(p.d_t, k.end.d_t)};
   }
   Cumulative at = now_;
   at.t = t;
@@ -214,16 +241,25 @@ bool GnssAdaptation::observe(const Endpoint& p, const Endpoint& q) {
   const double s_len = h_a * ph_a + h_b * ph_b + r_len;
   const double nu_len = g - (a_ * h_a + b_ * h_b);
 
-  // Heading offset: the GNSS chord's azimuth minus DR's, σ = across-chord error / baseline.
+  // Heading: the GNSS chord's azimuth minus DR's, σ = across-chord error / baseline, seen at the
+  // baseline's mean time (row (1, t̄ − t₀)).
   if (!heading_initialised_)
     initialise_heading_offset(0.0, settings.prior_sigma_heading_deg * kDeg);
-  if (std::isfinite(heading_t_))
-    p_heading_ += sq(settings.heading_walk_deg_sqrt_s * kDeg) * std::max(0.0, q.dr.t - heading_t_);
+  if (std::isfinite(heading_t_)) {
+    const double dt = std::max(0.0, q.dr.t - heading_t_);
+    p_heading_ += sq(settings.heading_walk_deg_sqrt_s * kDeg) * dt;
+    if (p_drift_ > 0) p_drift_ += sq(settings.drift_walk_deg_s_sqrt_s * kDeg) * dt;  // modelled
+  }
   heading_t_ = q.dr.t;
+  const double t_mean = path > 0 ? (q.dr.d_t - p.dr.d_t) / path : q.dr.t;
+  if (!std::isfinite(t_ref_)) t_ref_ = t_mean;
+  const double h_t = t_mean - t_ref_;
   const double z = wrap_pi(std::atan2(ge, gn) - beta);
   const double r_head = var_ends / (g * g) + sq(settings.heading_model_sigma_deg * kDeg);
-  const double s_head = p_heading_ + r_head;
-  const double nu_head = wrap_pi(z - heading_);
+  const double ph_o = p_heading_ + p_heading_drift_ * h_t;  // P Hᵀ
+  const double ph_w = p_heading_drift_ + p_drift_ * h_t;
+  const double s_head = ph_o + h_t * ph_w + r_head;
+  const double nu_head = wrap_pi(z - heading_ - drift_ * h_t);
 
   // One pair, one verdict: an end displaced by multipath shows in either component.
   const bool length_out = nu_len * nu_len > gate2 * s_len;
@@ -243,9 +279,12 @@ bool GnssAdaptation::observe(const Endpoint& p, const Endpoint& q) {
   distance_m_ += g;
   ++counts_.length_updates;
 
-  const double k = p_heading_ / s_head;
-  heading_ = wrap_pi(heading_ + k * nu_head);
-  p_heading_ *= 1 - k;
+  // P − K S Kᵀ with K = P Hᵀ / S.
+  heading_ = wrap_pi(heading_ + ph_o / s_head * nu_head);
+  drift_ += ph_w / s_head * nu_head;
+  p_heading_ -= ph_o * ph_o / s_head;
+  p_heading_drift_ -= ph_o * ph_w / s_head;
+  p_drift_ -= ph_w * ph_w / s_head;
   ++counts_.heading_updates;
   return true;
 }

@@ -6,12 +6,23 @@
 // Between two accepted fixes far enough apart (a baseline), along mostly straight walking:
 //  - step length d = a + b·f: the GNSS distance |G| is Σ (a + b f_i) cos(α_i − β) over the
 //    steps in between (β the DR chord's azimuth), linear in (a, b): a two-state Kalman filter;
-//  - heading offset: azimuth(G) − β, σ = endpoint error / baseline: a one-state Kalman filter.
+//  - heading: azimuth(G) − β, σ = endpoint error / baseline, observes the offset o and its
+//    drift ω together: a baseline walked at a mean time t̄ sees o + ω (t̄ − t₀), t₀ the first
+//    baseline's. Where a compass holds the azimuth, ω stays near zero; where the azimuth rests
+//    on the gyroscope alone (no magnetometer, or one the walk never trusts), what a still period
+//    left of its bias turns the walk steadily (a few hundredths of a degree per second: tens of
+//    degrees an hour), and ω is that drift. A two-state Kalman filter.
 // Both are independent of what the caller applied: the length observation uses only the step
-// frequencies, and the azimuths given here are those *before* this offset is added.
+// frequencies, and the azimuths given here are those *before* this correction is added.
 // Each endpoint is DR at the fix's time plus the mean (fix − DR) over the last few fixes, which
 // averages the fixes' noise while DR carries the walk between them.
-// The gyroscope scale factor is not estimated here.
+// The gyroscope scale factor is not estimated here: a scale error κ turns the walk by κ per
+// radian turned, which on a walk that keeps turning the same way (laps of a block: ψ a
+// staircase in time) differs from a drift only by ±45° κ about the line, under a degree for
+// κ = 2 %, against 6° of noise per baseline. An hour of baselines leaves κ's σ at ~2 %: the
+// compass, turn by turn, is what can tell it, and the heading filter carries it as
+// uncertainty.
+#include <numbers>
 #include <vector>
 
 #include "engine/gnss_screening.hpp"
@@ -57,6 +68,13 @@ struct GnssAdaptationSettings {
   double between_sessions_sigma_a_m = 0.02, between_sessions_sigma_b_m_per_hz = 0.01;
   double prior_sigma_heading_deg = 15.0;
   double heading_walk_deg_sqrt_s = 0.01;
+  // The drift: where a compass holds the azimuth it follows the compass, not the gyroscope's
+  // bias, so there is none (σ 0: the offset alone); without one, what a still period leaves of
+  // the bias about the vertical (0.01–0.1°/s on the simulated walks), and how it wanders with
+  // the device's temperature.
+  double prior_sigma_drift_deg_s = 0.0;
+  double prior_sigma_drift_gyro_only_deg_s = 0.1;
+  double drift_walk_deg_s_sqrt_s = 0.0001;
   double heading_model_sigma_deg = 1.0;  // DR's own azimuth error over a baseline
   double length_model_fraction = 0.01;   // DR's path-shape error, × path length
 };
@@ -68,7 +86,11 @@ struct GnssAdaptation {
   // earlier session (its covariance widened by the between-sessions σ).
   void initialise(const StepModel& seed);
   void import_step_model(const StepModelEstimate& carried);
-  void initialise_heading_offset(double offset_rad, double sigma_rad);
+  void initialise_heading_offset(double offset_rad, double sigma_rad,
+                                 double drift_sigma_rad_s = kNaN);
+  // The caller's azimuth has no absolute reference (no compass): the first baseline sets it,
+  // and the gyroscope's drift is the later ones' to find.
+  void heading_unknown();
 
   // Every step, in order, as soon as it is decided.
   void on_step(const StepSample& s);
@@ -78,8 +100,14 @@ struct GnssAdaptation {
   // The current estimates: use them for the following steps.
   StepModel step_model() const;
   StepModelEstimate export_step_model() const;
+  // o, at the first baseline's time, and ω (rad/s), with their σ.
   double heading_offset_rad() const { return heading_; }
   double heading_offset_sigma_rad() const;
+  double heading_drift_rad_s() const { return drift_; }
+  double heading_drift_sigma_rad_s() const;
+  // What to add to the azimuth of a step at time t, and its σ.
+  double heading_correction_rad(double t) const;
+  double heading_correction_sigma_rad(double t) const;
 
   struct Counts {
     int length_updates = 0, heading_updates = 0;
@@ -95,6 +123,7 @@ struct GnssAdaptation {
     double t = 0, e = 0, n = 0, path = 0;
     double sc = 0, ss = 0, sfc = 0, sfs = 0;  // Σ cos α, Σ sin α, Σ f cos α, Σ f sin α
     double var_d = 0;                         // Σ σ_d² of the single steps
+    double d_t = 0;                           // Σ d t: the baseline's mean time
   };
   struct Endpoint {
     Cumulative dr;
@@ -111,7 +140,9 @@ struct GnssAdaptation {
   double a_ = 0, b_ = 0, p_aa_ = 0, p_ab_ = 0, p_bb_ = 0;
   int observations_ = 0;
   double distance_m_ = 0;
-  double heading_ = 0, p_heading_ = 0, heading_t_ = kNaN;
+  // (o, ω) and their covariance; t₀.
+  double heading_ = 0, drift_ = 0, p_heading_ = 0, p_heading_drift_ = 0, p_drift_ = 0;
+  double heading_t_ = kNaN, t_ref_ = kNaN;
   bool initialised_ = false, heading_initialised_ = false;
 
   struct Knot {  // one step: when it began and the sums at its end

@@ -72,6 +72,37 @@ TEST(Gnss, AWrongDeclinationIsLearntAsAHeadingOffset) {
   EXPECT_LT(last, 3.0);
 }
 
+TEST(Gnss, WithoutACompassTheBaselinesGiveNorthAndTheGyroscopesDrift) {
+  // The "hour" walk (five rounds of a block, GNSS all along) with no magnetometer: the azimuth
+  // is the gyroscope's, aligned to nothing, and what the still periods left of its bias turns it
+  // steadily. The first baseline gives north; the later ones the drift. (Before the drift was
+  // modelled, and with the offset's 15° prior gating out north, the last 15 minutes were 166°
+  // off, from 10 baselines accepted of 98.)
+  const auto sim = traverse::sim::simulate("hour");
+  traverse::Session s = sim.session;
+  s.magnetometer = {};
+  s.calibration.mag_offset_ut.reset();
+  s.calibration.mag_soft_iron.reset();
+  auto config = traverse::config_for(s);
+  traverse::geo::resolve_earth_field(s, config);
+  const auto r = traverse::reconstruct(s, config, traverse::Mode::realtime);
+  const double t_end = r.steps.back().t;
+  const double early = mean_azimuth_error(r, sim.truth, 120, 420),
+               last = mean_azimuth_error(r, sim.truth, t_end - 900);
+  std::printf(
+      "heading offset %.1f ± %.1f deg, drift %.4f ± %.4f deg/s from %d baselines; mean azimuth "
+      "error %.1f deg from minute 2 to 7, %.1f over the last 15 minutes\n",
+      r.summary.gnss_heading_offset_deg, r.summary.gnss_heading_offset_sigma_deg,
+      r.summary.gnss_heading_drift_deg_s, r.summary.gnss_heading_drift_sigma_deg_s,
+      r.summary.heading_offset_updates, early, last);
+  EXPECT_GE(r.summary.heading_offset_updates, 20);
+  EXPECT_LT(r.summary.gnss_heading_drift_sigma_deg_s, 0.01);
+  EXPECT_GT(std::abs(r.summary.gnss_heading_drift_deg_s),
+            3 * r.summary.gnss_heading_drift_sigma_deg_s);  // the drift is real here
+  EXPECT_LT(early, 10.0);
+  EXPECT_LT(last, 4.0);
+}
+
 TEST(Gnss, StepModelIsAdaptedToTheWalker) {
   // Told a wrong height (1.40 m instead of the simulated walker's), the seeded step model is
   // short; the fixes lengthen it to within a few percent.
