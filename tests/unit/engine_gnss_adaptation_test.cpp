@@ -20,13 +20,14 @@ struct Leg {
 };
 
 // A synthetic walk: true steps a + b·f along the legs; DR uses the adaptation's current model
-// and azimuths short of the true ones by `offset_deg`; a fix every second, the truth plus
+// and azimuths short of the true ones by `offset_deg` (+ `drift_deg_s` per second: a gyroscope
+// the still periods left a bias in, without a compass); a fix every second, the truth plus
 // Gaussian noise, optionally displaced (multipath), optionally screened first.
 struct Walk {
   std::vector<Leg> legs;
   double a = 0.3, b = 0.25;
   std::function<double(int)> frequency = [](int) { return 1.8; };
-  double offset_deg = 0;
+  double offset_deg = 0, drift_deg_s = 0;
   double fix_sigma_m = 3, h_acc_m = 5;
   std::uint64_t seed = 1;
   std::function<double(double)> displaced_n = [](double) { return 0.0; };
@@ -77,8 +78,8 @@ struct Walk {
         }
         // The caller's step: the current estimates applied in real time.
         const double used = step_length(adapt.step_model(), f).length_m;
-        const double raw_az = az - offset_deg * kDeg;
-        const double used_az = raw_az + adapt.heading_offset_rad();
+        const double raw_az = az - (offset_deg + drift_deg_s * t1) * kDeg;
+        const double used_az = raw_az + adapt.heading_correction_rad(t1);
         dr_e += used * std::sin(used_az);
         dr_n += used * std::cos(used_az);
         dr_var += 0.004;
@@ -159,6 +160,49 @@ TEST(GnssAdaptation, HeadingOffsetFromNoisyFixes) {
   EXPECT_NEAR(adapt.heading_offset_rad() / kDeg, 7.0, 1.5);
   EXPECT_LT(adapt.heading_offset_sigma_rad() / kDeg, 5.0);
   EXPECT_GE(adapt.counts().heading_updates, 5);  // 50 m baselines, none across the turn
+}
+
+TEST(GnssAdaptation, WithoutACompassNorthAndTheDriftComeFromTheBaselines) {
+  // DR's azimuth is 120° off at the start (aligned to nothing) and drifts 0.05°/s; rounds of a
+  // 300 m × 200 m block for 40 minutes.
+  GnssAdaptation adapt;
+  adapt.initialise(dr_model());
+  adapt.heading_unknown();
+  Walk walk;
+  for (int round = 0; round < 4; ++round)
+    for (const Leg leg : {Leg{300, 0}, Leg{200, 90}, Leg{300, 180}, Leg{200, 270}})
+      walk.legs.push_back(leg);
+  walk.a = dr_model().a_m;
+  walk.b = dr_model().b_m_per_hz;
+  walk.offset_deg = 120.0;
+  walk.drift_deg_s = 0.05;
+  walk.seed = 5;
+  walk.run(adapt);
+  const double t_end = 4000 / 0.70 / 1.8;  // 4 km of 0.70 m steps at 1.8 Hz
+  EXPECT_GE(adapt.counts().heading_updates, 40);
+  EXPECT_EQ(adapt.counts().heading_outliers, 0);
+  EXPECT_NEAR(adapt.heading_drift_rad_s() / kDeg, 0.05, 0.005);
+  EXPECT_LT(adapt.heading_drift_sigma_rad_s() / kDeg, 0.005);
+  // What the last step gets: the offset there, 120 + 0.05 t.
+  EXPECT_NEAR(adapt.heading_correction_rad(t_end) / kDeg, 120.0 + 0.05 * t_end, 2.0);
+  EXPECT_LT(adapt.heading_correction_sigma_rad(t_end) / kDeg, 4.0);  // the walks widen it
+}
+
+TEST(GnssAdaptation, WithACompassTheOffsetDoesNotDrift) {
+  // The same drift in DR's azimuth but the heading known to the prior's 15°: with a compass
+  // there is no drift state, so the offset alone is learnt (a mean over the walk).
+  GnssAdaptation adapt;
+  adapt.initialise(dr_model());
+  Walk walk;
+  walk.legs = {{300, 0}, {200, 90}, {300, 180}};
+  walk.a = dr_model().a_m;
+  walk.b = dr_model().b_m_per_hz;
+  walk.offset_deg = 5.0;
+  walk.run(adapt);
+  EXPECT_EQ(adapt.heading_drift_rad_s(), 0.0);
+  EXPECT_EQ(adapt.heading_drift_sigma_rad_s(), 0.0);
+  EXPECT_NEAR(adapt.heading_offset_rad() / kDeg, 5.0, 1.5);
+  EXPECT_DOUBLE_EQ(adapt.heading_correction_rad(1e4), adapt.heading_offset_rad());
 }
 
 // Multipath: every fix 30 m north for 20 s. Screened, it is rejected and the estimates are those
