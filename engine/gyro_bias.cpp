@@ -74,12 +74,18 @@ void GyroBias::close_period() {
   const double duration = t_last_ - t_first_;
   if (duration >= settings.min_still_s && count_ > 0) {
     const Vec3 mean = sum_ / count_;
+    const double r = (settings.sway_rad / duration) * (settings.sway_rad / duration);
     if (!known || from_stored) {
       bias = mean;
+      var_ = r;
     } else {
-      const double k = settings.period_weight;
+      const double wander = settings.bias_walk_rad_s_sqrt_s;
+      var_ += wander * wander * std::max(0.0, t_last_ - t_estimate_);
+      const double k = var_ / (var_ + r);
       bias = (1 - k) * bias + k * mean;
+      var_ *= 1 - k;
     }
+    t_estimate_ = t_last_;
     known = true;
     from_stored = false;
     ++still_periods;

@@ -2,7 +2,8 @@
 // Gyroscope bias (seed §4.2). While the walker stands still the gyroscope should sense no
 // rotation (Earth rate neglected), so over a still period of n intervals
 //   b̄ = (φ_start − φ_end) / ΔT = (1/n) Σ b_i,
-// the mean of the rates. Every later still period refines b̄ (exponential filter across periods);
+// the mean of the rates. Every later still period refines b̄, weighed by its length against the
+// running estimate (a Kalman filter across periods, the bias wandering slowly between them);
 // the heading filter then tracks what remains about the vertical axis with the compass.
 #include <array>
 
@@ -37,8 +38,13 @@ struct StillDetector {
 };
 
 struct GyroBiasSettings {
-  double min_still_s = 2.0;    // a shorter period is too noisy to estimate b̄ from
-  double period_weight = 0.5;  // weight of a new still period against the running estimate
+  double min_still_s = 2.0;  // a shorter period is too noisy to estimate b̄ from
+  // A standing walker still sways: the device's attitude wanders by about this much over a still
+  // period, so its mean rate is off by up to sway / duration. Each period (a long one in pieces
+  // of 4 min_still_s) counts by that variance, (sway / T)², against the running estimate's,
+  // which grows as the bias wanders (temperature) between periods.
+  double sway_rad = 0.005;                 // 0.3°
+  double bias_walk_rad_s_sqrt_s = 3.5e-5;  // 0.05°/s in 10 minutes
 };
 
 struct GyroBias {
@@ -58,6 +64,7 @@ struct GyroBias {
   Vec3 sum_{};
   int count_ = 0;
   double t_first_ = 0, t_last_ = 0;
+  double var_ = 0, t_estimate_ = 0;  // the estimate's variance per axis, (rad/s)², and its time
 };
 
 }  // namespace traverse

@@ -128,7 +128,9 @@ TEST(GyroBias, LongStillPeriodClosesWithoutMoving) {
 }
 
 TEST(GyroBias, LaterPeriodsAreBlendedWithTheRunningEstimate) {
-  // Noiseless periods at b1 then b2; period_weight 0.5 gives (b1 + b2) / 2.
+  // Noiseless periods of 3 s at b1 then b2, 7 s apart: alike in length, so alike in weight,
+  // the second a little more for the bias's wander in between: k = (r + q·10) / (2r + q·10),
+  // r = (sway / 3 s)², q = wander².
   GyroBias g;
   const Vec3 b1{0.01, 0.02, 0.03}, b2{0.03, 0.0, -0.01};
   for (int i = 0; i <= 300; ++i) g.update(i * 0.01, b1, true);
@@ -138,10 +140,34 @@ TEST(GyroBias, LaterPeriodsAreBlendedWithTheRunningEstimate) {
   for (int i = 0; i <= 300; ++i) g.update(10 + i * 0.01, b2, true);
   g.update(13.01, {1, 1, 1}, false);
   EXPECT_EQ(g.still_periods, 2);
-  EXPECT_NEAR(g.bias.x, 0.02, 1e-12);
-  EXPECT_NEAR(g.bias.y, 0.01, 1e-12);
-  EXPECT_NEAR(g.bias.z, 0.01, 1e-12);
+  const double r = std::pow(g.settings.sway_rad / 3.0, 2);
+  const double q = std::pow(g.settings.bias_walk_rad_s_sqrt_s, 2) * 10.0;
+  const double k = (r + q) / (2 * r + q);
+  EXPECT_GT(k, 0.5);
+  EXPECT_LT(k, 0.51);
+  EXPECT_NEAR(g.bias.x, 0.01 + k * 0.02, 1e-9);
+  EXPECT_NEAR(g.bias.y, 0.02 - k * 0.02, 1e-9);
+  EXPECT_NEAR(g.bias.z, 0.03 - k * 0.04, 1e-9);
   EXPECT_NEAR(g.still_time_s, 6.0, 1e-9);
+}
+
+TEST(GyroBias, AShortPeriodMovesALongOnesEstimateLittle) {
+  // 8 s still (the sway averages out over it), then 2.5 s: the short period's mean is four
+  // times as uncertain per axis, so it moves the estimate by k = r₈ / (r₈ + r₂.₅) ≈ 9 %.
+  GyroBias g;
+  const Vec3 b1{0.01, 0.0, 0.0}, b2{0.02, 0.0, 0.0};
+  for (int i = 0; i <= 800; ++i) g.update(i * 0.01, b1, true);
+  g.update(8.01, {1, 1, 1}, false);
+  for (int i = 0; i <= 250; ++i) g.update(20 + i * 0.01, b2, true);
+  g.update(22.51, {1, 1, 1}, false);
+  ASSERT_EQ(g.still_periods, 2);
+  const double r8 = std::pow(g.settings.sway_rad / 8.0, 2);
+  const double r2 = std::pow(g.settings.sway_rad / 2.5, 2);
+  const double var = r8 + std::pow(g.settings.bias_walk_rad_s_sqrt_s, 2) * (22.5 - 8.0);
+  const double k = var / (var + r2);
+  EXPECT_GT(k, 0.08);
+  EXPECT_LT(k, 0.10);
+  EXPECT_NEAR(g.bias.x, 0.01 + k * 0.01, 1e-9);
 }
 
 TEST(GyroBias, StoredBiasIsReportedAsStoredUntilAStillPeriodReplacesIt) {
