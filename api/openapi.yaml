@@ -1750,9 +1750,9 @@ components:
               type: number
               description: >-
                 How the heading offset the GNSS baselines measure drifts, degrees per second
-                (from the first baseline on): near zero where a compass holds the azimuth; where
-                the azimuth rests on the gyroscope alone (no magnetometer), what the still
-                periods left of its bias. The step azimuths are corrected by the offset plus
+                (from the first baseline on): 0 where a compass holds the azimuth (not
+                modelled); where the azimuth rests on the gyroscope alone (no magnetometer), what
+                the still periods left of its bias. The step azimuths are corrected by the offset plus
                 this drift times the time since the first baseline, when that is significant.
             heading_drift_sigma_deg_s:
               type: number

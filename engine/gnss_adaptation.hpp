@@ -8,20 +8,22 @@
 //    steps in between (β the DR chord's azimuth), linear in (a, b): a two-state Kalman filter;
 //  - heading: azimuth(G) − β, σ = endpoint error / baseline, observes the offset o and its
 //    drift ω together: a baseline walked at a mean time t̄ sees o + ω (t̄ − t₀), t₀ the first
-//    baseline's. Where a compass holds the azimuth, ω stays near zero; where the azimuth rests
-//    on the gyroscope alone (no magnetometer, or one the walk never trusts), what a still period
-//    left of its bias turns the walk steadily (a few hundredths of a degree per second: tens of
-//    degrees an hour), and ω is that drift. A two-state Kalman filter.
+//    baseline's. Where a compass holds the azimuth there is no drift (ω held at 0: the offset
+//    alone); where the azimuth rests on the gyroscope alone (no magnetometer), what a still
+//    period left of its bias turns the walk steadily (a few hundredths of a degree per second:
+//    tens of degrees an hour), and ω is that drift. A two-state Kalman filter.
 // Both are independent of what the caller applied: the length observation uses only the step
 // frequencies, and the azimuths given here are those *before* this correction is added.
 // Each endpoint is DR at the fix's time plus the mean (fix − DR) over the last few fixes, which
 // averages the fixes' noise while DR carries the walk between them.
-// The gyroscope scale factor is not estimated here: a scale error κ turns the walk by κ per
-// radian turned, which on a walk that keeps turning the same way (laps of a block: ψ a
-// staircase in time) differs from a drift only by ±45° κ about the line, under a degree for
-// κ = 2 %, against 6° of noise per baseline. An hour of baselines leaves κ's σ at ~2 %: the
-// compass, turn by turn, is what can tell it, and the heading filter carries it as
-// uncertainty.
+// The gyroscope scale factor is not estimated: a scale error κ turns the walk by κ per radian
+// turned, which on a walk that keeps turning the same way (laps of a block: ψ a staircase in
+// time) differs from a drift only by ±45° κ about the line, under a degree for κ = 2 %, against
+// 6° of noise per baseline; an hour of baselines left κ's σ at ~2 %. Against the compass, turn
+// by turn (straight runs before and after each corner), it fares no better: the compass's own
+// heading-dependent error (±3–5° at a corner on the simulated hour walk) is several times what
+// 1 % makes of a 90° turn, and 17 corners gave −2.4 ± 1.2 % for an exact gyroscope. So the scale
+// stays an uncertainty (1 %, seed §4.2) that the heading filter carries.
 #include <numbers>
 #include <vector>
 
