@@ -189,8 +189,8 @@ TEST(GnssAdaptation, WithoutACompassNorthAndTheDriftComeFromTheBaselines) {
 }
 
 TEST(GnssAdaptation, WithACompassTheOffsetDoesNotDrift) {
-  // The same drift in DR's azimuth but the heading known to the prior's 15°: with a compass
-  // there is no drift state, so the offset alone is learnt (a mean over the walk).
+  // A constant 5° offset with the heading known to the prior's 15° (a compass): there is no
+  // drift state, so the offset alone is learnt and the correction is the same at any time.
   GnssAdaptation adapt;
   adapt.initialise(dr_model());
   Walk walk;
