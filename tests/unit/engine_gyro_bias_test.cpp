@@ -152,8 +152,9 @@ TEST(GyroBias, LaterPeriodsAreBlendedWithTheRunningEstimate) {
 }
 
 TEST(GyroBias, AShortPeriodMovesALongOnesEstimateLittle) {
-  // 8 s still (the sway averages out over it), then 2.5 s: the short period's mean is four
-  // times as uncertain per axis, so it moves the estimate by k = r₈ / (r₈ + r₂.₅) ≈ 9 %.
+  // 8 s still (the sway averages out over it), then 2.5 s: the short period's mean has 3.2
+  // times the σ per axis (10 times the variance), so it moves the estimate by
+  // k = r₈ / (r₈ + r₂.₅) ≈ 9 %.
   GyroBias g;
   const Vec3 b1{0.01, 0.0, 0.0}, b2{0.02, 0.0, 0.0};
   for (int i = 0; i <= 800; ++i) g.update(i * 0.01, b1, true);
