@@ -1017,6 +1017,7 @@ struct Engine::Impl {
     s.storey_height_m = altitude.settings.storey_m;
     if (grid.known()) s.grid_azimuth_deg = grid.azimuth_rad / kDeg;
     s.grid_aligned_steps = grid.aligned_steps;
+    s.grid_learnt_sessions = config.grid_learnt_sessions;
     s.anchor = anchor;
     for (const auto& v : validators) {
       s.issues.insert(s.issues.end(), v.issues().begin(), v.issues().end());

@@ -19,6 +19,7 @@
 #include "engine/step_length.hpp"
 #include "engine/validation.hpp"
 #include "engine/vec3.hpp"
+#include "engine/wall_evidence.hpp"
 
 namespace traverse {
 
@@ -52,6 +53,7 @@ struct EngineConfig {
   // The azimuth of the building's walls (true, degrees, any of the four), when the surveyor
   // knows it: straight stretches along them hold the heading (building_grid.hpp).
   std::optional<double> grid_azimuth_deg;
+  int grid_learnt_sessions = 0;  // the grid was learnt from this many stored walks (0: given)
   std::optional<double> storey_height_m;  // for floors (altitude.hpp's default otherwise)
   double max_stream_lag_s = 1.0;  // a stream this far behind the others is treated as stalled
   // The caller merges the streams itself and pushes every sample in time order (as
@@ -110,6 +112,10 @@ struct EngineSummary {
   int steps_while_handled = 0;     // the device turned over in the hand: not counted either
   double grid_azimuth_deg = kNaN;  // the building's grid, in [0, 90), when given
   int grid_aligned_steps = 0;      // steps whose azimuth the grid corrected
+  int grid_learnt_sessions = 0;    // learnt from this many stored walks (0: given)
+  // What this walk says about its building's walls (wall_evidence.hpp), for the walks after it;
+  // none when a given grid held it (a learnt one: reconstruct() adds a pass without it).
+  std::optional<WallEvidence> walls;
 
   Anchor anchor;
   int control_points_used = 0;

@@ -8,6 +8,7 @@
 #include "engine/engine.hpp"
 #include "engine/heading_smoother.hpp"
 #include "engine/local_plane.hpp"
+#include "engine/wall_evidence.hpp"
 
 namespace traverse {
 
@@ -163,6 +164,17 @@ Reconstruction reconstruct(const Session& s, const EngineConfig& config, Mode mo
     const Start start =
         adjust_between_known_points(r.steps, r.summary, config.control_points, r.fixes);
     reanchor(r.summary.anchor, r.steps, start);
+  }
+  // A walk the grid held would only give the grid back to the walks after it: with a grid
+  // learnt from other walks, this walk's own walls come from a second pass without it (else
+  // reprocessing a building's sessions would shrink the pool they learn from).
+  if (!config.grid_azimuth_deg) {
+    r.summary.walls = wall_evidence(r.steps);
+  } else if (config.grid_learnt_sessions > 0) {
+    EngineConfig own = config;
+    own.grid_azimuth_deg.reset();
+    own.grid_learnt_sessions = 0;
+    r.summary.walls = reconstruct(s, own, mode).summary.walls;
   }
   if (records_out) *records_out = std::move(records);
   return r;

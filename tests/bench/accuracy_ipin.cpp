@@ -54,8 +54,34 @@ std::pair<double, double> position_at(const std::vector<traverse::Step>& steps, 
 
 }  // namespace
 
+namespace {
+
+traverse::Session load(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return traverse::api::parse_getsensordata(ss.str()).session;
+}
+
+// Each file's walls as the server would have stored them: post-processed, first landmark only.
+std::vector<traverse::WallEvidence> walls_of(const std::vector<std::filesystem::path>& files) {
+  std::vector<traverse::WallEvidence> out;
+  for (const auto& path : files) {
+    traverse::Session s = load(path);
+    s.control_points.resize(1);
+    traverse::EngineConfig config = traverse::config_for(s);
+    traverse::geo::resolve_earth_field(s, config);
+    const auto r = traverse::reconstruct(s, config, traverse::Mode::post);
+    out.push_back(r.summary.walls.value_or(traverse::WallEvidence{}));
+  }
+  return out;
+}
+
+}  // namespace
+
 int run_ipin_bench(const std::string& data_dir, const std::string& only, bool realtime,
-                   std::optional<double> grid_azimuth_deg, bool last_known) {
+                   std::optional<double> grid_azimuth_deg, bool last_known,
+                   GridLearning learn_grid) {
   namespace fs = std::filesystem;
   const fs::path dir = fs::path(data_dir) / "ipin2023-t3";
   if (!fs::is_directory(dir)) {
@@ -69,25 +95,32 @@ int run_ipin_bench(const std::string& data_dir, const std::string& only, bool re
       files.push_back(e.path());
   std::sort(files.begin(), files.end());
 
-  char grid_buf[64] = "";
+  char grid_buf[96] = "";
   if (grid_azimuth_deg)
     std::snprintf(grid_buf, sizeof grid_buf, ", wall azimuth %.1f deg given", *grid_azimuth_deg);
+  else if (learn_grid != GridLearning::none)
+    std::snprintf(grid_buf, sizeof grid_buf, ", walls learnt from the %s files",
+                  learn_grid == GridLearning::others ? "other" : "earlier");
+  // The evidence comes from every file of the folder, whatever --only keeps.
+  std::vector<fs::path> all_files;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().extension() == ".txt" && e.path().filename().string().rfind("IPIN", 0) == 0)
+      all_files.push_back(e.path());
+  std::sort(all_files.begin(), all_files.end());
+  const auto walls = learn_grid == GridLearning::none ? std::vector<traverse::WallEvidence>{}
+                                                      : walls_of(all_files);
   std::printf(
       "\nIPIN 2023 Track 3, %s known, mode %s%s (horizontal error at the landmarks, +15 m where "
       "the floor is wrong)\n",
       last_known ? "first and last landmarks" : "first landmark", realtime ? "realtime" : "post",
       grid_buf);
-  std::printf("%-44s %4s %6s %7s %7s %7s %7s %6s\n", "file", "n", "steps", "p50 m", "p75 m",
-              "max m", "dist m", "floor!");
+  std::printf("%-44s %4s %6s %7s %7s %7s %7s %6s %6s\n", "file", "n", "steps", "p50 m", "p75 m",
+              "max m", "dist m", "floor!", "grid");
   std::vector<double> pooled;
   std::vector<double> file_p75;
   int all_floors_wrong = 0;
   for (const auto& path : files) {
-    std::ifstream in(path, std::ios::binary);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    auto parsed = traverse::api::parse_getsensordata(ss.str());
-    traverse::Session& s = parsed.session;
+    traverse::Session s = load(path);
     const auto landmarks = s.control_points;
     // The protocol: the first landmark only; the post-processing variant adds the last one.
     s.control_points = {landmarks.front()};
@@ -95,6 +128,18 @@ int run_ipin_bench(const std::string& data_dir, const std::string& only, bool re
     traverse::EngineConfig config = traverse::config_for(s);
     traverse::geo::resolve_earth_field(s, config);
     config.grid_azimuth_deg = grid_azimuth_deg;
+    if (learn_grid != GridLearning::none) {
+      traverse::WallEvidence others;
+      for (std::size_t j = 0; j < all_files.size(); ++j) {
+        if (all_files[j] == path) {
+          if (learn_grid == GridLearning::earlier) break;
+          continue;
+        }
+        others.merge(walls[j]);
+      }
+      config.grid_azimuth_deg = traverse::learnt_grid_azimuth_deg(others);
+      if (config.grid_azimuth_deg) config.grid_learnt_sessions = others.sessions;
+    }
     const auto r = traverse::reconstruct(
         s, config, realtime ? traverse::Mode::realtime : traverse::Mode::post);
     const auto& a = r.summary.anchor;
@@ -123,10 +168,10 @@ int run_ipin_bench(const std::string& data_dir, const std::string& only, bool re
     pooled.insert(pooled.end(), errors.begin(), errors.end());
     file_p75.push_back(percentile(errors, 75));
     all_floors_wrong += floors_wrong;
-    std::printf("%-44s %4zu %6d %7.2f %7.2f %7.2f %7.1f %6d\n", path.filename().c_str(),
+    std::printf("%-44s %4zu %6d %7.2f %7.2f %7.2f %7.1f %6d %6.1f\n", path.filename().c_str(),
                 errors.size(), r.summary.steps, percentile(errors, 50), percentile(errors, 75),
-                *std::max_element(errors.begin(), errors.end()), r.summary.distance_m,
-                floors_wrong);
+                *std::max_element(errors.begin(), errors.end()), r.summary.distance_m, floors_wrong,
+                r.summary.grid_azimuth_deg);
   }
   std::printf("%-44s %4zu %6s %7.2f %7.2f %7.2f %7s %6d\n", "POOLED", pooled.size(), "",
               percentile(pooled, 50), percentile(pooled, 75),

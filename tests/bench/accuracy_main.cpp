@@ -14,12 +14,17 @@ int main(int argc, char** argv) {
   bool realtime = false;
   std::optional<double> grid;
   bool last_known = false;
+  GridLearning learn_grid = GridLearning::none;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--only" && i + 1 < argc)
       only = argv[++i];
     else if (a == "--grid-azimuth" && i + 1 < argc)
       grid = std::atof(argv[++i]);
+    else if (a == "--learn-grid")
+      learn_grid = GridLearning::others;
+    else if (a == "--learn-grid-earlier")
+      learn_grid = GridLearning::earlier;
     else if (a == "--last-known")
       last_known = true;
     else if (a == "--ipin")
@@ -35,7 +40,8 @@ int main(int argc, char** argv) {
     else if (a == "-h" || a == "--help") {
       std::puts(
           "usage: accuracy_bench [DATA_DIR] [--ipin|--hcu|--oxford|--sim] [--realtime] [--only "
-          "FILE-SUBSTRING] [--grid-azimuth DEG] [--last-known]\n"
+          "FILE-SUBSTRING] [--grid-azimuth DEG | --learn-grid | --learn-grid-earlier] "
+          "[--last-known]\n"
           "  --last-known        the post-processing protocol: first and last landmarks known\n"
           "  --grid-azimuth DEG  give the engine the building's wall azimuth (the IPIN museum's\n"
           "                      is 69.5 deg: beyond the protocol, a separate figure)");
@@ -57,7 +63,7 @@ int main(int argc, char** argv) {
   }
   int rc = 0;
   if (which == "all" || which == "ipin")
-    rc |= run_ipin_bench(dir, only, realtime, grid, last_known);
+    rc |= run_ipin_bench(dir, only, realtime, grid, last_known, learn_grid);
   if (which == "all" || which == "hcu") rc |= run_hcu_bench(dir, realtime);
   if (which == "all" || which == "oxford") rc |= run_oxford_bench(dir);
   if (which == "all" || which == "sim") rc |= run_sim_bench();
