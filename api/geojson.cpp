@@ -117,6 +117,16 @@ void summary_properties(JsonWriter& w, const TrajectoryInfo& in) {
     w.open('{');
     w.field("azimuth_deg", s.grid_azimuth_deg);
     w.field("aligned_steps", s.grid_aligned_steps);
+    w.field("source", s.grid_learnt_sessions > 0 ? "learnt" : "given");
+    if (s.grid_learnt_sessions > 0) w.field("learnt_from_sessions", s.grid_learnt_sessions);
+    w.close('}');
+  }
+  if (s.walls) {
+    w.key("walls");
+    w.open('{');
+    w.field("azimuth_deg", s.walls->azimuth_deg());
+    w.field("concentration", s.walls->concentration());
+    w.field("straight_m", s.walls->straight_m);
     w.close('}');
   }
   w.key("gnss");

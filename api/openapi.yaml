@@ -1031,6 +1031,15 @@ components:
           minimum: -360
           maximum: 360
           description: Azimuth of the building's main axis, for heading alignment to its grid.
+        learn_walls:
+          type: boolean
+          default: true
+          description: >-
+            Without grid_azimuth_deg, learn the building's grid from the finished sessions whose
+            extent comes within 100 m of this session's start (its first control point, else its
+            first GNSS fix reported within 30 m): their calibration.walls pooled, used once three
+            sessions or more give 150 m of straight walking that agrees (concentration 0.6 or
+            more). false keeps the session to its own sensors.
         storey_height_m:
           type: number
           minimum: 1.5
@@ -1722,11 +1731,35 @@ components:
               nullable: true
         building_grid:
           type: object
+          description: The grid that held the heading on straight stretches, when there was one.
           properties:
             azimuth_deg:
               type: number
             aligned_steps:
               type: integer
+            source:
+              type: string
+              enum: [given, learnt]
+              description: given (grid_azimuth_deg, --grid-azimuth) or learnt from stored sessions (learn_walls).
+            learnt_from_sessions:
+              type: integer
+              description: How many stored sessions' walls were pooled (source learnt).
+        walls:
+          type: object
+          description: >-
+            What this walk says about its building's walls, for the sessions after it: over its
+            straight steps (three on either side within 8°), the length-weighted mean of 4 x
+            azimuth, divided by 4. Seen without any learnt grid; absent when a grid was given.
+          properties:
+            azimuth_deg:
+              type: number
+              description: The walls' azimuth, in [0, 90) (the four walls are one direction).
+            concentration:
+              type: number
+              description: 1 when every straight step is along a wall, 0 when they spread evenly.
+            straight_m:
+              type: number
+              description: The straight walking the evidence comes from.
         gnss:
           type: object
           properties:

@@ -6,6 +6,7 @@
 #include "api/geojson.hpp"
 #include "api/parse_error.hpp"
 #include "api/session_format.hpp"
+#include "api/walls_json.hpp"
 #include "cli/cli.hpp"
 #include "engine/engine.hpp"
 #include "engine/validation.hpp"
@@ -43,6 +44,11 @@ options:
   --grid-azimuth DEG the azimuth of the building's walls (true, degrees, any of the four):
                     straight stretches walked along them hold the heading where the compass
                     is disturbed (read it off a floor plan; not learnt from the walk)
+  --walls-from FILE the building's walls learnt from earlier walks in it: FILE is a GeoJSON
+                    this command wrote (or the server's /trajectory), repeat the option for
+                    each; their calibration.walls are pooled and used as the grid when three
+                    walks or more give 150 m of straight walking that agrees (one walk's walls
+                    carry its compass's error, many walks' much less); a note says when not
   --storey-height M the building's storey height for floor indices (default 3 m); floors
                     are counted from the first control point's floor
   --mode M          post (default): the headings are smoothed with the whole walk after the
@@ -64,6 +70,7 @@ int reconstruct_main(const Args& args) {
   std::string file, format = "auto", crs, output = "-", value;
   std::optional<double> declination, height, leg, grid, storey;
   std::optional<StepModel> step_model;
+  std::vector<std::string> walls_from;
   Mode mode = Mode::post;
   bool quiet = false;
   try {
@@ -107,6 +114,8 @@ int reconstruct_main(const Args& args) {
         grid = parse_number("--grid-azimuth", value);
         if (!(*grid >= -360 && *grid <= 360))
           throw std::invalid_argument("--grid-azimuth: expected degrees, found " + value);
+      } else if (take_option(args, i, "--walls-from", value)) {
+        walls_from.push_back(value);
       } else if (take_option(args, i, "--storey-height", value)) {
         storey = parse_number("--storey-height", value);
         if (!(*storey >= 1.5 && *storey <= 10))
@@ -131,9 +140,24 @@ int reconstruct_main(const Args& args) {
       }
     }
     if (file.empty()) throw std::invalid_argument("missing FILE (see traverse reconstruct --help)");
+    if (grid && !walls_from.empty())
+      throw std::invalid_argument("--grid-azimuth and --walls-from: give one or the other");
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "traverse reconstruct: %s\n", e.what());
     return kExitBadInput;
+  }
+
+  WallEvidence walls;
+  for (const auto& f : walls_from) {
+    try {
+      walls.merge(api::walls_from_json(read_file(f)));
+    } catch (const api::ParseError& e) {
+      std::fprintf(stderr, "traverse reconstruct: --walls-from %s: %s\n", f.c_str(), e.what());
+      return kExitBadInput;
+    } catch (const std::runtime_error& e) {
+      std::fprintf(stderr, "traverse reconstruct: --walls-from: %s\n", e.what());
+      return kExitBadInput;
+    }
   }
 
   std::string bytes;
@@ -165,6 +189,19 @@ int reconstruct_main(const Args& args) {
   EngineConfig config = config_for(session);
   config.step_model = step_model;
   config.grid_azimuth_deg = grid;
+  if (!walls_from.empty()) {
+    config.grid_azimuth_deg = learnt_grid_azimuth_deg(walls);
+    if (config.grid_azimuth_deg) {
+      config.grid_learnt_sessions = walls.sessions;
+    } else if (!quiet) {
+      const WallEvidenceSettings need;
+      std::fprintf(stderr,
+                   "note: --walls-from: %d walks, %.0f m straight, concentration %.2f: too weak "
+                   "for a grid (%d walks, %.0f m, %.2f needed); none used\n",
+                   walls.sessions, walls.straight_m, walls.concentration(), need.min_sessions,
+                   need.min_straight_m, need.min_concentration);
+    }
+  }
   config.storey_height_m = storey;
   const std::string field_note = geo::resolve_earth_field(session, config);
 

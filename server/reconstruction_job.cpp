@@ -57,6 +57,7 @@ std::optional<ReconstructionParams> parse_params(std::string_view text, std::str
                                 "declination_deg",
                                 "grid_azimuth_deg",
                                 "storey_height_m",
+                                "learn_walls",
                                 "subject"};
   for (const auto& [k, v] : j.items()) {
     bool ok = false;
@@ -64,7 +65,7 @@ std::optional<ReconstructionParams> parse_params(std::string_view text, std::str
     if (!ok) {
       error = "parameters: unknown member '" + k +
               "' (expected mode, subject, height_m, leg_length_m, step_model, "
-              "declination_deg, grid_azimuth_deg, storey_height_m)";
+              "declination_deg, grid_azimuth_deg, storey_height_m, learn_walls)";
       return std::nullopt;
     }
   }
@@ -74,6 +75,13 @@ std::optional<ReconstructionParams> parse_params(std::string_view text, std::str
       return std::nullopt;
     }
     p.mode = it->get<std::string>();
+  }
+  if (const auto it = j.find("learn_walls"); it != j.end() && !it->is_null()) {
+    if (!it->is_boolean()) {
+      error = "learn_walls: expected true or false, found " + it->dump();
+      return std::nullopt;
+    }
+    p.learn_walls = it->get<bool>();
   }
   // "subject" may carry height and leg length, as PUT /subjects does; top-level members win.
   if (j.contains("subject") && !j["subject"].is_object()) {
@@ -126,6 +134,7 @@ std::string params_json(const ReconstructionParams& p) {
   put("declination_deg", p.declination_deg);
   put("grid_azimuth_deg", p.grid_azimuth_deg);
   put("storey_height_m", p.storey_height_m);
+  if (!p.learn_walls) j["learn_walls"] = false;
   if (p.step_a_m && p.step_b_m_per_hz)
     j["step_model"] = {{"a_m", *p.step_a_m}, {"b_m_per_hz", *p.step_b_m_per_hz}};
   return j.dump();
@@ -160,7 +169,8 @@ std::optional<ParsedUpload> parse_upload(std::string_view bytes, std::string_vie
 
 db::SessionResult reconstruct_session(Session session, const ReconstructionParams& params,
                                       const std::optional<db::Subject>& subject,
-                                      std::optional<db::Subject>* learnt) {
+                                      std::optional<db::Subject>* learnt,
+                                      const WallEvidence& building_walls) {
   if (subject) {
     if (subject->height_m && !std::isfinite(session.subject.height_m))
       session.subject.height_m = *subject->height_m;
@@ -183,6 +193,10 @@ db::SessionResult reconstruct_session(Session session, const ReconstructionParam
   else if (subject && subject->step_a_m && subject->step_b_m_per_hz)
     config.step_model = model_from(*subject->step_a_m, *subject->step_b_m_per_hz);
   config.grid_azimuth_deg = params.grid_azimuth_deg;
+  if (!config.grid_azimuth_deg && params.learn_walls) {
+    config.grid_azimuth_deg = learnt_grid_azimuth_deg(building_walls);
+    if (config.grid_azimuth_deg) config.grid_learnt_sessions = building_walls.sessions;
+  }
   config.storey_height_m = params.storey_height_m;
   const std::string field_note = geo::resolve_earth_field(session, config);
   const Mode mode = params.mode == "realtime" ? Mode::realtime : Mode::post;

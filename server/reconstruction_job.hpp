@@ -24,6 +24,9 @@ struct ReconstructionParams {
   std::string mode = "post";  // post | realtime
   std::optional<double> height_m, leg_length_m, step_a_m, step_b_m_per_hz;
   std::optional<double> declination_deg, grid_azimuth_deg, storey_height_m;
+  // Without a grid azimuth, learn the building's walls from the sessions stored there
+  // (building_walls.hpp); false keeps every session to its own sensors.
+  bool learn_walls = true;
 };
 // From a JSON object; nullopt with `error` set when a member has the wrong type or range.
 std::optional<ReconstructionParams> parse_params(std::string_view json, std::string& error);
@@ -40,9 +43,12 @@ std::optional<ParsedUpload> parse_upload(std::string_view bytes, std::string_vie
 
 // The whole reconstruction of a parsed session. The subject's learnt step model is used unless
 // the parameters give one; `learnt` receives what this session taught about the subject (GNSS).
+// `building_walls`: the walls of the stored sessions around the start, used as the building's
+// grid when the parameters give none, allow it, and the evidence is strong enough.
 db::SessionResult reconstruct_session(Session session, const ReconstructionParams& params,
                                       const std::optional<db::Subject>& subject,
-                                      std::optional<db::Subject>* learnt);
+                                      std::optional<db::Subject>* learnt,
+                                      const WallEvidence& building_walls = {});
 
 // The rows of a reconstruction (also of a live session's steps so far): `session` gives the
 // metadata and t0, `r` the steps, fixes and summary.

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdio>
 
+#include "server/building_walls.hpp"
 #include "server/reconstruction_job.hpp"
 
 namespace traverse::server {
@@ -109,7 +110,12 @@ void WorkerPool::process(const db::Job& job, int worker) {
     if (session.subject.id.empty()) session.subject.id = subject_id;
     const auto subject = subject_id.empty() ? std::nullopt : store_.subject(subject_id);
     std::optional<db::Subject> learnt;
-    db::SessionResult result = reconstruct_session(std::move(session), *params, subject, &learnt);
+    WallEvidence walls;
+    if (params->learn_walls && !params->grid_azimuth_deg)
+      if (const auto at = start_lat_lon(session))
+        walls = walls_near(store_, at->first, at->second, job.session_id);
+    db::SessionResult result =
+        reconstruct_session(std::move(session), *params, subject, &learnt, walls);
     steps = static_cast<int>(result.steps.size());
     if (learnt && !learnt->id.empty()) result.learnt_subject = std::move(learnt);
     store_.finish_job(job, result);

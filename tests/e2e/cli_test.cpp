@@ -337,6 +337,50 @@ TEST(Cli, GridAzimuthIsTakenAndReported) {
   EXPECT_NE(bad.err.find("--grid-azimuth"), std::string::npos) << bad.err;
 }
 
+TEST(Cli, WallsLearntFromEarlierWalksBecomeTheGrid) {
+  // Three loops round the simulator's block (20° from north), each written as GeoJSON.
+  std::string from;
+  for (int seed = 1; seed <= 3; ++seed) {
+    const fs::path s = scratch() / ("walls" + std::to_string(seed) + ".session.json");
+    const fs::path g = scratch() / ("walls" + std::to_string(seed) + ".geojson");
+    ASSERT_EQ(run("simulate loop --seed " + std::to_string(seed) + " -o " + s.string()).status, 0);
+    ASSERT_EQ(run("reconstruct " + s.string() + " -q -o " + g.string()).status, 0);
+    const json walls = line(json::parse(slurp(g)))["properties"]["calibration"]["walls"];
+    EXPECT_NEAR(walls["azimuth_deg"].get<double>(), 20.0, 2.0);
+    EXPECT_GT(walls["concentration"].get<double>(), 0.9);
+    from += " --walls-from " + g.string();
+  }
+  const fs::path s4 = scratch() / "walls4.session.json";
+  ASSERT_EQ(run("simulate loop --seed 4 -o " + s4.string()).status, 0);
+  const Outcome learnt = run("reconstruct " + s4.string() + " -q" + from);
+  ASSERT_EQ(learnt.status, 0) << learnt.err;
+  const json cal = line(json::parse(learnt.out))["properties"]["calibration"];
+  EXPECT_EQ(cal["building_grid"]["source"], "learnt");
+  EXPECT_EQ(cal["building_grid"]["learnt_from_sessions"], 3);
+  EXPECT_NEAR(cal["building_grid"]["azimuth_deg"].get<double>(), 20.0, 1.5);
+  // Its own walls, seen without the grid: what the walk alone gives.
+  const Outcome alone = run("reconstruct " + s4.string() + " -q");
+  ASSERT_EQ(alone.status, 0) << alone.err;
+  const json own = line(json::parse(alone.out))["properties"]["calibration"];
+  EXPECT_FALSE(own.contains("building_grid"));
+  EXPECT_EQ(cal["walls"], own["walls"]);
+
+  // Two walks are not enough: a note, no grid.
+  const std::string two = from.substr(0, from.rfind(" --walls-from"));
+  const Outcome weak = run("reconstruct " + s4.string() + two);
+  ASSERT_EQ(weak.status, 0) << weak.err;
+  EXPECT_NE(weak.err.find("too weak for a grid"), std::string::npos) << weak.err;
+  EXPECT_FALSE(line(json::parse(weak.out))["properties"]["calibration"].contains("building_grid"));
+  // A file without walls is named, with what it lacks.
+  const Outcome bad = run("reconstruct " + s4.string() + " --walls-from " + s4.string());
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("calibration"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find(s4.string()), std::string::npos) << bad.err;
+  const Outcome both = run("reconstruct " + s4.string() + " --grid-azimuth 20" + from);
+  EXPECT_EQ(both.status, 2);
+  EXPECT_NE(both.err.find("one or the other"), std::string::npos) << both.err;
+}
+
 TEST(Cli, ANativeSessionCanDeclareItsGyroscopeCompensated) {
   const fs::path s = scratch() / "compensated.session.json";
   ASSERT_EQ(run("simulate straight -o " + s.string()).status, 0);

@@ -1,0 +1,52 @@
+#include "server/building_walls.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "api/parse_error.hpp"
+#include "api/walls_json.hpp"
+
+namespace traverse::server {
+
+namespace {
+constexpr double kDeg = std::numbers::pi / 180.0;
+constexpr double kMetresPerDegree = 111'320.0;  // of latitude; of longitude times cos φ
+}  // namespace
+
+std::optional<std::pair<double, double>> start_lat_lon(const Session& s) {
+  for (const auto& c : s.control_points)
+    if (std::isfinite(c.lat) && std::isfinite(c.lon)) return std::pair{c.lat, c.lon};
+  for (std::size_t i = 0; i < s.gnss.size(); ++i)
+    if (std::isfinite(s.gnss.lat[i]) && std::isfinite(s.gnss.lon[i]) &&
+        std::isfinite(s.gnss.h_acc_m[i]) && s.gnss.h_acc_m[i] <= 30.0)
+      return std::pair{s.gnss.lat[i], s.gnss.lon[i]};
+  return std::nullopt;
+}
+
+WallEvidence walls_near(const db::Store& store, double lat, double lon,
+                        const std::string& session_id, double radius_m) {
+  db::SessionQuery q;
+  q.status = db::SessionStatus::done;
+  const double dlat = radius_m / kMetresPerDegree;
+  const double dlon = radius_m / (kMetresPerDegree * std::max(0.01, std::cos(lat * kDeg)));
+  q.bbox = std::array<double, 4>{lon - dlon, lat - dlat, lon + dlon, lat + dlat};
+  q.limit = 500;
+  WallEvidence pooled;
+  for (;;) {
+    const db::SessionPage page = store.sessions(q);
+    for (const auto& rec : page.sessions) {
+      if (rec.id == session_id) continue;
+      try {
+        pooled.merge(api::walls_from_json(rec.summary_json));
+      } catch (const api::ParseError&) {
+        // finished with a grid given, or before walls were kept: nothing to add
+      }
+    }
+    if (page.next.empty()) break;
+    q.after = page.next;
+  }
+  return pooled;
+}
+
+}  // namespace traverse::server

@@ -1,0 +1,24 @@
+#pragma once
+// The walls of the building a session starts in, learnt from the sessions already stored there
+// (engine/wall_evidence.hpp): each finished session keeps its walls' evidence in its summary
+// (calibration.walls); a new session starting within `radius_m` of where stored ones went
+// pools theirs. A floor plan's azimuth, when the surveyor gives one, always wins.
+#include <optional>
+#include <string>
+
+#include "db/store.hpp"
+#include "engine/session.hpp"
+#include "engine/wall_evidence.hpp"
+
+namespace traverse::server {
+
+// Where the session starts on the Earth before it is reconstructed: its first control point,
+// else its first GNSS fix reported within 30 m; nullopt for a walk in its own local frame.
+std::optional<std::pair<double, double>> start_lat_lon(const Session& session);
+
+// The pooled evidence of the finished sessions (other than `session_id`) whose extent comes
+// within `radius_m` of (lat, lon).
+WallEvidence walls_near(const db::Store& store, double lat, double lon,
+                        const std::string& session_id, double radius_m = 100.0);
+
+}  // namespace traverse::server

@@ -1,0 +1,89 @@
+"""The building's walls learnt from the sessions stored there, over HTTP: each finished session
+keeps its walls' evidence; a session starting where three or more went gets their grid."""
+import json
+import math
+import time
+import unittest
+
+from harness import ServerTest, simulate
+
+
+def pooled_azimuth(walls):
+    c = sum(w["concentration"] * w["straight_m"] * math.cos(math.radians(4 * w["azimuth_deg"])) for w in walls)
+    s = sum(w["concentration"] * w["straight_m"] * math.sin(math.radians(4 * w["azimuth_deg"])) for w in walls)
+    return math.degrees(math.atan2(s, c)) / 4 % 90
+
+
+def apart_deg(a, b):
+    """Between two wall azimuths (the four walls: modulo 90°)."""
+    d = (a - b) % 90
+    return min(d, 90 - d)
+
+
+class BuildingWalls(ServerTest):
+    def upload_loop(self, seed):
+        # No subject: what a session teaches a walker's step model would change its reprocessing.
+        session = json.loads(simulate("loop", self.tmp, "--seed", str(seed)))
+        del session["subject"]["id"]
+        r = self.upload(json.dumps(session))
+        self.assertEqual(r.status, 201, r)
+        done = self.server.wait_done(r.json()["id"], self.tokens["reader"])
+        self.assertEqual(done["status"], "done", done.get("error"))
+        return done
+
+    def step_azimuths(self, sid):
+        served = self.server.request("GET", f"/api/v1/sessions/{sid}/trajectory", token=self.tokens["reader"])
+        self.assertEqual(served.status, 200)
+        return [f["properties"]["azimuth_deg"] for f in served.json()["features"] if f["geometry"]["type"] == "Point"]
+
+    def test_the_fourth_session_gets_the_walls_of_the_first_three(self):
+        # The simulated loop goes round a block along its four sides, at the same place each time.
+        first = [self.upload_loop(seed) for seed in (1, 2, 3)]
+        for done in first:
+            self.assertNotIn("building_grid", done["calibration"])  # fewer than three before it
+            walls = done["calibration"]["walls"]
+            self.assertGreater(walls["concentration"], 0.9)
+            self.assertGreater(walls["straight_m"], 200)
+        expected = pooled_azimuth([d["calibration"]["walls"] for d in first])
+        self.assertLess(apart_deg(expected, 20.0), 1.5)  # the simulator's block is 20° from north
+        # The walls a session finds are the block's, whatever seed the sensors' noise got.
+        for done in first:
+            self.assertLess(apart_deg(done["calibration"]["walls"]["azimuth_deg"], expected), 3)
+
+        fourth = self.upload_loop(4)
+        grid = fourth["calibration"]["building_grid"]
+        self.assertEqual(grid["source"], "learnt")
+        self.assertEqual(grid["learnt_from_sessions"], 3)
+        self.assertAlmostEqual(grid["azimuth_deg"], expected, places=6)
+        self.assertGreater(grid["aligned_steps"], 100)
+        # learn_walls false keeps the session to its own sensors.
+        sid = fourth["id"]
+        learnt = self.step_azimuths(sid)
+        r = self.server.request("POST", f"/api/v1/sessions/{sid}/reprocess", json.dumps({"learn_walls": False}),
+                                token=self.tokens["admin"])
+        self.assertEqual(r.status, 202, r)
+        deadline = time.time() + 60
+        while time.time() < deadline:
+            s = self.server.request("GET", f"/api/v1/sessions/{sid}", token=self.tokens["reader"]).json()
+            if s["status"] == "done" and s["params"].get("learn_walls") is False:
+                break
+            time.sleep(0.05)
+        self.assertEqual(s["params"].get("learn_walls"), False)
+        self.assertNotIn("building_grid", s["calibration"])
+        # The walls the session adds to the building's are its own, seen without the grid, in
+        # both runs (a second pass when the grid was learnt).
+        for k in ("azimuth_deg", "concentration", "straight_m"):
+            self.assertAlmostEqual(s["calibration"]["walls"][k], fourth["calibration"]["walls"][k], places=9)
+        # The learnt grid had moved the walk.
+        own = self.step_azimuths(sid)
+        self.assertEqual(len(own), len(learnt))
+        self.assertGreater(max(abs((a - b + 180) % 360 - 180) for a, b in zip(own, learnt)), 0.1)
+
+        bad = self.server.request("POST", f"/api/v1/sessions/{sid}/reprocess", json.dumps({"learn_walls": "yes"}),
+                                  token=self.tokens["admin"])
+        self.assertEqual(bad.status, 400)
+        self.assertIn("learn_walls", bad.json()["detail"])
+
+
+if __name__ == "__main__":
+    unittest.main()
