@@ -224,6 +224,9 @@ int reconstruct_main(const Args& args) {
     for (const auto& i : r.summary.issues)
       std::fprintf(stderr, "%s: %s\n", i.severity == Severity::error ? "error" : "warning",
                    describe(i).c_str());
+    if (r.summary.grid_learnt_sessions > 0)
+      std::fprintf(stderr, "note: the building's walls learnt from %d walks: %.1f deg\n",
+                   r.summary.grid_learnt_sessions, r.summary.grid_azimuth_deg);
     std::fprintf(stderr,
                  "%s: %d steps, %.1f m in %.0f s; start: %s; compass calibration: %s; "
                  "gyro bias: %s; %d disturbed steps%s%s\n",

@@ -137,6 +137,7 @@ test('the session page shows every step, the colouring switch, the playback mark
   assert.match(summary, /Gyro bias/);
   assert.match(summary, /Declination/);
   assert.match(summary, /Step model/);
+  assert.match(summary, /Walls walked/);  // what this walk adds to its building's walls
   assert.match(await page.textContent('#legend'), /forward/);
 
   // The colouring: the legend and the drawn map change.
@@ -207,10 +208,13 @@ test('exports and the raw upload download with the token', async () => {
 
 test('reprocessing with edited subject parameters queues it and the page follows', async () => {
   await page.fill('#rp-height', '1.62');
+  assert.ok(await page.isChecked('#rp-walls'), 'the walls are learnt unless the user says not');
+  await page.uncheck('#rp-walls');
   await page.click('#reprocess button[type=submit]');
   await page.waitForFunction(() => /Queued/.test(document.querySelector('#rp-status').textContent));
   const s = await server.waitDone(walkId, admin);
   assert.equal(s.params.height_m, 1.62);
+  assert.equal(s.params.learn_walls, false);
   await page.waitForFunction(() => document.querySelector('#s-status').textContent === 'done', null, { timeout: 30_000 });
 });
 

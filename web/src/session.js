@@ -152,6 +152,7 @@ export async function renderSession(root, id, config) {
             <div class="field"><label for="rp-b">Step model b (m/Hz)</label><input id="rp-b" name="b_m_per_hz" type="number" step="0.001" min="-1" max="1" /></div>
             <div class="field"><label for="rp-decl">Declination (°)</label><input id="rp-decl" name="declination_deg" type="number" step="0.01" min="-180" max="180" /></div>
             <div class="field"><label for="rp-grid">Building grid azimuth (°)</label><input id="rp-grid" name="grid_azimuth_deg" type="number" step="0.1" min="-360" max="360" /></div>
+            <div class="field check"><label><input id="rp-walls" name="learn_walls" type="checkbox" checked /> Learn the building's walls from stored sessions (when no grid azimuth is given)</label></div>
             <div class="field"><label for="rp-storey">Storey height (m)</label><input id="rp-storey" name="storey_height_m" type="number" step="0.01" min="1.5" max="10" /></div>
             <button type="submit">Reprocess</button>
             <p id="rp-status" class="hint" role="status" aria-live="polite"></p>
@@ -281,7 +282,7 @@ export async function renderSession(root, id, config) {
     const out = $('#rp-status');
     out.classList.remove('error');
     const d = new FormData(e.target);
-    const body = { mode: d.get('mode') };
+    const body = { mode: d.get('mode'), learn_walls: d.get('learn_walls') === 'on' };
     for (const k of ['height_m', 'leg_length_m', 'declination_deg', 'grid_azimuth_deg', 'storey_height_m']) {
       const v = String(d.get(k) || '').trim();
       if (v !== '') body[k] = Number(v);
@@ -318,6 +319,8 @@ export async function renderSession(root, id, config) {
     set('declination_deg', params.declination_deg);
     set('grid_azimuth_deg', params.grid_azimuth_deg);
     set('storey_height_m', params.storey_height_m);
+    const walls = root.querySelector('#reprocess [name="learn_walls"]');
+    if (walls) walls.checked = params.learn_walls !== false;
     if (params.step_model) {
       set('a_m', params.step_model.a_m);
       set('b_m_per_hz', params.step_model.b_m_per_hz);

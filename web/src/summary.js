@@ -27,6 +27,8 @@ export function renderSummary(el, detail, summary) {
   const gnss = cal.gnss || {};
   const alt = cal.altitude || {};
   const mis = cal.misalignment || {};
+  const grid = cal.building_grid || {};
+  const walls = cal.walls || {};
   const src = s.steps_by_azimuth_source || {};
   const start = s.start || {};
   const bias = Array.isArray(gb.rad_s)
@@ -74,6 +76,20 @@ export function renderSummary(el, detail, summary) {
       ['Field (WMM)', Number.isFinite(mag.wmm_field_ut) ? esc(`${num(mag.wmm_field_ut, 1)} µT, dip ${num(mag.wmm_dip_deg, 1)}°`) : null],
       ['Declination', Number.isFinite(dec.deg) ? esc(`${num(dec.deg, 2)}° (${dec.source || '?'})`) : null],
       ['Misalignment', mis.source && mis.source !== 'none' ? esc(`${num(mis.deg, 2)}° (${mis.source})`) : null],
+      [
+        'Building grid',
+        Number.isFinite(grid.azimuth_deg)
+          ? esc(
+              `${num(grid.azimuth_deg, 1)}° (${grid.source === 'learnt' ? `learnt from ${grid.learnt_from_sessions} stored sessions` : 'given'}), ${grid.aligned_steps} steps aligned`,
+            )
+          : null,
+      ],
+      [
+        'Walls walked',
+        Number.isFinite(walls.azimuth_deg) && walls.straight_m > 0
+          ? esc(`${num(walls.azimuth_deg, 1)}° over ${num(walls.straight_m, 0)} m of straight walking, agreement ${num(walls.concentration, 2)}`)
+          : null,
+      ],
       ['Step model', sm.a_m !== undefined ? esc(`L = ${num(sm.a_m, 3)} m + ${num(sm.b_m_per_hz, 3)} m/Hz · f; σk ${num(sm.sigma_k, 2)} (${sm.source || ''})`) : null],
       [
         'GNSS',
