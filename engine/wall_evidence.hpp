@@ -1,9 +1,10 @@
 #pragma once
 // What a walk says about its building's walls, for the walks that come after it. The grid
-// (building_grid.hpp) learnt from one walk is the compass's mean error there (trial 03 of the
-// IPIN museum says 52°, its walls are at 69.5°), but the sessions stored in one building were
-// walked along other corridors, at other times, often with other phones: their errors differ
-// and their straight stretches, pooled, find the walls (the museum's 13 recordings: 70.3°).
+// (building_grid.hpp) learnt from one walk carries the compass's mean error along its corridors
+// (trial 03 of the IPIN museum says 52°; the walls of its landmark polylines are at 69.9°), but
+// the sessions stored in one building were walked along other corridors, at other times, often
+// with other phones: their errors differ, and their straight stretches pooled find the walls
+// (any 12 of the museum's 13 recordings: 69.6–72.0°; tests/e2e/ipin_walls_test.cpp).
 //
 // A walk's evidence is the sum, over its straight steps, of the step length times e^{4iα}
 // (four-fold: the walls at G, G + 90°, 180° and 270° are one direction); pooled evidence is the
