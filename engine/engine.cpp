@@ -792,6 +792,23 @@ struct Engine::Impl {
     ++sum.steps_by_source[static_cast<int>(source)];
   }
 
+  void set_earth_field(double declination_deg, double strength_ut, double dip_deg) {
+    config.declination_deg = declination_deg;
+    config.field_strength_ut = strength_ut;
+    config.field_dip_deg = dip_deg;
+    if (config.calibration.declination_deg) return;  // the stored one stays
+    declination_rad = declination_deg * kDeg;
+    cos_offset = std::cos(declination_rad);
+    sin_offset = std::sin(declination_rad);
+    sum.declination_source = "wmm";
+  }
+
+  void set_grid(double azimuth_deg, int learnt_sessions) {
+    config.grid_azimuth_deg = azimuth_deg;
+    config.grid_learnt_sessions = learnt_sessions;
+    grid.set_azimuth(azimuth_deg * kDeg);
+  }
+
   // A straight step near a grid direction: the grid measures the walking azimuth, i.e. the
   // filter's offset o = α − ψ_g − misalignment.
   bool align_to_grid(double psi_g) {
@@ -1052,6 +1069,13 @@ void Engine::push_gnss(const GnssFix& fix) {
 }
 void Engine::finish() {
   impl_->finish_all();
+}
+void Engine::set_earth_field(double declination_deg, double field_strength_ut,
+                             double field_dip_deg) {
+  impl_->set_earth_field(declination_deg, field_strength_ut, field_dip_deg);
+}
+void Engine::set_grid(double azimuth_deg, int learnt_sessions) {
+  impl_->set_grid(azimuth_deg, learnt_sessions);
 }
 
 std::vector<Step> Engine::take_steps(std::vector<HeadingRecord>* records) {

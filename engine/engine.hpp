@@ -144,6 +144,11 @@ class Engine {
   void push_magnetometer(double t, double x, double y, double z);
   void push_pressure(double t, double hpa);
   void push_gnss(const GnssFix& fix);
+  // What becomes known of the place after the start (a live session's first fix; the core does
+  // no geodesy): the Earth's field there, from the next magnetometer sample on (a stored
+  // declination still wins), and the building's grid, from the next step on.
+  void set_earth_field(double declination_deg, double field_strength_ut, double field_dip_deg);
+  void set_grid(double azimuth_deg, int learnt_sessions);
   // End of input: processes what is buffered and decides pending steps.
   void finish();
 

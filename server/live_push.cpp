@@ -3,10 +3,13 @@
 #include "server/live_push.hpp"
 
 #include <chrono>
+#include <cmath>
 
 #include "api/sensorlogger_push.hpp"
 #include "engine/engine.hpp"
+#include "geo/magnetic_model.hpp"
 #include "server/auth.hpp"
+#include "server/building_walls.hpp"
 #include "server/context.hpp"
 #include "server/reconstruction_job.hpp"
 #include "server/workers.hpp"
@@ -34,7 +37,23 @@ struct LivePush::Live {
   Session meta;  // ids and t0 for the rows
   std::chrono::steady_clock::time_point stored{};
 
-  void feed(const std::vector<api::SensorSample>& samples) {
+  bool placed = false;  // the first good fix has told where the walk is
+
+  // The Earth's field where the walk is, and the walls of the building's stored sessions
+  // (building_walls.hpp): an upload knows them before its first sample, a live session from its
+  // first fix reported within 30 m on.
+  void place(const api::SensorSample& fix, const db::Store& store, const std::string& id) {
+    placed = true;
+    const double alt = std::isfinite(fix.alt) ? fix.alt : 0.0;
+    const double when = meta.t0_unix.value_or(0.0) + fix.t;
+    const auto f = geo::wmm_field(fix.lat, fix.lon, alt, geo::decimal_year(when));
+    engine->set_earth_field(f.declination_deg, f.total_nt / 1000.0, f.inclination_deg);
+    const WallEvidence walls = walls_near(store, fix.lat, fix.lon, id);
+    if (const auto g = learnt_grid_azimuth_deg(walls)) engine->set_grid(*g, walls.sessions);
+  }
+
+  void feed(const std::vector<api::SensorSample>& samples, const db::Store& store,
+            const std::string& id) {
     if (!engine) {
       meta.t0_unix = static_cast<double>(assembler.t0_ns()) * 1e-9;
       EngineConfig config = config_for(meta);
@@ -56,6 +75,9 @@ struct LivePush::Live {
           engine->push_pressure(s.t, s.pressure_hpa);
           break;
         case K::gnss: {
+          if (!placed && std::isfinite(s.lat) && std::isfinite(s.lon) && std::isfinite(s.h_acc_m) &&
+              s.h_acc_m <= 30.0)
+            place(s, store, id);
           GnssFix f;
           f.t = s.t;
           f.lat = s.lat;
@@ -163,7 +185,7 @@ Response LivePush::message(const Request& r, const std::string& device_hint) {
     }
     live->assembler.add(std::move(msg));
     const auto ready = live->assembler.take_ready();
-    if (!ready.empty()) live->feed(ready);
+    if (!ready.empty()) live->feed(ready, store_, id);
     // The live trajectory is stored at most twice a second: each store rewrites the rows.
     const auto now = std::chrono::steady_clock::now();
     if (live->engine && now - live->stored > std::chrono::milliseconds(500)) {

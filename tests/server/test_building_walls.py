@@ -2,10 +2,11 @@
 keeps its walls' evidence; a session starting where three or more went gets their grid."""
 import json
 import math
+import os
 import time
 import unittest
 
-from harness import ServerTest, simulate
+from harness import ServerTest, run, simulate
 
 
 def pooled_azimuth(walls):
@@ -84,6 +85,33 @@ class BuildingWalls(ServerTest):
         self.assertEqual(bad.status, 400)
         self.assertIn("learn_walls", bad.json()["detail"])
 
+    def test_a_live_push_learns_the_place_from_its_first_fix(self):
+        # Three loops stored first; then the same walk pushed live from Sensor Logger, which
+        # sends no position before its first fix.
+        first = [self.upload_loop(seed) for seed in (1, 2, 3)]
+        expected = pooled_azimuth([d["calibration"]["walls"] for d in first])
+        out = os.path.join(self.tmp, "loop.ndjson")
+        run("simulate", "loop", "--seed", "4", "-o", out, "--as", "sensorlogger-push")
+        with open(out, "rb") as f:
+            lines = f.read().splitlines()
+        sid = None
+        for m in lines:
+            r = self.server.request("POST", "/api/v1/push/sensorlogger", m, {"Content-Type": "application/json"},
+                                    token=self.tokens["device"])
+            self.assertEqual(r.status, 200, r)
+            sid = r.json()["session_id"]
+        time.sleep(0.6)  # the live rows are stored at most twice a second: a repeat stores them
+        self.server.request("POST", "/api/v1/push/sensorlogger", lines[-1], {"Content-Type": "application/json"},
+                            token=self.tokens["device"])
+        live = self.server.request("GET", f"/api/v1/sessions/{sid}", token=self.tokens["reader"]).json()
+        self.assertEqual(live["status"], "live")
+        cal = live["calibration"]
+        self.assertEqual(cal["declination"]["source"], "wmm")  # from the first fix on
+        self.assertGreater(abs(cal["declination"]["deg"]), 0.5)
+        self.assertEqual(cal["building_grid"]["source"], "learnt")
+        self.assertEqual(cal["building_grid"]["learnt_from_sessions"], 3)
+        self.assertAlmostEqual(cal["building_grid"]["azimuth_deg"], expected, places=6)
+        self.assertGreater(cal["building_grid"]["aligned_steps"], 100)
 
 if __name__ == "__main__":
     unittest.main()

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -115,7 +116,8 @@ TEST(EngineCore, DeclinationTurnsTheAzimuth) {
 // Feeds a session stream by stream in chunks of `chunk_s`: the accelerometer's chunk first,
 // then the gyroscope's, then the magnetometer's.
 std::vector<Step> push_in_chunks(const Session& s, const EngineConfig& c, double chunk_s,
-                                 bool prime, EngineSummary* summary = nullptr) {
+                                 bool prime, EngineSummary* summary = nullptr,
+                                 const std::function<void(Engine&, double)>& before_chunk = {}) {
   Engine e(c);
   std::vector<Step> out;
   std::size_t ia = 0, ig = 0, im = 0;
@@ -130,6 +132,7 @@ std::vector<Step> push_in_chunks(const Session& s, const EngineConfig& c, double
     ia = ig = im = 1;
   }
   for (double t_end = chunk_s; ia < a.size() || ig < g.size() || im < m.size(); t_end += chunk_s) {
+    if (before_chunk) before_chunk(e, t_end - chunk_s);
     for (; ia < a.size() && a.t[ia] < t_end; ++ia)
       e.push_accelerometer(a.t[ia], a.x[ia], a.y[ia], a.z[ia]);
     for (; ig < g.size() && g.t[ig] < t_end; ++ig)
@@ -181,6 +184,48 @@ TEST(EngineCore, ChunkedPushFromTheVeryFirstSample) {
     if (i.kind == "late") late = i.count;
   EXPECT_EQ(late, 0u);
   expect_same_steps(chunked, r.steps);
+}
+
+TEST(EngineCore, ThePlaceLearntBeforeTheFirstSampleIsAsIfConfigured) {
+  // A live session learns its place from its first fix: given before any sample, the Earth's
+  // field and the grid act exactly as in the configuration.
+  const Session s = walk_north(3.0, 12.0);
+  EngineConfig known = config_for(s);
+  known.declination_deg = 10.0;
+  known.field_strength_ut = 44.7;
+  known.field_dip_deg = 63.4;
+  known.grid_azimuth_deg = 8.0;
+  const Reconstruction r = reconstruct(s, known, Mode::realtime);
+  EngineSummary sum;
+  const auto live = push_in_chunks(s, config_for(s), 0.3, false, &sum, [](Engine& e, double t) {
+    if (t == 0) {
+      e.set_earth_field(10.0, 44.7, 63.4);
+      e.set_grid(8.0, 3);
+    }
+  });
+  expect_same_steps(live, r.steps);
+  EXPECT_EQ(sum.declination_source, "wmm");
+  EXPECT_NEAR(sum.declination_deg, 10.0, 1e-12);
+  EXPECT_NEAR(sum.grid_azimuth_deg, 8.0, 1e-12);
+  EXPECT_EQ(sum.grid_learnt_sessions, 3);
+  EXPECT_GT(sum.grid_aligned_steps, 5);
+}
+
+TEST(EngineCore, ADeclinationLearntMidWalkTurnsTheStepsAfterIt) {
+  const Session s = walk_north(3.0, 30.0);
+  EngineSummary sum;
+  const auto live = push_in_chunks(s, config_for(s), 0.3, true, &sum, [](Engine& e, double t) {
+    if (std::abs(t - 12.0) < 0.1) e.set_earth_field(10.0, 44.7, 63.4);
+  });
+  ASSERT_GT(live.size(), 40u);
+  EXPECT_EQ(sum.declination_source, "wmm");
+  for (const auto& st : live) {
+    if (st.t < 12.0) {
+      EXPECT_LT(azimuth_error_deg(st.azimuth_deg, 0.0), 3.0) << st.t;
+    } else if (st.t > 25.0) {
+      EXPECT_LT(azimuth_error_deg(st.azimuth_deg, 10.0), 3.0) << st.t;
+    }
+  }
 }
 
 TEST(EngineCore, PostProcessingKeepsTheStepsAndOnlyMovesTheSummits) {
