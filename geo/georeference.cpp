@@ -122,6 +122,11 @@ Placement place(const std::vector<Step>& steps, const Anchor& anchor, const std:
 
 namespace traverse::geo {
 
+EarthField earth_field_at(double lat, double lon, double height_m, double unix_time) {
+  const MagneticField f = wmm_field(lat, lon, height_m, decimal_year(unix_time));
+  return {f.declination_deg, f.total_nt / 1000.0, f.inclination_deg};
+}
+
 std::string resolve_earth_field(const Session& s, EngineConfig& config) {
   double lat = kNaN, lon = kNaN, h = 0, t = 0;
   for (const auto& cp : s.control_points) {
@@ -147,17 +152,17 @@ std::string resolve_earth_field(const Session& s, EngineConfig& config) {
   if (!std::isfinite(lat))
     return "no known position: magnetic declination not applied (azimuths are magnetic)";
   std::string note;
-  double year;
+  double when;
   if (s.t0_unix) {
-    year = decimal_year(*s.t0_unix + t);
+    when = *s.t0_unix + t;
   } else {
-    year = decimal_year(static_cast<double>(std::time(nullptr)));
+    when = static_cast<double>(std::time(nullptr));
     note = "session has no t0: declination for today's date";
   }
-  const MagneticField f = wmm_field(lat, lon, h, year);
+  const EarthField f = earth_field_at(lat, lon, h, when);
   if (!config.calibration.declination_deg) config.declination_deg = f.declination_deg;
-  config.field_strength_ut = f.total_nt / 1000.0;
-  config.field_dip_deg = f.inclination_deg;
+  config.field_strength_ut = f.strength_ut;
+  config.field_dip_deg = f.dip_deg;
   return note;
 }
 

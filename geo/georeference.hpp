@@ -38,6 +38,12 @@ void to_grid_axes(double& sigma_e_m, double& sigma_n_m, double& rho_en, double g
 
 namespace traverse::geo {
 
+// The Earth's field at a place and instant (World Magnetic Model), as the engine takes it.
+struct EarthField {
+  double declination_deg = 0, strength_ut = 0, dip_deg = 0;
+};
+EarthField earth_field_at(double lat_deg, double lon_deg, double height_m, double unix_time);
+
 // Fills the configuration's Earth field (declination, strength, dip) from the World Magnetic
 // Model at the session's first known position (control point, else first GNSS fix) and date.
 // Returns a note for the log when something had to be assumed, empty otherwise.

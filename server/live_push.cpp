@@ -7,7 +7,7 @@
 
 #include "api/sensorlogger_push.hpp"
 #include "engine/engine.hpp"
-#include "geo/magnetic_model.hpp"
+#include "geo/georeference.hpp"
 #include "server/auth.hpp"
 #include "server/building_walls.hpp"
 #include "server/context.hpp"
@@ -46,8 +46,8 @@ struct LivePush::Live {
     placed = true;
     const double alt = std::isfinite(fix.alt) ? fix.alt : 0.0;
     const double when = meta.t0_unix.value_or(0.0) + fix.t;
-    const auto f = geo::wmm_field(fix.lat, fix.lon, alt, geo::decimal_year(when));
-    engine->set_earth_field(f.declination_deg, f.total_nt / 1000.0, f.inclination_deg);
+    const geo::EarthField f = geo::earth_field_at(fix.lat, fix.lon, alt, when);
+    engine->set_earth_field(f.declination_deg, f.strength_ut, f.dip_deg);
     const WallEvidence walls = walls_near(store, fix.lat, fix.lon, id);
     if (const auto g = learnt_grid_azimuth_deg(walls)) engine->set_grid(*g, walls.sessions);
   }
