@@ -88,12 +88,14 @@ int run_ipin_bench(const std::string& data_dir, const std::string& only, bool re
     std::printf("ipin2023-t3: %s not found, skipped\n", dir.c_str());
     return 1;
   }
-  std::vector<fs::path> files;
+  // Every file of the folder gives its walls (--learn-grid), whatever --only keeps.
+  std::vector<fs::path> all_files, files;
   for (const auto& e : fs::directory_iterator(dir))
-    if (e.path().extension() == ".txt" && e.path().filename().string().rfind("IPIN", 0) == 0 &&
-        (only.empty() || e.path().filename().string().find(only) != std::string::npos))
-      files.push_back(e.path());
-  std::sort(files.begin(), files.end());
+    if (e.path().extension() == ".txt" && e.path().filename().string().rfind("IPIN", 0) == 0)
+      all_files.push_back(e.path());
+  std::sort(all_files.begin(), all_files.end());
+  for (const auto& f : all_files)
+    if (only.empty() || f.filename().string().find(only) != std::string::npos) files.push_back(f);
 
   char grid_buf[96] = "";
   if (grid_azimuth_deg)
@@ -101,12 +103,6 @@ int run_ipin_bench(const std::string& data_dir, const std::string& only, bool re
   else if (learn_grid != GridLearning::none)
     std::snprintf(grid_buf, sizeof grid_buf, ", walls learnt from the %s files",
                   learn_grid == GridLearning::others ? "other" : "earlier");
-  // The evidence comes from every file of the folder, whatever --only keeps.
-  std::vector<fs::path> all_files;
-  for (const auto& e : fs::directory_iterator(dir))
-    if (e.path().extension() == ".txt" && e.path().filename().string().rfind("IPIN", 0) == 0)
-      all_files.push_back(e.path());
-  std::sort(all_files.begin(), all_files.end());
   const auto walls = learn_grid == GridLearning::none ? std::vector<traverse::WallEvidence>{}
                                                       : walls_of(all_files);
   std::printf(
