@@ -119,6 +119,7 @@ Placement place(const std::vector<Step>& steps, const Anchor& anchor, const std:
 #include <ctime>
 
 #include "geo/magnetic_model.hpp"
+#include "geo/start_position.hpp"
 
 namespace traverse::geo {
 
@@ -128,38 +129,17 @@ EarthField earth_field_at(double lat, double lon, double height_m, double unix_t
 }
 
 std::string resolve_earth_field(const Session& s, EngineConfig& config) {
-  double lat = kNaN, lon = kNaN, h = 0, t = 0;
-  for (const auto& cp : s.control_points) {
-    if (std::isfinite(cp.lat) && std::isfinite(cp.lon) && (!std::isfinite(lat) || cp.t < t)) {
-      lat = cp.lat;
-      lon = cp.lon;
-      h = std::isfinite(cp.alt) ? cp.alt : 0;
-      t = cp.t;
-    }
-  }
-  if (!std::isfinite(lat)) {
-    for (std::size_t i = 0; i < s.gnss.size(); ++i) {
-      if (std::isfinite(s.gnss.lat[i]) && std::isfinite(s.gnss.lon[i]) &&
-          std::abs(s.gnss.lat[i]) <= 90 && std::abs(s.gnss.lon[i]) <= 180) {
-        lat = s.gnss.lat[i];
-        lon = s.gnss.lon[i];
-        h = std::isfinite(s.gnss.alt[i]) ? s.gnss.alt[i] : 0;
-        t = s.gnss.t[i];
-        break;
-      }
-    }
-  }
-  if (!std::isfinite(lat))
-    return "no known position: magnetic declination not applied (azimuths are magnetic)";
+  const auto start = start_position(s);
+  if (!start) return "no known position: magnetic declination not applied (azimuths are magnetic)";
   std::string note;
   double when;
   if (s.t0_unix) {
-    when = *s.t0_unix + t;
+    when = *s.t0_unix + start->t;
   } else {
     when = static_cast<double>(std::time(nullptr));
     note = "session has no t0: declination for today's date";
   }
-  const EarthField f = earth_field_at(lat, lon, h, when);
+  const EarthField f = earth_field_at(start->lat_deg, start->lon_deg, start->height_m, when);
   if (!config.calibration.declination_deg) config.declination_deg = f.declination_deg;
   config.field_strength_ut = f.strength_ut;
   config.field_dip_deg = f.dip_deg;

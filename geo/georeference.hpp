@@ -45,7 +45,7 @@ struct EarthField {
 EarthField earth_field_at(double lat_deg, double lon_deg, double height_m, double unix_time);
 
 // Fills the configuration's Earth field (declination, strength, dip) from the World Magnetic
-// Model at the session's first known position (control point, else first GNSS fix) and date.
+// Model at the session's start_position() and date.
 // Returns a note for the log when something had to be assumed, empty otherwise.
 std::string resolve_earth_field(const Session& session, EngineConfig& config);
 

@@ -14,16 +14,6 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr double kMetresPerDegree = 111'320.0;  // of latitude; of longitude times cos φ
 }  // namespace
 
-std::optional<std::pair<double, double>> start_lat_lon(const Session& s) {
-  for (const auto& c : s.control_points)
-    if (std::isfinite(c.lat) && std::isfinite(c.lon)) return std::pair{c.lat, c.lon};
-  for (std::size_t i = 0; i < s.gnss.size(); ++i)
-    if (std::isfinite(s.gnss.lat[i]) && std::isfinite(s.gnss.lon[i]) &&
-        std::isfinite(s.gnss.h_acc_m[i]) && s.gnss.h_acc_m[i] <= 30.0)
-      return std::pair{s.gnss.lat[i], s.gnss.lon[i]};
-  return std::nullopt;
-}
-
 WallEvidence walls_near(const db::Store& store, double lat, double lon,
                         const std::string& session_id, double radius_m) {
   db::SessionQuery q;

@@ -3,18 +3,16 @@
 // (engine/wall_evidence.hpp): each finished session keeps its walls' evidence in its summary
 // (calibration.walls); a new session starting within `radius_m` of where stored ones went
 // pools theirs. A floor plan's azimuth, when the surveyor gives one, always wins.
-#include <optional>
 #include <string>
 
 #include "db/store.hpp"
-#include "engine/session.hpp"
 #include "engine/wall_evidence.hpp"
 
 namespace traverse::server {
 
-// Where the session starts on the Earth before it is reconstructed: its first control point,
-// else its first GNSS fix reported within 30 m; nullopt for a walk in its own local frame.
-std::optional<std::pair<double, double>> start_lat_lon(const Session& session);
+// How well a session's start must be known to look its building up: the first control point, or
+// a GNSS fix reported within this (geo::start_position).
+constexpr double kBuildingStartAccuracyM = 30.0;
 
 // The pooled evidence of the finished sessions (other than `session_id`) whose extent comes
 // within `radius_m` of (lat, lon).

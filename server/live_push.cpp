@@ -8,6 +8,7 @@
 #include "api/sensorlogger_push.hpp"
 #include "engine/engine.hpp"
 #include "geo/georeference.hpp"
+#include "geo/start_position.hpp"
 #include "server/auth.hpp"
 #include "server/building_walls.hpp"
 #include "server/context.hpp"
@@ -37,19 +38,25 @@ struct LivePush::Live {
   Session meta;  // ids and t0 for the rows
   std::chrono::steady_clock::time_point stored{};
 
-  bool placed = false;  // the first good fix has told where the walk is
+  bool field_known = false, walls_known = false;
 
   // The Earth's field where the walk is, and the walls of the building's stored sessions
   // (building_walls.hpp): an upload knows them before its first sample, a live session from its
-  // first fix reported within 30 m on.
+  // first fix on (as geo::start_position would find them after the walk): the field from any
+  // fix, the walls from one reported within kBuildingStartAccuracyM.
   void place(const api::SensorSample& fix, const db::Store& store, const std::string& id) {
-    placed = true;
-    const double alt = std::isfinite(fix.alt) ? fix.alt : 0.0;
-    const double when = meta.t0_unix.value_or(0.0) + fix.t;
-    const geo::EarthField f = geo::earth_field_at(fix.lat, fix.lon, alt, when);
-    engine->set_earth_field(f.declination_deg, f.strength_ut, f.dip_deg);
-    const WallEvidence walls = walls_near(store, fix.lat, fix.lon, id);
-    if (const auto g = learnt_grid_azimuth_deg(walls)) engine->set_grid(*g, walls.sessions);
+    if (!field_known && geo::places(fix.lat, fix.lon, fix.h_acc_m)) {
+      field_known = true;
+      const double alt = std::isfinite(fix.alt) ? fix.alt : 0.0;
+      const double when = meta.t0_unix.value_or(0.0) + fix.t;
+      const geo::EarthField f = geo::earth_field_at(fix.lat, fix.lon, alt, when);
+      engine->set_earth_field(f.declination_deg, f.strength_ut, f.dip_deg);
+    }
+    if (!walls_known && geo::places(fix.lat, fix.lon, fix.h_acc_m, kBuildingStartAccuracyM)) {
+      walls_known = true;
+      const WallEvidence walls = walls_near(store, fix.lat, fix.lon, id);
+      if (const auto g = learnt_grid_azimuth_deg(walls)) engine->set_grid(*g, walls.sessions);
+    }
   }
 
   void feed(const std::vector<api::SensorSample>& samples, const db::Store& store,
@@ -75,9 +82,7 @@ struct LivePush::Live {
           engine->push_pressure(s.t, s.pressure_hpa);
           break;
         case K::gnss: {
-          if (!placed && std::isfinite(s.lat) && std::isfinite(s.lon) && std::isfinite(s.h_acc_m) &&
-              s.h_acc_m <= 30.0)
-            place(s, store, id);
+          if (!walls_known) place(s, store, id);
           GnssFix f;
           f.t = s.t;
           f.lat = s.lat;

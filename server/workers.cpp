@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdio>
 
+#include "geo/start_position.hpp"
 #include "server/building_walls.hpp"
 #include "server/reconstruction_job.hpp"
 
@@ -112,8 +113,8 @@ void WorkerPool::process(const db::Job& job, int worker) {
     std::optional<db::Subject> learnt;
     WallEvidence walls;
     if (params->learn_walls && !params->grid_azimuth_deg)
-      if (const auto at = start_lat_lon(session))
-        walls = walls_near(store_, at->first, at->second, job.session_id);
+      if (const auto at = geo::start_position(session, kBuildingStartAccuracyM))
+        walls = walls_near(store_, at->lat_deg, at->lon_deg, job.session_id);
     db::SessionResult result =
         reconstruct_session(std::move(session), *params, subject, &learnt, walls);
     steps = static_cast<int>(result.steps.size());

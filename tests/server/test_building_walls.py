@@ -85,15 +85,8 @@ class BuildingWalls(ServerTest):
         self.assertEqual(bad.status, 400)
         self.assertIn("learn_walls", bad.json()["detail"])
 
-    def test_a_live_push_learns_the_place_from_its_first_fix(self):
-        # Three loops stored first; then the same walk pushed live from Sensor Logger, which
-        # sends no position before its first fix.
-        first = [self.upload_loop(seed) for seed in (1, 2, 3)]
-        expected = pooled_azimuth([d["calibration"]["walls"] for d in first])
-        out = os.path.join(self.tmp, "loop.ndjson")
-        run("simulate", "loop", "--seed", "4", "-o", out, "--as", "sensorlogger-push")
-        with open(out, "rb") as f:
-            lines = f.read().splitlines()
+    def push_live(self, lines):
+        """Pushes the messages as Sensor Logger would; returns the live session as served."""
         sid = None
         for m in lines:
             r = self.server.request("POST", "/api/v1/push/sensorlogger", m, {"Content-Type": "application/json"},
@@ -105,13 +98,44 @@ class BuildingWalls(ServerTest):
                             token=self.tokens["device"])
         live = self.server.request("GET", f"/api/v1/sessions/{sid}", token=self.tokens["reader"]).json()
         self.assertEqual(live["status"], "live")
-        cal = live["calibration"]
+        return live
+
+    def loop_messages(self, seed):
+        out = os.path.join(self.tmp, f"loop{seed}.ndjson")
+        run("simulate", "loop", "--seed", str(seed), "-o", out, "--as", "sensorlogger-push")
+        with open(out, "rb") as f:
+            return f.read().splitlines()
+
+    def test_a_live_push_learns_the_place_from_its_first_fix(self):
+        # Three loops stored first; then the same walk pushed live from Sensor Logger, which
+        # sends no position before its first fix.
+        first = [self.upload_loop(seed) for seed in (1, 2, 3)]
+        expected = pooled_azimuth([d["calibration"]["walls"] for d in first])
+        cal = self.push_live(self.loop_messages(4))["calibration"]
         self.assertEqual(cal["declination"]["source"], "wmm")  # from the first fix on
         self.assertGreater(abs(cal["declination"]["deg"]), 0.5)
         self.assertEqual(cal["building_grid"]["source"], "learnt")
         self.assertEqual(cal["building_grid"]["learnt_from_sessions"], 3)
         self.assertAlmostEqual(cal["building_grid"]["azimuth_deg"], expected, places=6)
         self.assertGreater(cal["building_grid"]["aligned_steps"], 100)
+
+    def test_fixes_without_an_accuracy_give_the_field_but_not_the_building(self):
+        # The declination varies over hundreds of kilometres: any fix places it. Which building
+        # the walk is in needs a fix known to within 30 m.
+        for seed in (1, 2, 3):
+            self.upload_loop(seed)
+        lines = []
+        for m in self.loop_messages(4):
+            msg = json.loads(m)
+            for p in msg["payload"]:
+                if p["name"] == "location":
+                    del p["values"]["horizontalAccuracy"]
+            lines.append(json.dumps(msg).encode())
+        cal = self.push_live(lines)["calibration"]
+        self.assertEqual(cal["declination"]["source"], "wmm")
+        self.assertGreater(abs(cal["declination"]["deg"]), 0.5)
+        self.assertNotIn("building_grid", cal)
+
 
 if __name__ == "__main__":
     unittest.main()
