@@ -19,10 +19,6 @@ int serve_main(const Args& args) {
   for (const auto& a : args) {
     if (a == "-h" || a == "--help") {
       std::fputs(server::kServeHelp, stdout);
-      std::fputs(
-          "  --demo              on first start, create an admin token and print it, and "
-          "load one\n                      simulated walk (what `make run` does)\n",
-          stdout);
       return kExitOk;
     }
     if (a == "--demo")

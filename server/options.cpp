@@ -2,6 +2,8 @@
 #include "server/options.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -43,10 +45,11 @@ options (environment variable in brackets; a config file may set the same names)
                       web-dist beside the executable) [TRAVERSE_WEB_DIR]
   --config FILE       settings file, one "name = value" a line, '#' comments, names as the
                       options without dashes (data, listen, public-read, max-upload-mb,
-                      workers, public-url, push-idle-s, http-threads, request-timeout-s,
-                      wfs-crs, basemap-url, web-dir)
-                      [TRAVERSE_CONFIG];
+                      workers, public-url, push-idle-s, http-threads, response-cache-mb,
+                      request-timeout-s, wfs-crs, basemap-url, web-dir) [TRAVERSE_CONFIG];
                       default DATA/traverse.conf when it exists
+  --demo              on first start, create an admin token and print it, and load one
+                      simulated walk (what `make run` does; command line only)
   -h, --help          this text
 Tokens: `traverse token create --data DIR --name NAME --role device|reader|admin`. Reads need
 a reader (or admin) token unless --public-read: "Authorization: Bearer TOKEN", or HTTP Basic
@@ -56,7 +59,15 @@ device (or admin) token. SIGTERM or Ctrl-C: in-flight requests and jobs finish, 
 
 namespace {
 
-double number(const std::string& where, const std::string& text, double lo, double hi) {
+std::string shown(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+// A number in [lo, hi]; a whole one where a count or a port is meant.
+double number(const std::string& where, const std::string& text, double lo, double hi,
+              bool whole = false) {
   std::size_t used = 0;
   double v = 0;
   try {
@@ -64,9 +75,10 @@ double number(const std::string& where, const std::string& text, double lo, doub
   } catch (const std::exception&) {
     used = 0;
   }
-  if (used != text.size() || !(v >= lo && v <= hi))
-    throw std::invalid_argument(where + ": expected a number between " + std::to_string(lo) +
-                                " and " + std::to_string(hi) + ", found '" + text + "'");
+  if (used != text.size() || !(v >= lo && v <= hi) || (whole && v != std::floor(v)))
+    throw std::invalid_argument(where + ": expected " + (whole ? "a whole number" : "a number") +
+                                " between " + shown(lo) + " and " + shown(hi) + ", found '" + text +
+                                "'");
   return v;
 }
 
@@ -91,7 +103,7 @@ void apply(ServerOptions& o, const std::string& name, const std::string& value,
   } else if (name == "max-upload-mb") {
     o.max_upload_mb = number(where, value, 0.001, 1 << 20);
   } else if (name == "workers") {
-    o.workers = static_cast<int>(number(where, value, 1, 256));
+    o.workers = static_cast<int>(number(where, value, 1, 256, true));
   } else if (name == "public-url") {
     if (value.rfind("http://", 0) != 0 && value.rfind("https://", 0) != 0)
       throw std::invalid_argument(where + ": expected an http:// or https:// URL, found '" + value +
@@ -105,7 +117,7 @@ void apply(ServerOptions& o, const std::string& name, const std::string& value,
   } else if (name == "request-timeout-s") {
     o.request_timeout_s = number(where, value, 0.1, 3600);
   } else if (name == "http-threads") {
-    o.http_threads = static_cast<int>(number(where, value, 1, 256));
+    o.http_threads = static_cast<int>(number(where, value, 1, 256, true));
   } else if (name == "wfs-crs") {
     o.wfs_crs.clear();
     for (std::size_t at = 0; at <= value.size();) {
@@ -152,7 +164,8 @@ void split_listen(const std::string& listen, std::string& host, unsigned short& 
   host = listen.substr(0, colon);
   if (host.size() > 2 && host.front() == '[' && host.back() == ']')
     host = host.substr(1, host.size() - 2);
-  port = static_cast<unsigned short>(number("--listen port", listen.substr(colon + 1), 0, 65535));
+  port = static_cast<unsigned short>(
+      number("--listen port", listen.substr(colon + 1), 0, 65535, true));
 }
 
 ServerOptions parse_serve_options(const std::vector<std::string>& args) {
