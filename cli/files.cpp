@@ -1,5 +1,7 @@
 #include <unistd.h>
+
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <stdexcept>
@@ -62,7 +64,7 @@ double parse_number(const std::string& option, const std::string& text) {
   } catch (const std::exception&) {
     used = 0;
   }
-  if (used != text.size() || text.empty())
+  if (used != text.size() || text.empty() || !std::isfinite(v))
     throw std::invalid_argument(option + ": expected a number, found '" + text + "'");
   return v;
 }

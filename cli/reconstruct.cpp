@@ -37,8 +37,9 @@ options:
   --format F        input format: auto (default), native (traverse-session/1 JSON),
                     getsensordata (IPIN GetSensorData logfile)
   --crs CRS         output CRS: EPSG:4326 (default, lon/lat), any CRS PROJ knows
-                    (EPSG:2056, EPSG:32632, a PROJ string) or UTM (the start's UTM zone);
-                    azimuths are then grid azimuths (meridian convergence applied)
+                    (EPSG:2056, EPSG:32632, a PROJ string, WKT, the CRS's exact name) or UTM
+                    (the start's UTM zone); azimuths are then grid azimuths (meridian
+                    convergence applied)
   -o, --output OUT  write to OUT (default: standard output)
   --declination DEG magnetic declination to use instead of the World Magnetic Model's
   --grid-azimuth DEG the azimuth of the building's walls (true, degrees, any of the four):
@@ -110,6 +111,10 @@ int reconstruct_main(const Args& args) {
         output = value;
       } else if (take_option(args, i, "--declination", value)) {
         declination = parse_number("--declination", value);
+        if (!(*declination >= -180 && *declination <= 180))
+          throw std::invalid_argument(
+              "--declination: expected degrees between -180 and 180 (east positive), found " +
+              value);
       } else if (take_option(args, i, "--grid-azimuth", value)) {
         grid = parse_number("--grid-azimuth", value);
         if (!(*grid >= -360 && *grid <= 360))

@@ -5,6 +5,7 @@
 #include <proj.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <numbers>
 #include <sstream>
@@ -21,6 +22,21 @@ bool is_utm_keyword(std::string_view crs) {
   if (crs.size() != 3) return false;
   const auto upper = [](char c) { return c >= 'a' && c <= 'z' ? char(c - 'a' + 'A') : c; };
   return upper(crs[0]) == 'U' && upper(crs[1]) == 'T' && upper(crs[2]) == 'M';
+}
+
+// A CRS given by its name ("WGS 84 / UTM zone 32N"), not by a code, a URN, a PROJ string, WKT or
+// PROJJSON.
+bool is_bare_name(std::string_view crs) {
+  return crs.find_first_of(":[{=") == std::string_view::npos;
+}
+
+bool same_name(std::string_view a, std::string_view b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (std::tolower(static_cast<unsigned char>(a[i])) !=
+        std::tolower(static_cast<unsigned char>(b[i])))
+      return false;
+  return true;
 }
 
 // A bare PROJ string ("+proj=utm +zone=32") describes an operation to PROJ; as a target CRS it
@@ -137,6 +153,17 @@ CrsTransform::CrsTransform(std::string_view crs, double ref_lat_deg, double ref_
 
   p.crs.reset(proj_create(ctx, as_crs_definition(p.definition).c_str()));
   if (!p.crs) p.fail("unknown CRS");
+  if (is_bare_name(p.definition) && !same_name(name_of(p.crs.get()), p.definition)) {
+    // PROJ takes a name it does not know for the first CRS whose name contains it ("FOO" is
+    // Amersfoort): a mistyped CRS must not silently become another one.
+    const char* authority = proj_get_id_auth_name(p.crs.get(), 0);
+    const char* code = proj_get_id_code(p.crs.get(), 0);
+    std::string nearest = "\"" + name_of(p.crs.get()) + "\"";
+    if (authority && code) nearest += std::string(" (") + authority + ":" + code + ")";
+    throw std::invalid_argument("CrsTransform(\"" + p.definition +
+                                "\"): no CRS has that name (the nearest PROJ finds is " + nearest +
+                                "); give a code such as EPSG:2056, or the exact name");
+  }
   if (!proj_is_crs(p.crs.get())) p.fail("this is not a CRS but an operation");
 
   // The horizontal part: inside a bound CRS (one carrying +towgs84) and of a compound one.

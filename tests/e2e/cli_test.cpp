@@ -279,6 +279,29 @@ TEST(Cli, BadInputExitsTwoWithOneClearLine) {
   EXPECT_EQ(b.status, 2);
   EXPECT_NE(b.err.find("accelerometer[2].t"), std::string::npos) << b.err;
   EXPECT_NE(b.err.find("time must increase"), std::string::npos) << b.err;
+
+  // Options: an out-of-range or non-finite value is refused before the file is read, and a CRS
+  // name PROJ only half matches is not taken for the CRS it half matches.
+  const std::string any = "reconstruct " + back.string() + " ";
+  for (const auto& [option, says] : std::vector<std::pair<std::string, std::string>>{
+           {"--declination nan", "--declination: expected a number, found 'nan'"},
+           {"--declination 400", "--declination: expected degrees between -180 and 180"},
+           {"--height inf", "--height: expected a number, found 'inf'"},
+           {"--storey-height 0", "--storey-height: expected metres between 1.5 and 10"}}) {
+    const Outcome o = run(any + option);
+    EXPECT_EQ(o.status, 2) << option;
+    EXPECT_NE(o.err.find(says), std::string::npos) << o.err;
+  }
+}
+
+TEST(Cli, ACrsNameMustBeExact) {
+  const fs::path s = scratch() / "crs-name.json";
+  ASSERT_EQ(run("simulate straight --seed 2 -o " + s.string()).status, 0);
+  const Outcome foo = run("reconstruct " + s.string() + " -q --crs FOO -o /dev/null");
+  EXPECT_EQ(foo.status, 2);
+  EXPECT_NE(foo.err.find("no CRS has that name"), std::string::npos) << foo.err;
+  EXPECT_NE(foo.err.find("Amersfoort"), std::string::npos) << foo.err;
+  EXPECT_EQ(run("reconstruct " + s.string() + " -q --crs 'CH1903+ / LV95' -o /dev/null").status, 0);
 }
 
 TEST(Cli, RealGetSensorDataLogIsReconstructed) {

@@ -249,6 +249,18 @@ TEST(CrsTransform, InvalidCrsSaysWhichAndWhatProjSaid) {
   EXPECT_NE(error_of([&] { utm.forward(95, 0); }).find("lat=95"), std::string::npos);
 }
 
+TEST(CrsTransform, ANameMustBeACrsNameNotPartOfOne) {
+  // PROJ alone takes "FOO" for Amersfoort and a mistyped "CH1903+ / LV9" for LV95.
+  const std::string foo = error_of([] { CrsTransform t("FOO"); });
+  EXPECT_NE(foo.find("no CRS has that name"), std::string::npos) << foo;
+  EXPECT_NE(foo.find("\"Amersfoort\" (EPSG:4289)"), std::string::npos) << foo;
+  const std::string typo = error_of([] { CrsTransform t("CH1903+ / LV9"); });
+  EXPECT_NE(typo.find("\"CH1903+ / LV95\" (EPSG:2056)"), std::string::npos) << typo;
+  EXPECT_EQ(CrsTransform("CH1903+ / LV95").epsg_code(), 2056);
+  EXPECT_EQ(CrsTransform("wgs 84").epsg_code(), 4326);  // names are matched whatever the case
+  EXPECT_EQ(CrsTransform("+proj=utm +zone=32 +datum=WGS84").epsg_code(), 0);
+}
+
 TEST(CrsTransform, InverseUndoesForward) {
   for (const char* crs : {"EPSG:2056", "EPSG:3857", "EPSG:32632", "EPSG:4326"}) {
     const CrsTransform t(crs);
