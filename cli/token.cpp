@@ -20,7 +20,8 @@ line of its output, once. Roles: device may upload and push sessions, reader may
 (REST, WFS, OGC API), admin may do everything (reprocess, delete, subjects).
 Clients send a token as "Authorization: Bearer TOKEN", as HTTP Basic with any user name and
 the token as password (QGIS, GDAL), or as ?token=TOKEN (Sensor Logger's push URL).
-The server need not be stopped: tokens take effect at once.
+The server need not be stopped: tokens take effect at once. `create` makes the data directory
+when there is none yet; `list` and `revoke` need an existing one.
 )";
 
 }  // namespace
@@ -63,6 +64,15 @@ int token_main(const Args& args) {
       throw std::invalid_argument("revoke: expected the token's ID or NAME");
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "traverse token: %s\n", e.what());
+    return kExitBadInput;
+  }
+  // Only `create` may start a data directory (tokens made before the first `serve`); listing or
+  // revoking in a mistyped one must not create an empty store and report it empty.
+  if (action != "create" && !db::sqlite_store_exists(data)) {
+    std::fprintf(stderr,
+                 "traverse token: %s: no Traverse data directory (no traverse.gpkg in it); check "
+                 "--data or TRAVERSE_DATA_DIR\n",
+                 data.c_str());
     return kExitBadInput;
   }
   std::unique_ptr<db::Store> store;

@@ -43,6 +43,11 @@ std::string geopackage_path(const std::string& data_dir) {
   return (std::filesystem::path(data_dir) / "traverse.gpkg").string();
 }
 
+bool sqlite_store_exists(const std::string& data_dir) {
+  std::error_code ec;
+  return std::filesystem::is_regular_file(geopackage_path(data_dir), ec);
+}
+
 std::unique_ptr<Store> open_sqlite_store(const std::string& data_dir,
                                          const SqliteStoreOptions& options) {
   return std::make_unique<SqliteStore>(data_dir, options);

@@ -241,6 +241,8 @@ class Store {
 
 // Opens (creating and migrating as needed) DIR/traverse.gpkg and DIR/raw/.
 std::unique_ptr<Store> open_sqlite_store(const std::string& data_dir);
+// Whether DIR holds a store already (open_sqlite_store would not have to create one).
+bool sqlite_store_exists(const std::string& data_dir);
 
 // SHA-256 of bytes as lower-case hex.
 std::string sha256_hex(std::string_view bytes);

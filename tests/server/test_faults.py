@@ -41,6 +41,13 @@ class Refusals(ServerTest):
         # Revoked at once, with the server running.
         run("token", "revoke", "--data", self.data, "reader-1")
         self.assert_problem(self.server.request("GET", "/api/v1/sessions", token=self.tokens["reader"]), 401)
+        # A mistyped data directory is said, not created empty and listed as having no tokens.
+        typo = os.path.join(self.tmp, "traverse-dta")
+        for action in (("list",), ("revoke", "reader-1")):
+            p = run("token", *action, "--data", typo, check=False)
+            self.assertEqual(p.returncode, 2, p.stderr)
+            self.assertIn("no Traverse data directory", p.stderr)
+        self.assertFalse(os.path.exists(typo))
 
     def test_malformed_and_truncated(self):
         body = simulate("straight", self.tmp)
