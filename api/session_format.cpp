@@ -14,6 +14,9 @@ std::string looks_like(std::string_view head) {
   if (head.starts_with("\x1f\x8b")) return " (gzip-compressed data)";
   if (head.starts_with("[")) return " (a JSON array, not an object)";
   if (head.starts_with("<")) return " (XML or HTML)";
+  // Sensor Logger's CSVs all open with its time column.
+  if (head.starts_with("time,"))
+    return " (one CSV of a Sensor Logger export: give the export's zip)";
   return "";
 }
 
@@ -52,8 +55,8 @@ std::string detect_format(std::string_view bytes) {
     return std::string(kSensorLoggerJsonFormat);
   if (head.front() == '%' || starts_with_record(head)) return "getsensordata";
   throw ParseError({},
-                   "unrecognised format: expected a traverse-session/1 JSON object or a "
-                   "GetSensorData log, found " +
+                   "unrecognised format: expected a traverse-session/1 JSON object, a "
+                   "GetSensorData log or a Sensor Logger export (zip or JSON), found " +
                        quote_excerpt(head, 16) + looks_like(head));
 }
 

@@ -1,10 +1,15 @@
 // traverse reconstruct: a recorded session in, its walk as GeoJSON out.
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <stdexcept>
+#include <vector>
 
 #include "api/geojson.hpp"
 #include "api/parse_error.hpp"
+#include "api/sensorlogger.hpp"
 #include "api/session_format.hpp"
 #include "api/walls_json.hpp"
 #include "cli/cli.hpp"
@@ -16,7 +21,10 @@ namespace traverse::cli {
 
 namespace {
 
-constexpr const char* kHelp = R"(usage: traverse reconstruct FILE [options]
+constexpr const char* kHelp = R"(usage: traverse reconstruct FILE|FOLDER [options]
+
+FILE is a traverse-session/1 JSON, an IPIN GetSensorData log, or a Sensor Logger export (its
+zip, or its JSON); FOLDER is an unzipped Sensor Logger export (the folder of its CSVs).
 
 Reconstructs the walk recorded in FILE step by step (step detection, step length from the
 step frequency, compass azimuth with tilt compensation and calibration, gyroscope bridging of
@@ -34,8 +42,9 @@ control point corrects the position when the walk passes it. The altitude is rel
 start unless the first control point has one.
 
 options:
-  --format F        input format: auto (default), native (traverse-session/1 JSON),
-                    getsensordata (IPIN GetSensorData logfile)
+  --format F        input format: auto (default, from the content), native
+                    (traverse-session/1 JSON), getsensordata (IPIN GetSensorData log),
+                    sensorlogger-zip or sensorlogger-json (Sensor Logger exports)
   --crs CRS         output CRS: EPSG:4326 (default, lon/lat), any CRS PROJ knows
                     (EPSG:2056, EPSG:32632, a PROJ string, WKT, the CRS's exact name) or UTM
                     (the start's UTM zone); azimuths are then grid azimuths (meridian
@@ -65,6 +74,25 @@ exit status: 0 written; 2 bad input or usage (one line on standard error says wh
 where); 1 any other failure.
 )";
 
+// The CSVs of an unzipped Sensor Logger export, named as inside its zip.
+std::vector<api::SensorLoggerFile> csv_files_in(const std::string& folder) {
+  std::vector<api::SensorLoggerFile> files;
+  for (const auto& entry : std::filesystem::directory_iterator(folder)) {
+    std::string name = entry.path().filename().string();
+    std::string ext = entry.path().extension().string();
+    for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (entry.is_regular_file() && ext == ".csv")
+      files.push_back({std::move(name), read_file(entry.path().string())});
+  }
+  if (files.empty())
+    throw std::runtime_error(folder +
+                             ": a folder without CSV files (expected an unzipped Sensor Logger "
+                             "export: Accelerometer.csv, Gyroscope.csv, …)");
+  std::sort(files.begin(), files.end(),
+            [](const auto& a, const auto& b) { return a.name < b.name; });
+  return files;
+}
+
 }  // namespace
 
 int reconstruct_main(const Args& args) {
@@ -83,9 +111,12 @@ int reconstruct_main(const Args& args) {
       } else if (a == "-q" || a == "--quiet") {
         quiet = true;
       } else if (take_option(args, i, "--format", value)) {
-        if (value != "auto" && value != "native" && value != "getsensordata")
-          throw std::invalid_argument("--format: expected auto, native or getsensordata, found '" +
-                                      value + "'");
+        if (value != "auto" && value != "native" && value != "getsensordata" &&
+            value != api::kSensorLoggerZipFormat && value != api::kSensorLoggerJsonFormat)
+          throw std::invalid_argument(
+              "--format: expected auto, native, getsensordata, sensorlogger-zip or "
+              "sensorlogger-json, found '" +
+              value + "'");
         format = value;
       } else if (take_option(args, i, "--mode", value)) {
         if (value != "post" && value != "realtime")
@@ -168,8 +199,15 @@ int reconstruct_main(const Args& args) {
   std::string bytes;
   api::ParsedSession parsed;
   try {
-    bytes = read_file(file);
-    parsed = api::parse_session(bytes, format);
+    if (std::filesystem::is_directory(file)) {
+      if (format != "auto" && format != api::kSensorLoggerZipFormat)
+        throw std::runtime_error("--format " + format + ": " + file +
+                                 " is a folder, read as an unzipped Sensor Logger export");
+      parsed = api::parse_sensorlogger_files(csv_files_in(file));
+    } else {
+      bytes = read_file(file);
+      parsed = api::parse_session(bytes, format);
+    }
   } catch (const api::ParseError& e) {
     std::fprintf(stderr, "traverse reconstruct: %s: %s\n", file.c_str(), e.what());
     return kExitBadInput;

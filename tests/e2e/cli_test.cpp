@@ -12,6 +12,7 @@
 #include <sstream>
 #include <string>
 
+#include "api/zip_reader.hpp"
 #include "geo/local_tangent_plane.hpp"
 #include "tests/data_dir.hpp"
 
@@ -302,6 +303,40 @@ TEST(Cli, ACrsNameMustBeExact) {
   EXPECT_NE(foo.err.find("no CRS has that name"), std::string::npos) << foo.err;
   EXPECT_NE(foo.err.find("Amersfoort"), std::string::npos) << foo.err;
   EXPECT_EQ(run("reconstruct " + s.string() + " -q --crs 'CH1903+ / LV95' -o /dev/null").status, 0);
+}
+
+TEST(Cli, AnUnzippedSensorLoggerExportIsReadAsItsZip) {
+  const fs::path zip = scratch() / "export.zip";
+  ASSERT_EQ(run("simulate loop --seed 5 --placement hand --as sensorlogger-zip -o " + zip.string())
+                .status,
+            0);
+  const std::string bytes = slurp(zip);
+  const traverse::api::ZipReader reader(bytes);
+  const fs::path folder = scratch() / "export-unzipped";
+  fs::create_directories(folder);
+  int csvs = 0;
+  for (const auto& e : reader.entries()) {
+    if (e.is_directory()) continue;
+    std::ofstream(folder / fs::path(e.name).filename(), std::ios::binary) << reader.read(e);
+    ++csvs;
+  }
+  ASSERT_GE(csvs, 5);
+  std::ofstream(folder / "README.txt") << "not a CSV: left alone\n";
+  const Outcome from_zip = run("reconstruct " + zip.string() + " -q");
+  const Outcome from_folder = run("reconstruct " + folder.string() + " -q");
+  ASSERT_EQ(from_zip.status, 0) << from_zip.err;
+  ASSERT_EQ(from_folder.status, 0) << from_folder.err;
+  EXPECT_GT(json::parse(from_zip.out)["features"].size(), 400u);
+  EXPECT_EQ(from_folder.out, from_zip.out);  // the same walk, to the byte
+
+  const fs::path empty = scratch() / "no-csv";
+  fs::create_directories(empty);
+  const Outcome none = run("reconstruct " + empty.string());
+  EXPECT_EQ(none.status, 2);
+  EXPECT_NE(none.err.find("a folder without CSV files"), std::string::npos) << none.err;
+  const Outcome one = run("reconstruct " + (folder / "Gyroscope.csv").string());
+  EXPECT_EQ(one.status, 2);
+  EXPECT_NE(one.err.find("one CSV of a Sensor Logger export"), std::string::npos) << one.err;
 }
 
 TEST(Cli, RealGetSensorDataLogIsReconstructed) {

@@ -49,11 +49,13 @@ TEST(SessionFormat, UnrecognisedSaysWhatItSaw) {
   EXPECT_EQ(detect_error(""), "unrecognised format: the input is empty");
   EXPECT_EQ(detect_error(" \n\t"), "unrecognised format: the input is only white space");
   EXPECT_EQ(detect_error("[{\"time\":\"1\"},{\"sensor\":\"Gyroscope\"}]"),
-            "unrecognised format: expected a traverse-session/1 JSON object or a GetSensorData "
-            "log, found \"[{\\\"time\\\":\\\"1\\\"},{\\\"\"... (a JSON array, not an object)");
+            "unrecognised format: expected a traverse-session/1 JSON object, a GetSensorData log "
+            "or a Sensor Logger export (zip or JSON), found \"[{\\\"time\\\":\\\"1\\\"},{\\\"\"... "
+            "(a JSON array, not an object)");
   EXPECT_EQ(detect_error("time,seconds_elapsed,z,y,x\n"),
-            "unrecognised format: expected a traverse-session/1 JSON object or a GetSensorData "
-            "log, found \"time,seconds_ela\"...");
+            "unrecognised format: expected a traverse-session/1 JSON object, a GetSensorData log "
+            "or a Sensor Logger export (zip or JSON), found \"time,seconds_ela\"... (one CSV of "
+            "a Sensor Logger export: give the export's zip)");
 }
 
 TEST(SessionFormat, ParsesByNameOrDetection) {
