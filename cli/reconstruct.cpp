@@ -74,17 +74,21 @@ exit status: 0 written; 2 bad input or usage (one line on standard error says wh
 where); 1 any other failure.
 )";
 
-// The CSVs of an unzipped Sensor Logger export, named as inside its zip.
-std::vector<api::SensorLoggerFile> csv_files_in(const std::string& folder) {
+// The files of an unzipped Sensor Logger export, named as inside its zip. Only the CSVs are read
+// (the parser lists the others as not used, as it does for a zip's).
+std::vector<api::SensorLoggerFile> export_files_in(const std::string& folder) {
   std::vector<api::SensorLoggerFile> files;
+  bool any_csv = false;
   for (const auto& entry : std::filesystem::directory_iterator(folder)) {
-    std::string name = entry.path().filename().string();
+    if (!entry.is_regular_file()) continue;
     std::string ext = entry.path().extension().string();
     for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    if (entry.is_regular_file() && ext == ".csv")
-      files.push_back({std::move(name), read_file(entry.path().string())});
+    const bool csv = ext == ".csv";
+    any_csv = any_csv || csv;
+    files.push_back(
+        {entry.path().filename().string(), csv ? read_file(entry.path().string()) : ""});
   }
-  if (files.empty())
+  if (!any_csv)
     throw std::runtime_error(folder +
                              ": a folder without CSV files (expected an unzipped Sensor Logger "
                              "export: Accelerometer.csv, Gyroscope.csv, …)");
@@ -203,7 +207,7 @@ int reconstruct_main(const Args& args) {
       if (format != "auto" && format != api::kSensorLoggerZipFormat)
         throw std::runtime_error("--format " + format + ": " + file +
                                  " is a folder, read as an unzipped Sensor Logger export");
-      parsed = api::parse_sensorlogger_files(csv_files_in(file));
+      parsed = api::parse_sensorlogger_files(export_files_in(file));
     } else {
       bytes = read_file(file);
       parsed = api::parse_session(bytes, format);

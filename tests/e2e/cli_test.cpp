@@ -323,9 +323,12 @@ TEST(Cli, AnUnzippedSensorLoggerExportIsReadAsItsZip) {
   ASSERT_GE(csvs, 5);
   std::ofstream(folder / "README.txt") << "not a CSV: left alone\n";
   const Outcome from_zip = run("reconstruct " + zip.string() + " -q");
-  const Outcome from_folder = run("reconstruct " + folder.string() + " -q");
+  const Outcome from_folder = run("reconstruct " + folder.string());
   ASSERT_EQ(from_zip.status, 0) << from_zip.err;
   ASSERT_EQ(from_folder.status, 0) << from_folder.err;
+  // Nothing passed over unsaid: what is not a sensor file is listed, as a zip's would be.
+  EXPECT_NE(from_folder.err.find("note: not used: README.txt"), std::string::npos)
+      << from_folder.err;
   EXPECT_GT(json::parse(from_zip.out)["features"].size(), 400u);
   EXPECT_EQ(from_folder.out, from_zip.out);  // the same walk, to the byte
 
