@@ -179,11 +179,13 @@ bool is_tag(std::string_view tag) {
   return true;
 }
 
+// Every field is read before anything is stored, so a record that fails leaves no trace.
 void read_vec3(Record& r, Vec3Series& s) {
-  s.t.push_back(r.number(1, 5));
-  s.x.push_back(r.number(3, 5));
-  s.y.push_back(r.number(4, 5));
-  s.z.push_back(r.number(5, 5));
+  const double t = r.number(1, 5), x = r.number(3, 5), y = r.number(4, 5), z = r.number(5, 5);
+  s.t.push_back(t);
+  s.x.push_back(x);
+  s.y.push_back(y);
+  s.z.push_back(z);
 }
 
 }  // namespace
@@ -207,22 +209,12 @@ ParsedSession parse_getsensordata(std::string_view text) {
   double first_fix_utc = kNaN, first_fix_t = kNaN;
   std::string_view creation;
 
-  std::size_t pos = 0, line_no = 0;
-  while (pos < text.size()) {
-    ++line_no;
-    const std::size_t offset = pos;
-    const void* nl = std::memchr(text.data() + pos, '\n', text.size() - pos);
-    const std::size_t end =
-        nl ? static_cast<std::size_t>(static_cast<const char*>(nl) - text.data()) : text.size();
-    std::string_view line = text.substr(pos, end - pos);
-    pos = end + 1;
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    if (line.empty()) continue;
+  const auto read_line = [&](std::string_view line, std::size_t line_no, std::size_t offset) {
     if (line[0] == '%') {
       const std::string_view body = trim(line.substr(1));
       if (body.starts_with("Model:")) s.device.model = std::string(trim(body.substr(6)));
       if (body.starts_with("Date of creation:")) creation = trim(body.substr(17));
-      continue;
+      return;
     }
 
     const std::string_view tag = line.substr(0, std::min(line.find(';'), line.size()));
@@ -237,8 +229,9 @@ ParsedSession parse_getsensordata(std::string_view text) {
       read_vec3(r, s.magnetometer);
     } else if (tag == "PRES") {
       Record r(line, line_no, offset, kPres);
-      s.barometer.t.push_back(r.number(1, 3));
-      s.barometer.pressure_hpa.push_back(r.number(3, 3));
+      const double t = r.number(1, 3), hpa = r.number(3, 3);
+      s.barometer.t.push_back(t);
+      s.barometer.pressure_hpa.push_back(hpa);
     } else if (tag == "GNSS") {
       Record r(line, line_no, offset, kGnss);
       const double t = r.number(1, 8);
@@ -257,7 +250,7 @@ ParsedSession parse_getsensordata(std::string_view text) {
       const double speed = r.optional_number(8, 8);
       if (fix == previous_fix) {
         ++repeated_fixes;
-        continue;
+        return;
       }
       previous_fix = fix;
       if (s.gnss.empty()) first_fix_utc = utc, first_fix_t = t;
@@ -305,6 +298,31 @@ ParsedSession parse_getsensordata(std::string_view text) {
       throw ParseError(std::move(where),
                        "expected a record like \"ACCE;...\" or a \"%\" comment, found " +
                            quote_excerpt(line, 32));
+    }
+  };
+
+  std::size_t pos = 0, line_no = 0;
+  while (pos < text.size()) {
+    ++line_no;
+    const std::size_t offset = pos;
+    const void* nl = std::memchr(text.data() + pos, '\n', text.size() - pos);
+    const std::size_t end =
+        nl ? static_cast<std::size_t>(static_cast<const char*>(nl) - text.data()) : text.size();
+    std::string_view line = text.substr(pos, end - pos);
+    pos = end + 1;
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    if (line.empty()) continue;
+    if (nl) {
+      read_line(line, line_no, offset);
+      continue;
+    }
+    // A last line with no newline is where the app stopped writing (killed, battery out): one
+    // record cut short is dropped and said, anything earlier that does not read is an error.
+    try {
+      read_line(line, line_no, offset);
+    } catch (const ParseError& e) {
+      parsed.notes.push_back(
+          std::string("dropped the last line, cut short with no newline after it: ") + e.what());
     }
   }
 

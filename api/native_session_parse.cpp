@@ -10,6 +10,7 @@
 #include <set>
 #include <span>
 
+#include "api/json_errors.hpp"
 #include "api/native_session.hpp"
 #include "api/utc_time.hpp"
 
@@ -22,30 +23,7 @@ using simdjson::error_code;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 std::string malformed(error_code e) {
-  switch (e) {
-    case simdjson::EMPTY:
-      return "expected a JSON object, found an empty document";
-    case simdjson::TAPE_ERROR:
-      return "malformed JSON: a missing or extra comma, colon, brace or bracket";
-    case simdjson::INCOMPLETE_ARRAY_OR_OBJECT:
-      return "malformed JSON: the input ends before every object and array is closed";
-    case simdjson::UNCLOSED_STRING:
-      return "malformed JSON: a string is not closed";
-    case simdjson::STRING_ERROR:
-      return "malformed JSON: an invalid string or escape";
-    case simdjson::UTF8_ERROR:
-      return "malformed JSON: invalid UTF-8";
-    case simdjson::T_ATOM_ERROR:
-    case simdjson::F_ATOM_ERROR:
-    case simdjson::N_ATOM_ERROR:
-      return "malformed JSON: an unquoted word (expected a number, string, true, false or null)";
-    case simdjson::DEPTH_ERROR:
-      return "malformed JSON: nested too deeply";
-    case simdjson::TRAILING_CONTENT:
-      return "malformed JSON: content after the top-level object";
-    default:
-      return std::string("malformed JSON: ") + simdjson::error_message(e);
-  }
+  return json_error_text(e, "object");
 }
 
 std::string join(std::span<const std::string_view> names) {
@@ -597,56 +575,11 @@ ParsedSession Reader::read() {
 
 }  // namespace
 
-// simdjson's first pass reports these two without a position; find it for the message.
-std::optional<std::size_t> locate_stage1_error(std::string_view bytes, error_code e) {
-  if (e == simdjson::UNCLOSED_STRING) {
-    std::optional<std::size_t> open;
-    for (std::size_t i = 0; i < bytes.size(); ++i) {
-      if (open && bytes[i] == '\\') {
-        ++i;
-      } else if (bytes[i] == '"') {
-        open = open ? std::nullopt : std::optional<std::size_t>(i);
-      }
-    }
-    return open;
-  }
-  if (e == simdjson::UTF8_ERROR) {
-    for (std::size_t i = 0; i < bytes.size();) {
-      const auto c = static_cast<unsigned char>(bytes[i]);
-      const std::size_t n = c < 0x80         ? 1
-                            : (c >> 5) == 6  ? 2
-                            : (c >> 4) == 14 ? 3
-                            : (c >> 3) == 30 ? 4
-                                             : 0;
-      if (n == 0 || i + n > bytes.size() || (n == 2 && c < 0xc2)) return i;
-      for (std::size_t k = 1; k < n; ++k)
-        if ((static_cast<unsigned char>(bytes[i + k]) >> 6) != 2) return i;
-      const auto c1 = static_cast<unsigned char>(n > 1 ? bytes[i + 1] : 0);
-      if ((c == 0xe0 && c1 < 0xa0) || (c == 0xed && c1 >= 0xa0) || (c == 0xf0 && c1 < 0x90) ||
-          (c == 0xf4 && c1 >= 0x90) || c > 0xf4)
-        return i;  // overlong, surrogate or beyond U+10FFFF
-      i += n;
-    }
-  }
-  return std::nullopt;
-}
-
 ParsedSession parse_native_session(std::string_view bytes) {
   const simdjson::padded_string padded(bytes);
   od::parser parser;
   od::document doc;
-  if (auto e = parser.iterate(padded).get(doc)) {
-    ParseLocation where;
-    if (e == simdjson::EMPTY || bytes.find_first_not_of(" \t\r\n") == std::string_view::npos) {
-      where.line = 1;
-      throw ParseError(where, "expected a JSON object, found an empty document");
-    }
-    if (const auto offset = locate_stage1_error(bytes, e)) {
-      where.byte_offset = *offset;
-      where.line = line_of_offset(bytes, *offset);
-    }
-    throw ParseError(where, malformed(e));
-  }
+  if (auto e = parser.iterate(padded).get(doc)) throw stage1_error(bytes, e, "object");
   return Reader(bytes, padded, doc).read();
 }
 

@@ -4,6 +4,7 @@
 
 #include <map>
 
+#include "api/json_errors.hpp"
 #include "api/sensorlogger.hpp"
 #include "api/sensorlogger_records.hpp"
 
@@ -82,21 +83,7 @@ class Reader {
       at = base_ + original_.size();
     else if (doc_.current_location().get(at) != simdjson::SUCCESS)
       at = nullptr;
-    std::string what;
-    switch (e) {
-      case simdjson::INCOMPLETE_ARRAY_OR_OBJECT:
-        what = "the input ends before every object and array is closed (truncated?)";
-        break;
-      case simdjson::TAPE_ERROR:
-        what = "a missing or extra comma, colon, brace or bracket";
-        break;
-      case simdjson::UNCLOSED_STRING:
-        what = "a string is not closed";
-        break;
-      default:
-        what = simdjson::error_message(e);
-    }
-    fail(at, std::move(field), "malformed JSON: " + what);
+    fail(at, std::move(field), json_error_text(e, "array"));
   }
 
   void read_record(od::value& v, std::size_t index) {
@@ -208,10 +195,7 @@ ParsedSession parse_sensorlogger_json(std::string_view bytes) {
   const simdjson::padded_string padded(bytes);
   od::parser parser;
   od::document doc;
-  if (auto e = parser.iterate(padded).get(doc)) {
-    ParseLocation where;
-    throw ParseError(where, std::string("malformed JSON: ") + simdjson::error_message(e));
-  }
+  if (auto e = parser.iterate(padded).get(doc)) throw stage1_error(bytes, e, "array");
   return Reader(bytes, padded, doc).read();
 }
 

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "api/json_errors.hpp"
 #include "api/sensorlogger_records.hpp"
 
 namespace traverse::api {
@@ -81,10 +82,7 @@ class MessageReader {
       at = base_ + original_.size();
     else if (doc_.current_location().get(at) != simdjson::SUCCESS)
       at = nullptr;
-    fail(at, std::move(field),
-         e == simdjson::INCOMPLETE_ARRAY_OR_OBJECT
-             ? std::string("malformed JSON: the message ends before it is closed (truncated?)")
-             : std::string("malformed JSON: ") + simdjson::error_message(e));
+    fail(at, std::move(field), json_error_text(e, "message object"));
   }
 
   std::string found(od::value& v) const {
@@ -256,8 +254,7 @@ PushMessage parse_sensorlogger_push(std::string_view body) {
   const simdjson::padded_string padded(body);
   od::parser parser;
   od::document doc;
-  if (auto e = parser.iterate(padded).get(doc))
-    throw ParseError({}, std::string("malformed JSON: ") + simdjson::error_message(e));
+  if (auto e = parser.iterate(padded).get(doc)) throw stage1_error(body, e, "message object");
   return MessageReader(body, padded, doc).read();
 }
 

@@ -140,6 +140,31 @@ TEST(GetSensorData, BadRecordsNameLineTypeAndField) {
             "no ACCE records: a GetSensorData log needs the accelerometer");
 }
 
+// The app killed mid-write leaves a last line cut short: that record is dropped and said, the
+// rest kept; the same line followed by a newline (more was written after it) is an error.
+TEST(GetSensorData, ALastLineCutShortIsDroppedAndSaid) {
+  const std::string head =
+      "% header\nACCE;0.1;0;1;2;3;3\nPRES;0.15;0;976.5;3\nACCE;0.2;0;1;2;3;3\n";
+  for (const std::string cut :
+       {"ACCE;0.3;0;1.5", "PRES;0.3;0;", "GYRO;0.3;0;1;2;3e", "POSI;61.4;1;49.46"}) {
+    const auto parsed = parse_getsensordata(head + cut);
+    EXPECT_EQ(parsed.session.accelerometer.size(), 2u) << cut;
+    EXPECT_EQ(parsed.session.barometer.size(), 1u) << cut;
+    EXPECT_TRUE(parsed.session.control_points.empty()) << cut;
+    ASSERT_FALSE(parsed.notes.empty());
+    EXPECT_EQ(parsed.notes.front().rfind("dropped the last line, cut short with no newline after "
+                                         "it: line 5",
+                                         0),
+              0u)
+        << parsed.notes.front();
+    EXPECT_EQ(error_of(head + cut + "\nACCE;0.4;0;1;2;3;3\n").rfind("line 5", 0), 0u) << cut;
+  }
+  EXPECT_EQ(parse_getsensordata(head + "ACCE;0.3;0;1;2;3;3").session.accelerometer.size(), 3u);
+  EXPECT_EQ(parse_getsensordata(head + "ACCE;0.3;0;1;2").notes.front(),
+            "dropped the last line, cut short with no newline after it: line 5 (ACCE): expected at "
+            "least 6 fields (up to Acc_Z), found 5");
+}
+
 TEST(GetSensorData, ErrorCarriesStructuredLocation) {
   try {
     parse_getsensordata("ACCE;0.1;0;1;2;3;3\nGYRO;0.2;0;1;2;zz;3\n");

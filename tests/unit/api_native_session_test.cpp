@@ -215,7 +215,11 @@ TEST(NativeSession, MalformedJson) {
   EXPECT_EQ(error_of(missing_comma).substr(0, 41), "line 2, streams.accelerometer.t[2]: malfo");
   EXPECT_EQ(
       error_of("{\"format\":\"traverse-session/1\",\n\"streams\":{\"accelerometer\":{\"t\":[0,1"),
-      "line 2: malformed JSON: the input ends before every object and array is closed");
+      "line 2: malformed JSON: the input ends before every object and array is closed "
+      "(truncated?)");
+  EXPECT_EQ(error_of(document("\"id\":\"a\x01b\"")),
+            "line 3: malformed JSON: a control character (a byte below 0x20) that is not escaped "
+            "(is this a binary file?)");
   EXPECT_EQ(error_of("{\"format\":\"traverse-session/1\",\n\"id\":\"abc}"),
             "line 2: malformed JSON: a string is not closed");
   EXPECT_EQ(error_of(document("\"id\":\"caf\xc3(\"")), "line 3: malformed JSON: invalid UTF-8");

@@ -82,6 +82,12 @@ TEST(SensorLoggerJson, ErrorsNameLineRecordAndField) {
             "no accelerometer: expected Accelerometer with Gravity, or TotalAcceleration, with at "
             "least one record; found Gyroscope records");
   EXPECT_EQ(error_of("{}"), "line 1: expected a JSON array of Sensor Logger records, found \"{}\"");
+  // A zip given as JSON: simdjson's first pass refuses it without a position; we find one.
+  EXPECT_EQ(error_of("[{\"sensor\":\"Gyroscope\",\n\"time\":\"1\x03\"}]"),
+            "line 2: malformed JSON: a control character (a byte below 0x20) that is not escaped "
+            "(is this a binary file?)");
+  EXPECT_EQ(error_of("[{\"sensor\":\"Gyroscope\",\n\n\"time\":\"\xff\"}]"),
+            "line 3: malformed JSON: invalid UTF-8");
 }
 
 TEST(SensorLoggerJson, EveryTruncationIsAParseError) {

@@ -88,6 +88,9 @@ TEST(SensorLoggerPush, PreciseErrors) {
   EXPECT_EQ(error_of(R"({"messageId":1,"payload":[{"time":5}]})"),
             "line 1, payload[0].name: expected a string, found none");
   EXPECT_NE(error_of(R"({"messageId":1,"payload":[)").find("malformed JSON"), std::string::npos);
+  EXPECT_EQ(error_of("{\"messageId\":1,\n\"payload\":[\"\x1f\"]}"),
+            "line 2: malformed JSON: a control character (a byte below 0x20) that is not escaped "
+            "(is this a binary file?)");
   EXPECT_EQ(error_of("[]"),
             "line 1: expected a Sensor Logger push message (a JSON object), found \"[]\"");
 }
