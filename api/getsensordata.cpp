@@ -312,12 +312,12 @@ ParsedSession parse_getsensordata(std::string_view text) {
     pos = end + 1;
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
     if (line.empty()) continue;
-    if (nl) {
+    if (nl || line_no == 1) {
       read_line(line, line_no, offset);
       continue;
     }
-    // A last line with no newline is where the app stopped writing (killed, battery out): one
-    // record cut short is dropped and said, anything earlier that does not read is an error.
+    // A last line with no newline, after others, is where the app stopped writing (killed,
+    // battery out): one record cut short is dropped and said; anything earlier is an error.
     try {
       read_line(line, line_no, offset);
     } catch (const ParseError& e) {

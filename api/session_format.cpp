@@ -39,6 +39,25 @@ bool starts_like_sensorlogger_json(std::string_view head) {
   return first.substr(0, end).find("\"sensor\"") != std::string_view::npos;
 }
 
+std::string_view described(std::string_view format) {
+  if (format == "native") return "a traverse-session/1 JSON object";
+  if (format == "getsensordata") return "a GetSensorData log";
+  if (format == kSensorLoggerZipFormat) return "a Sensor Logger zip export";
+  return "a Sensor Logger JSON export";
+}
+
+ParsedSession parse_as(std::string_view bytes, const std::string& chosen) {
+  if (chosen == "native" || chosen == kNativeFormat) {
+    std::string_view body = bytes;
+    if (body.starts_with("\xef\xbb\xbf")) body.remove_prefix(3);
+    return parse_native_session(body);
+  }
+  if (chosen == "getsensordata") return parse_getsensordata(bytes);
+  if (chosen == kSensorLoggerZipFormat) return parse_sensorlogger_zip(bytes);
+  if (chosen == kSensorLoggerJsonFormat) return parse_sensorlogger_json(bytes);
+  return looks_like_zip(bytes) ? parse_sensorlogger_zip(bytes) : parse_sensorlogger_json(bytes);
+}
+
 }  // namespace
 
 std::string detect_format(std::string_view bytes) {
@@ -61,20 +80,31 @@ std::string detect_format(std::string_view bytes) {
 }
 
 ParsedSession parse_session(std::string_view bytes, std::string_view format) {
-  const std::string chosen = format == "auto" ? detect_format(bytes) : std::string(format);
-  if (chosen == "native" || chosen == kNativeFormat) {
-    std::string_view body = bytes;
-    if (body.starts_with("\xef\xbb\xbf")) body.remove_prefix(3);
-    return parse_native_session(body);
+  if (format == "auto") return parse_as(bytes, detect_format(bytes));
+  const std::string chosen(format);
+  if (chosen != "native" && chosen != kNativeFormat && chosen != "getsensordata" &&
+      chosen != kSensorLoggerZipFormat && chosen != kSensorLoggerJsonFormat &&
+      chosen != "sensorlogger")
+    throw ParseError({}, "unknown format \"" + chosen +
+                             "\": expected auto, native, traverse-session/1, getsensordata, "
+                             "sensorlogger, sensorlogger-zip or sensorlogger-json");
+  try {
+    return parse_as(bytes, chosen);
+  } catch (const ParseError& e) {
+    // A format given by hand that the bytes contradict: say what they look like.
+    std::string detected;
+    try {
+      detected = detect_format(bytes);
+    } catch (const ParseError&) {
+    }
+    const std::string given = chosen == kNativeFormat ? "native" : chosen;
+    if (detected.empty() || detected == given ||
+        (given == "sensorlogger" && detected.starts_with("sensorlogger")))
+      throw;
+    throw ParseError(e.where, e.detail + " (the input looks like " +
+                                  std::string(described(detected)) + ", not " + given +
+                                  ": leave the format to be detected)");
   }
-  if (chosen == "getsensordata") return parse_getsensordata(bytes);
-  if (chosen == kSensorLoggerZipFormat) return parse_sensorlogger_zip(bytes);
-  if (chosen == kSensorLoggerJsonFormat) return parse_sensorlogger_json(bytes);
-  if (chosen == "sensorlogger")
-    return looks_like_zip(bytes) ? parse_sensorlogger_zip(bytes) : parse_sensorlogger_json(bytes);
-  throw ParseError({}, "unknown format \"" + chosen +
-                           "\": expected auto, native, traverse-session/1, getsensordata, "
-                           "sensorlogger, sensorlogger-zip or sensorlogger-json");
 }
 
 }  // namespace traverse::api

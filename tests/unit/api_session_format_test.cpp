@@ -74,6 +74,31 @@ TEST(SessionFormat, ParsesByNameOrDetection) {
                  "unknown format \"gpx\": expected auto, native, traverse-session/1, "
                  "getsensordata, sensorlogger, sensorlogger-zip or sensorlogger-json");
   }
-  // Asking for the wrong parser gives that parser's precise complaint.
-  EXPECT_THROW(parse_session("ACCE;0.1;0;1;2;3;3\n", "native"), ParseError);
+  // Asking for the wrong parser gives that parser's precise complaint, and what the bytes
+  // look like instead.
+  const auto error_as = [](std::string_view bytes, std::string_view format) -> std::string {
+    try {
+      parse_session(bytes, format);
+    } catch (const ParseError& e) {
+      return e.what();
+    }
+    return "accepted";
+  };
+  EXPECT_EQ(error_as("ACCE;0.1;0;1;2;3;3\n", "native"),
+            "line 1: malformed JSON: a missing or extra comma, colon, brace or bracket (the input "
+            "looks like a GetSensorData log, not native: leave the format to be detected)");
+  const std::string as_log = error_as(kNative, "getsensordata");
+  EXPECT_EQ(as_log.rfind("line 1: expected a record like \"ACCE;...\" or a \"%\" comment", 0), 0u);
+  EXPECT_TRUE(
+      as_log.ends_with("(the input looks like a traverse-session/1 JSON object, not "
+                       "getsensordata: leave the format to be detected)"))
+      << as_log;
+  EXPECT_NE(error_as(std::string_view("PK\x03\x04\x14\x00", 6), "sensorlogger-json")
+                .find("(the input looks like a Sensor Logger zip export, not sensorlogger-json"),
+            std::string::npos);
+  // Bytes that look like nothing, or like the format asked for, keep the parser's word alone.
+  EXPECT_EQ(error_as("hello", "native").find("looks like"), std::string::npos);
+  EXPECT_EQ(error_as("{\"format\":1", "traverse-session/1").find("looks like"), std::string::npos);
+  EXPECT_EQ(error_as("[{\"sensor\":\"Gyroscope\"", "sensorlogger").find("looks like"),
+            std::string::npos);
 }
