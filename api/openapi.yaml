@@ -160,13 +160,13 @@ paths:
             $ref: '#/components/schemas/SessionStatus'
         - name: from
           in: query
-          description: Only sessions ending at or after this time - ISO 8601 UTC (`2026-11-20T09:30:00Z`) or seconds since 1970.
+          description: Only sessions ending at or after this time - ISO 8601 UTC (`2026-11-20T09:30:00Z`), seconds since 1970, or a UTC day (`2026-11-20`, from its first instant). Not after `to`.
           schema:
             type: string
           example: '2026-11-20T09:30:00Z'
         - name: to
           in: query
-          description: Only sessions starting at or before this time - ISO 8601 UTC or seconds since 1970.
+          description: Only sessions starting at or before this time - ISO 8601 UTC, seconds since 1970, or a UTC day (`2026-11-20`, up to its last instant).
           schema:
             type: string
           example: '1763631000'

@@ -63,22 +63,38 @@ Response json_of(int status, const json& j) {
   return json_response(status, j.dump());
 }
 
-// A time filter: ISO 8601 UTC or seconds since 1970.
-std::optional<double> time_param(const Request& r, const char* name, std::string& error) {
+bool is_date(std::string_view v) {
+  if (v.size() != 10 || v[4] != '-' || v[7] != '-') return false;
+  for (std::size_t i : {0, 1, 2, 3, 5, 6, 8, 9})
+    if (v[i] < '0' || v[i] > '9') return false;
+  return true;
+}
+
+// A time filter: ISO 8601 UTC, seconds since 1970, or a UTC day (YYYY-MM-DD), which stands for
+// its first instant as a lower bound and its last as an upper one, so from=D&to=D is day D.
+std::optional<double> time_param(const Request& r, const char* name, bool upper,
+                                 std::string& error) {
   const auto v = r.param(name);
   if (!v || v->empty()) return std::nullopt;
+  const auto refuse = [&] {
+    error = std::string(name) + ": expected an ISO 8601 UTC time (2026-11-20T09:30:00Z), a UTC " +
+            "day (2026-11-20) or seconds since 1970, found '" + *v + "'";
+    return std::nullopt;
+  };
   try {
     std::size_t used = 0;
     const double d = std::stod(*v, &used);
-    if (used == v->size()) return d;
+    if (used == v->size()) return std::isfinite(d) ? std::optional<double>(d) : refuse();
   } catch (const std::exception&) {
   }
   try {
+    if (is_date(*v)) {
+      const double midnight = api::parse_iso8601_utc(*v + "T00:00:00Z");
+      return upper ? midnight + 86400 - 1e-3 : midnight;
+    }
     return api::parse_iso8601_utc(*v);
   } catch (const std::exception&) {
-    error = std::string(name) + ": expected an ISO 8601 UTC time (2026-11-20T09:30:00Z) or " +
-            "seconds since 1970, found '" + *v + "'";
-    return std::nullopt;
+    return refuse();
   }
 }
 
@@ -234,8 +250,11 @@ Response list(Context& c, Request& r) {
           400, "Bad Request",
           "status: expected live, queued, processing, done or failed, found '" + *st + "'");
   }
-  q.from_unix = time_param(r, "from", error);
-  if (error.empty()) q.to_unix = time_param(r, "to", error);
+  q.from_unix = time_param(r, "from", false, error);
+  if (error.empty()) q.to_unix = time_param(r, "to", true, error);
+  if (error.empty() && q.from_unix && q.to_unix && *q.from_unix > *q.to_unix)
+    error = "from: expected a time at or before to (" + *r.param("to") + "), found '" +
+            *r.param("from") + "'";
   if (!error.empty()) return problem(400, "Bad Request", error);
   if (auto b = r.param("bbox")) {
     q.bbox = bbox_param(*b, error);

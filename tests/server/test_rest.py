@@ -137,6 +137,19 @@ class UploadAndRead(ServerTest):
         self.assertEqual(len(done["sessions"]), 7)
         later = self.server.request("GET", "/api/v1/sessions?from=2027-01-01T00:00:00Z", token=self.tokens["reader"]).json()
         self.assertEqual(later["sessions"], [])
+        # A UTC day is its first instant as from, its last as to: from=D&to=D is day D.
+        def count(query):
+            r = self.server.request("GET", "/api/v1/sessions?" + query, token=self.tokens["reader"])
+            self.assertEqual(r.status, 200, r)
+            return len(r.json()["sessions"])
+        self.assertEqual(count("from=2026-06-01&to=2026-06-01"), 7)
+        self.assertEqual(count("to=2026-05-31"), 0)
+        self.assertEqual(count("from=2026-06-02"), 0)
+        for query, word in (("from=nan", "from"), ("to=2026-6-1", "to"), ("to=2026-06-31", "to"),
+                            ("from=2026-06-02&to=2026-06-01", "at or before to (2026-06-01)")):
+            bad = self.server.request("GET", "/api/v1/sessions?" + query, token=self.tokens["reader"])
+            self.assertEqual(bad.status, 400, query)
+            self.assertIn(word, bad.json()["detail"])
 
     def test_reprocess_delete_subjects(self):
         body = simulate("straight", self.tmp)
