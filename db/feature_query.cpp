@@ -11,7 +11,13 @@ namespace {
 using T = FeatureColumn::Type;
 
 FeatureColumn col(std::string name, T type, bool nullable = true) {
-  return {std::move(name), type, nullable};
+  return {std::move(name), type, nullable, {}};
+}
+
+// A text column with a closed vocabulary: the engine's names (server_step_values_test checks
+// that they agree).
+FeatureColumn one_of(std::string name, std::vector<std::string> values) {
+  return {std::move(name), T::text, true, std::move(values)};
 }
 
 FeatureSchema steps_schema() {
@@ -25,14 +31,15 @@ FeatureSchema steps_schema() {
                col("length_m", T::real),
                col("frequency_hz", T::real),
                col("azimuth_deg", T::real),
-               col("azimuth_source", T::text),
-               col("motion", T::text),
+               one_of("azimuth_source", {"compass", "gyro", "fused", "held"}),
+               one_of("motion", {"forward", "backward", "side_left", "side_right", "stairs_up",
+                                 "stairs_down", "turning", "standing"}),
                col("disturbed", T::boolean),
                col("sigma_e_m", T::real),
                col("sigma_n_m", T::real),
                col("rho_en", T::real),
                col("altitude_m", T::real),
-               col("vertical_mode", T::text),
+               one_of("vertical_mode", {"level", "slope", "stairs", "elevator"}),
                col("floor", T::integer)};
   s.time_column = "time";
   return s;
@@ -50,7 +57,7 @@ FeatureSchema trajectories_schema() {
                col("distance_m", T::real),
                col("steps", T::integer),
                col("duration_s", T::real),
-               col("mode", T::text),
+               one_of("mode", {"post", "realtime"}),
                col("quality", T::text)};
   s.time_column = "start_time";
   return s;

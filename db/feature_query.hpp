@@ -27,6 +27,7 @@ struct FeatureColumn {
   std::string name;
   enum class Type { integer, real, text, boolean, datetime } type = Type::text;
   bool nullable = true;
+  std::vector<std::string> values;  // the only values a text column holds; empty: any
 };
 struct FeatureSchema {
   FeatureTable table = FeatureTable::steps;

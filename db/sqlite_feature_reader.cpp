@@ -25,7 +25,7 @@ using Type = FeatureColumn::Type;
 
 constexpr int kMaxFilterDepth = 64;     // SQLite's expression depth limit is 1000
 constexpr std::size_t kIdsPerIn = 500;  // fid IN (…) lists are split into chunks this long
-const FeatureColumn kFid{"fid", Type::integer, false};
+const FeatureColumn kFid{"fid", Type::integer, false, {}};
 
 std::string quoted(std::string_view name) {
   return "\"" + std::string(name) + "\"";  // schema names only, none contains a quote

@@ -170,6 +170,12 @@ db::FeatureValue typed_value(const db::FeatureColumn& column, const std::string&
     if (text == "false" || text == "0") return std::int64_t{0};
     throw ParamError(column.name + ": expected true or false, found '" + text + "'");
   }
+  if (!column.values.empty() &&
+      std::find(column.values.begin(), column.values.end(), text) == column.values.end()) {
+    std::string expected;
+    for (const auto& v : column.values) expected += (expected.empty() ? "" : ", ") + v;
+    throw ParamError(column.name + ": expected one of " + expected + ", found '" + text + "'");
+  }
   return text;
 }
 

@@ -43,6 +43,7 @@ json column_schema(const db::FeatureColumn& col) {
     case T::text:
       break;
   }
+  if (!col.values.empty()) return {{"type", "string"}, {"enum", col.values}};
   return {{"type", "string"}};
 }
 

@@ -271,6 +271,7 @@ class Checklist(WalksTest):
             self.assertIn("maximum", lim)
         r = self.ogc("/collections/steps/items?colour=red", status=400)
         self.assertIn("colour", r.body.decode())
+        self.assertIn('"enum": ["level", "slope", "stairs", "elevator"]', text)
 
     # 11. Items: ids, links, numberMatched consistent with next; limit; bbox; datetime; crs.
     def test_11_items(self):
@@ -290,6 +291,14 @@ class Checklist(WalksTest):
         self.ogc("/collections/steps/items?limit=0", status=400)
         self.ogc("/collections/steps/items?limit=abc", status=400)
         stored = self.store.rows("steps")
+        # A property filter on a closed vocabulary: its values select, any other is refused.
+        forward = sum(1 for r in stored if r["motion"] == "forward")
+        self.assertGreater(forward, 0)
+        doc = self.ogc("/collections/steps/items?limit=1&motion=forward").json()
+        self.assertEqual(doc["numberMatched"], forward)
+        r = self.ogc("/collections/steps/items?motion=flying", status=400)
+        self.assertIn("motion: expected one of forward, backward", r.json()["detail"])
+        self.ogc("/collections/steps/items?vertical_mode=Stairs", status=400)
         r0 = stored[0]
         lon, lat, _ = r0["coords"][0]
         d = 1e-6
