@@ -127,6 +127,8 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '413':
           $ref: '#/components/responses/PayloadTooLarge'
+        '507':
+          $ref: '#/components/responses/InsufficientStorage'
         '415':
           $ref: '#/components/responses/UnsupportedMediaType'
         '422':
@@ -514,6 +516,8 @@ paths:
           $ref: '#/components/responses/RequestTimeout'
         '413':
           $ref: '#/components/responses/PayloadTooLarge'
+        '507':
+          $ref: '#/components/responses/InsufficientStorage'
 
   /push/sensorlogger:
     servers:
@@ -574,6 +578,8 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '413':
           $ref: '#/components/responses/PayloadTooLarge'
+        '507':
+          $ref: '#/components/responses/InsufficientStorage'
         '415':
           $ref: '#/components/responses/UnsupportedMediaType'
 
@@ -761,6 +767,16 @@ components:
             $ref: '#/components/schemas/Problem'
     NotFound:
       description: No session with this id.
+      content:
+        application/problem+json:
+          schema:
+            $ref: '#/components/schemas/Problem'
+    InsufficientStorage:
+      description: The server's disk is full; nothing of the request was stored. Send it again later (`Retry-After`, seconds).
+      headers:
+        Retry-After:
+          schema:
+            type: integer
       content:
         application/problem+json:
           schema:

@@ -19,7 +19,9 @@ namespace {
 constexpr std::string_view kTemporaryPrefix = ".upload.tmp-";
 
 [[noreturn]] void fail_errno(const std::string& what, const std::filesystem::path& p) {
-  throw StoreError("raw store: " + what + " " + p.string() + ": " + std::strerror(errno));
+  const std::string message = "raw store: " + what + " " + p.string() + ": " + std::strerror(errno);
+  if (errno == ENOSPC || errno == EDQUOT) throw StorageFull(message);
+  throw StoreError(message);
 }
 
 // A rename or a new entry is durable only once the directory itself is synced.

@@ -1,6 +1,7 @@
 #include "db/sqlite_connection.hpp"
 
 #include <atomic>
+#include <cerrno>
 
 #include "db/gpkg_functions.hpp"
 
@@ -30,8 +31,24 @@ Connection::~Connection() {
   sqlite3_close(db_);
 }
 
+namespace {
+
+// SQLITE_FULL, or an I/O error whose cause was a full disk or quota.
+bool storage_full(sqlite3* db) {
+  if ((sqlite3_extended_errcode(db) & 0xff) == SQLITE_FULL) return true;
+  const int e = sqlite3_system_errno(db);
+  return (sqlite3_extended_errcode(db) & 0xff) == SQLITE_IOERR && (e == ENOSPC || e == EDQUOT);
+}
+
+[[noreturn]] void throw_error(sqlite3* db, const std::string& message) {
+  if (storage_full(db)) throw StorageFull(message);
+  throw StoreError(message);
+}
+
+}  // namespace
+
 void Connection::fail(std::string_view what) const {
-  throw StoreError("sqlite: " + std::string(sqlite3_errmsg(db_)) + " (" + std::string(what) + ")");
+  throw_error(db_, "sqlite: " + std::string(sqlite3_errmsg(db_)) + " (" + std::string(what) + ")");
 }
 
 void Connection::exec(const std::string& sql) {
@@ -39,7 +56,7 @@ void Connection::exec(const std::string& sql) {
   if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &err) != SQLITE_OK) {
     std::string msg = err ? err : sqlite3_errmsg(db_);
     sqlite3_free(err);
-    throw StoreError("sqlite: " + msg + " (in: " + sql.substr(0, 120) + ")");
+    throw_error(db_, "sqlite: " + msg + " (in: " + sql.substr(0, 120) + ")");
   }
 }
 

@@ -45,6 +45,7 @@ class SqliteStore final : public Store {
   std::optional<Job> claim_job() override;
   void finish_job(const Job& job, const SessionResult& result) override;
   void fail_job(const Job& job, const std::string& error) override;
+  void requeue_job(const Job& job, const std::string& why) override;
   int recover_jobs() override;
   JobCounts job_counts() const override;
 

@@ -92,6 +92,23 @@ void SqliteStore::fail_job(const Job& job, const std::string& error) {
   tx.commit();
 }
 
+void SqliteStore::requeue_job(const Job& job, const std::string& why) {
+  std::lock_guard lock(write_mutex_);
+  sqlite::WriteTransaction tx(writer_);
+  check_processing(writer_, job);
+  sqlite::Statement j(writer_, "UPDATE jobs SET status = 'queued', started_at = NULL WHERE id = ?");
+  j.bind(job.id).run();
+  sqlite::Statement s(writer_,
+                      "UPDATE sessions SET status = CASE "
+                      "WHEN EXISTS (SELECT 1 FROM jobs WHERE session_id = ?1 AND id <> ?2 "
+                      "AND status = 'processing') THEN 'processing' ELSE 'queued' END, "
+                      "error = ?3, updated_at = ?4 WHERE id = ?1");
+  s.bind(job.session_id).bind(job.id).bind(why).bind(now_iso()).run();
+  touch_contents(writer_, "jobs");
+  touch_contents(writer_, "sessions");
+  tx.commit();
+}
+
 int SqliteStore::recover_jobs() {
   std::lock_guard lock(write_mutex_);
   sqlite::WriteTransaction tx(writer_);

@@ -23,6 +23,13 @@ struct StoreError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// The disk (or the quota) is full: what was being written is not stored, and the same write
+// may succeed once space is freed. Told apart so that an upload is answered "try later" and a
+// job goes back to the queue rather than failing its session.
+struct StorageFull : StoreError {
+  using StoreError::StoreError;
+};
+
 // A raw upload as kept: its SHA-256 (lower-case hex) names the file under DIR/raw/.
 struct RawRef {
   std::string sha256;
@@ -196,9 +203,12 @@ class Store {
   // Jobs. claim_job moves the oldest queued job to processing (nullopt when none); a worker
   // then calls finish_job (writes the result, session done) or fail_job, each one transaction.
   // recover_jobs, at start-up, puts jobs left in processing by a crash back in the queue.
+  // requeue_job puts a job that could not be stored (StorageFull) back in the queue, its
+  // session queued with `why` as its error until the job runs again.
   virtual std::optional<Job> claim_job() = 0;
   virtual void finish_job(const Job& job, const SessionResult& result) = 0;
   virtual void fail_job(const Job& job, const std::string& error) = 0;
+  virtual void requeue_job(const Job& job, const std::string& why) = 0;
   virtual int recover_jobs() = 0;
   virtual JobCounts job_counts() const = 0;
 

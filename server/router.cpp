@@ -41,7 +41,9 @@ Response handle_api(Context& c, Request& r, std::string_view rest, std::string& 
                  "no such resource: /api/v1" + std::string(rest) + " (see /api/v1/openapi.json)");
 }
 
-Response route_request(Context& c, Request& r, std::string& route) {
+namespace {
+
+Response answer_request(Context& c, Request& r, std::string& route) {
   std::string_view path = r.path;
   if (path == "/healthz") {
     route = "healthz";
@@ -76,6 +78,22 @@ Response route_request(Context& c, Request& r, std::string& route) {
   if (strip(path, "/push")) return handle_push(c, r, path, route);
   // Everything else is the review page (web-dist): its files, and index.html for its routes.
   return handle_static(c, r, route);
+}
+
+}  // namespace
+
+Response route_request(Context& c, Request& r, std::string& route) {
+  try {
+    return answer_request(c, r, route);
+  } catch (const db::StorageFull& e) {
+    // Nothing was stored (each write is one transaction): the client may send it again.
+    Response resp = problem(507, "Insufficient Storage",
+                            "the server's storage is full; nothing was stored, send it again "
+                            "later (" +
+                                std::string(e.what()) + ")");
+    resp.headers.emplace_back("Retry-After", "60");
+    return resp;
+  }
 }
 
 }  // namespace traverse::server

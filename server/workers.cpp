@@ -10,6 +10,13 @@
 #include "server/reconstruction_job.hpp"
 
 namespace traverse::server {
+namespace {
+
+// How long the workers wait after a job found the disk full: long enough not to spin, short
+// enough that queued sessions move soon after space is freed.
+constexpr auto kStorageFullPause = std::chrono::seconds(10);
+
+}  // namespace
 
 WorkerPool::WorkerPool(db::Store& store, Metrics& metrics, int workers, Log log, PushAssembly push)
     : store_(store), metrics_(metrics), log_(std::move(log)), push_(std::move(push)) {
@@ -50,7 +57,10 @@ void WorkerPool::loop(int worker) {
   for (;;) {
     long seen;
     {
-      std::lock_guard lock(mu_);
+      std::unique_lock lock(mu_);
+      // A full disk: wait for the pause to end (or the stop) before claiming anything.
+      while (!stopping_ && std::chrono::steady_clock::now() < paused_until_)
+        cv_.wait_until(lock, paused_until_);
       if (stopping_) return;
       seen = wakeups_;
     }
@@ -76,6 +86,7 @@ void WorkerPool::process(const db::Job& job, int worker) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   };
   std::string failure;
+  bool requeued = false;
   int steps = 0;
   try {
     const auto record = store_.session(job.session_id);
@@ -120,6 +131,26 @@ void WorkerPool::process(const db::Job& job, int worker) {
     steps = static_cast<int>(result.steps.size());
     if (learnt && !learnt->id.empty()) result.learnt_subject = std::move(learnt);
     store_.finish_job(job, result);
+  } catch (const db::StorageFull& e) {
+    // Not the session's fault: it goes back to the queue, and no worker claims a job until
+    // the pause is over, so the log is not flooded while the disk stays full.
+    failure = e.what();
+    {
+      std::lock_guard lock(mu_);
+      paused_until_ = std::chrono::steady_clock::now() + kStorageFullPause;
+    }
+    const std::string why =
+        "waiting for storage (the server's disk is full; the job runs again "
+        "once space is freed): " +
+        failure;
+    try {
+      store_.requeue_job(job, why);
+      failure = why;
+      requeued = true;
+    } catch (const std::exception& e2) {
+      log_("worker " + std::to_string(worker) + ": cannot put job " + std::to_string(job.id) +
+           " back in the queue (it runs again at the next start): " + e2.what());
+    }
   } catch (const std::exception& e) {
     failure = e.what();
     try {
@@ -132,12 +163,14 @@ void WorkerPool::process(const db::Job& job, int worker) {
   // Give the pages of an hour's samples back to the system between jobs.
   malloc_trim(0);
   const double s = seconds();
-  metrics_.job(failure.empty(), s);
+  if (!requeued) metrics_.job(failure.empty(), s);
+  const std::string outcome = requeued          ? "back in the queue"
+                              : failure.empty() ? "done, " + std::to_string(steps) + " steps"
+                                                : "failed";
   char line[160];
   std::snprintf(line, sizeof line, "job %lld session %s %s: %s in %.3f s (worker %d)",
                 static_cast<long long>(job.id), job.session_id.c_str(), job.kind.c_str(),
-                failure.empty() ? ("done, " + std::to_string(steps) + " steps").c_str() : "failed",
-                s, worker);
+                outcome.c_str(), s, worker);
   log_(failure.empty() ? line : std::string(line) + ": " + failure);
 }
 

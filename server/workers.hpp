@@ -3,6 +3,7 @@
 // A job's result is written in one transaction; a job interrupted by a crash is queued again at
 // the next start (Store::recover_jobs).
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <functional>
 #include <memory>
@@ -45,6 +46,8 @@ class WorkerPool {
   std::condition_variable cv_;
   bool stopping_ = false;
   long wakeups_ = 0;
+  // After a job could not be stored for a full disk, no job is claimed before this.
+  std::chrono::steady_clock::time_point paused_until_{};
   std::vector<std::thread> threads_;
   std::vector<std::pair<std::string, std::shared_ptr<Session>>> handed_;  // oldest first
   std::size_t max_handed_ = 2;

@@ -225,5 +225,103 @@ class Crash(ServerTest):
         self.assertIn("stopped", self.server.read_log())
 
 
+class FullDisk(unittest.TestCase):
+    """A data directory on a small tmpfs, filled up: an upload that does not fit is refused with
+    507 and leaves nothing behind; a job whose result does not fit goes back to the queue, says
+    why, and runs once space is freed. Needs the right to mount (root, as in CI)."""
+
+    def setUp(self):
+        import shutil
+        import subprocess
+        import tempfile
+        self.tmp = tempfile.mkdtemp(prefix="traverse-full-")
+        self.mount = os.path.join(self.tmp, "small")
+        os.makedirs(self.mount)
+        p = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=24m", "tmpfs", self.mount],
+                           capture_output=True, text=True)
+        if p.returncode != 0:
+            shutil.rmtree(self.tmp, ignore_errors=True)
+            self.skipTest("cannot mount a small tmpfs to fill (needs root): " + p.stderr.strip())
+        self.data = os.path.join(self.mount, "data")
+        self.tokens = {role: run("token", "create", "--data", self.data, "--name", role,
+                                 "--role", role).stdout.strip().splitlines()[-1]
+                       for role in ("device", "reader")}
+        self.server = Server(self.data, "--workers", "1").start()
+        self.filler = os.path.join(self.mount, "filler")
+
+    def tearDown(self):
+        import shutil
+        import subprocess
+        if getattr(self, "server", None):
+            self.server.stop()
+        subprocess.run(["umount", "-l", self.mount], capture_output=True)
+        shutil.rmtree(self.tmp, ignore_errors=True)
+
+    def fill(self, leave):
+        """Writes the filler until only `leave` bytes are free (0: until the disk refuses)."""
+        with open(self.filler, "ab") as f:
+            for chunk in (1 << 20, 1 << 16, 1 << 12):
+                while True:
+                    st = os.statvfs(self.mount)
+                    if st.f_bavail * st.f_frsize - chunk < leave:
+                        break
+                    try:
+                        f.write(b"\0" * chunk)
+                        f.flush()
+                    except OSError:
+                        break
+
+    def upload(self, body):
+        return self.server.request("POST", "/api/v1/sessions", body,
+                                   {"Content-Type": "application/json"}, token=self.tokens["device"])
+
+    def session(self, sid):
+        return self.server.request("GET", f"/api/v1/sessions/{sid}", token=self.tokens["reader"]).json()
+
+    def test_uploads_are_refused_and_jobs_wait_for_space(self):
+        body = simulate("straight", self.tmp)
+        # Room for the raw bytes and the session's row, not for the reconstructed steps.
+        self.fill(len(body) + 160 * 1024)
+        r = self.upload(body)
+        self.assertEqual(r.status, 201, r)
+        sid = r.json()["id"]
+        deadline = time.time() + 60
+        while time.time() < deadline:
+            s = self.session(sid)
+            if "waiting for storage" in (s.get("error") or ""):
+                break
+            self.assertNotEqual(s["status"], "failed", s)
+            time.sleep(0.1)
+        self.assertIn(s["status"], ("queued", "processing"))
+        self.assertIn("disk is full", s["error"])
+        self.assertIn("back in the queue", self.server.read_log())
+
+        # Now nothing fits: a new upload is refused, nothing of it stays.
+        self.fill(0)
+        other = json.loads(body)
+        other["id"] = "another-walk"
+        r = self.upload(json.dumps(other))
+        self.assertEqual(r.status, 507, r)
+        self.assertEqual(r.headers["content-type"], "application/problem+json")
+        self.assertEqual(r.headers.get("retry-after"), "60")
+        self.assertIn("storage is full; nothing was stored", r.json()["detail"])
+        listed = self.server.request("GET", "/api/v1/sessions", token=self.tokens["reader"]).json()
+        self.assertEqual([x["id"] for x in listed["sessions"]], [sid])
+        leftovers = [f for _, _, files in os.walk(os.path.join(self.data, "raw"))
+                     for f in files if f.startswith(".upload")]
+        self.assertEqual(leftovers, [])
+
+        # Space freed: the waiting job runs (the workers pause 10 s after a full disk).
+        os.remove(self.filler)
+        deadline = time.time() + 90
+        while time.time() < deadline and self.session(sid)["status"] != "done":
+            time.sleep(0.2)
+        s = self.session(sid)
+        self.assertEqual(s["status"], "done", s)
+        self.assertFalse(s.get("error"))
+        self.assertGreater(s["steps"], 200)
+        self.assertEqual(self.upload(json.dumps(other)).status, 201)
+
+
 if __name__ == "__main__":
     unittest.main()
