@@ -44,7 +44,9 @@ function apiQuery(f) {
 
 function statusCell(s) {
   const label = s.status === 'failed' ? 'failed' : s.status;
-  const error = s.status === 'failed' && s.error ? `<div class="session-error">${esc(s.error)}</div>` : '';
+  // A queued session may carry why it waits (the server's disk was full when its job ran).
+  const shown = s.error && (s.status === 'failed' || s.status === 'queued');
+  const error = shown ? `<div class="session-error">${esc(s.error)}</div>` : '';
   return `<span class="status status-${esc(s.status)}">${esc(label)}</span>${error}`;
 }
 

@@ -340,7 +340,12 @@ export async function renderSession(root, id, config) {
     ]
       .filter(Boolean)
       .join(' · ');
-    $('#s-error').textContent = s.status === 'failed' ? `Reconstruction failed: ${s.error || 'no reason given'}` : '';
+    $('#s-error').textContent =
+      s.status === 'failed'
+        ? `Reconstruction failed: ${s.error || 'no reason given'}`
+        : s.status === 'queued' && s.error
+          ? `Queued again: ${s.error}`
+          : '';
     $('#follow-label').hidden = s.status !== 'live';
   }
 
