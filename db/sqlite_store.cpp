@@ -1,7 +1,11 @@
 // The SQLite store: opening, the raw store, the session catalogue.
 #include "db/sqlite_store.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <set>
 #include <variant>
@@ -20,6 +24,11 @@ std::filesystem::path prepared_dir(const std::string& data_dir) {
   std::error_code ec;
   std::filesystem::create_directories(data_dir, ec);
   if (ec) throw StoreError("cannot create data directory " + data_dir + ": " + ec.message());
+  // SQLite would only say "unable to open database file" (it needs to write its WAL here).
+  if (::access(data_dir.c_str(), W_OK) != 0)
+    throw StoreError("the data directory " + data_dir + " is not writable (" +
+                     std::strerror(errno) +
+                     "): the store, its WAL and the uploads are written there");
   return data_dir;
 }
 

@@ -225,10 +225,11 @@ class Crash(ServerTest):
         self.assertIn("stopped", self.server.read_log())
 
 
-class FullDisk(unittest.TestCase):
-    """A data directory on a small tmpfs, filled up: an upload that does not fit is refused with
+class StorageFaults(unittest.TestCase):
+    """A data directory on a small tmpfs. Filled up: an upload that does not fit is refused with
     507 and leaves nothing behind; a job whose result does not fit goes back to the queue, says
-    why, and runs once space is freed. Needs the right to mount (root, as in CI)."""
+    why, and runs once space is freed. Read-only: the commands say so. Needs the right to mount
+    (root, as in CI)."""
 
     def setUp(self):
         import shutil
@@ -321,6 +322,18 @@ class FullDisk(unittest.TestCase):
         self.assertFalse(s.get("error"))
         self.assertGreater(s["steps"], 200)
         self.assertEqual(self.upload(json.dumps(other)).status, 201)
+
+    def test_a_read_only_data_directory_is_named(self):
+        import subprocess
+        self.server.stop()
+        self.server = None
+        subprocess.run(["mount", "-o", "remount,ro", self.mount], check=True)
+        for args in (["serve", "--data", self.data, "--listen", "127.0.0.1:0"],
+                     ["token", "list", "--data", self.data]):
+            p = run(*args, check=False)
+            self.assertEqual(p.returncode, 1, p.stderr)
+            self.assertIn(f"the data directory {self.data} is not writable (Read-only file system)",
+                          p.stderr)
 
 
 if __name__ == "__main__":
