@@ -21,6 +21,12 @@ Connection::Connection(const std::string& path, Role role, int busy_timeout_ms) 
     if (role == Role::writer) exec("PRAGMA journal_mode=WAL");
     exec("PRAGMA foreign_keys=ON; PRAGMA synchronous=FULL;");
     if (role == Role::reader) exec("PRAGMA query_only=ON");
+  } catch (const StorageFull& e) {
+    sqlite3_close(db_);
+    throw StorageFull(path + ": " + e.what());
+  } catch (const StoreError& e) {
+    sqlite3_close(db_);
+    throw StoreError(path + ": " + e.what());  // which file is "not a database"
   } catch (...) {
     sqlite3_close(db_);
     throw;

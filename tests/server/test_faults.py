@@ -118,6 +118,19 @@ class Refusals(ServerTest):
         self.assertEqual(self.server.request("GET", "/healthz").status, 200)
         self.assert_nothing_stored()
 
+    def test_a_store_that_is_not_a_database_is_named(self):
+        other = os.path.join(self.tmp, "other")
+        run("token", "create", "--data", other, "--name", "a", "--role", "admin")
+        for f in os.listdir(other):
+            if f.startswith("traverse.gpkg-"):
+                os.remove(os.path.join(other, f))
+        with open(os.path.join(other, "traverse.gpkg"), "wb") as f:
+            f.write(b"not a GeoPackage at all\n" * 100)
+        p = run("token", "list", "--data", other, check=False)
+        self.assertEqual(p.returncode, 1, p.stderr)
+        self.assertIn(os.path.join(other, "traverse.gpkg") + ": sqlite: file is not a database",
+                      p.stderr)
+
     def test_unknown_paths_and_methods(self):
         self.assert_problem(self.server.request("GET", "/api/v1/nothing", token=self.tokens["reader"]), 404)
         self.assert_problem(self.server.request("PUT", "/api/v1/sessions", token=self.tokens["admin"]), 405)
