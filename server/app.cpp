@@ -100,7 +100,8 @@ void App::start() {
         std::snprintf(line, sizeof line, " %d %zu B %.1f ms", status, bytes, ms);
         log(r.remote + " " + r.method + " " + r.target + line +
             (r.log_note.empty() ? "" : " (" + r.log_note + ")"));
-      });
+      },
+      im.log);
   im.http->start();
   const std::string host =
       http.host.find(':') != std::string::npos ? "[" + http.host + "]" : http.host;

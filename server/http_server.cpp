@@ -163,6 +163,7 @@ struct HttpServer::Impl {
   HttpSettings settings;
   Handler handler;
   RequestLog log;
+  ServerLog note;
   asio::io_context io;
   asio::strand<asio::io_context::executor_type> accept_strand = asio::make_strand(io);
   tcp::acceptor acceptor{accept_strand};
@@ -182,6 +183,7 @@ struct HttpServer::Impl {
   }
 
   asio::awaitable<void> accept_loop() {
+    bool failing = false;
     for (;;) {
       boost::system::error_code ec;
       // Each connection on its own strand, so stop() can cancel it from another thread.
@@ -189,8 +191,18 @@ struct HttpServer::Impl {
           asio::make_strand(io), asio::redirect_error(asio::use_awaitable, ec));
       if (ec) {
         if (stopping || ec == asio::error::operation_aborted) co_return;
-        continue;  // e.g. too many open files: keep serving the others
+        // E.g. out of file descriptors: the connection stays in the backlog, so accepting again
+        // at once would spin. Keep serving the others, try again shortly, say so once.
+        if (!failing && note)
+          note("cannot accept connections: " + ec.message() + " (" +
+               std::to_string(connections.load()) + " open); trying again every 100 ms");
+        failing = true;
+        asio::steady_timer pause(accept_strand, std::chrono::milliseconds(100));
+        co_await pause.async_wait(asio::redirect_error(asio::use_awaitable, ec));
+        continue;
       }
+      if (failing && note) note("accepting connections again");
+      failing = false;
       auto executor = socket.get_executor();
       asio::co_spawn(executor, serve(std::move(socket)), asio::detached);
     }
@@ -512,11 +524,12 @@ struct HttpServer::Impl {
   }
 };
 
-HttpServer::HttpServer(HttpSettings settings, Handler handler, RequestLog log)
+HttpServer::HttpServer(HttpSettings settings, Handler handler, RequestLog log, ServerLog note)
     : impl_(std::make_unique<Impl>()) {
   impl_->settings = std::move(settings);
   impl_->handler = std::move(handler);
   impl_->log = std::move(log);
+  impl_->note = std::move(note);
 }
 
 HttpServer::~HttpServer() = default;

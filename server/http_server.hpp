@@ -24,10 +24,12 @@ struct HttpSettings {
 using Handler = std::function<Response(Request&)>;
 // Called once per request after the response was written: for the log and the metrics.
 using RequestLog = std::function<void(const Request&, int status, std::size_t bytes, double ms)>;
+// What the server has to say about itself (it cannot accept connections, and when it can again).
+using ServerLog = std::function<void(const std::string&)>;
 
 class HttpServer {
  public:
-  HttpServer(HttpSettings settings, Handler handler, RequestLog log);
+  HttpServer(HttpSettings settings, Handler handler, RequestLog log, ServerLog note = {});
   ~HttpServer();
   // Binds (throws std::runtime_error naming the address on failure).
   void start();

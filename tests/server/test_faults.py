@@ -160,6 +160,43 @@ class SlowClients(ServerTest):
         self.assertTrue(answer.startswith(b"HTTP/1.1 20"), answer[:300])
 
 
+class OutOfDescriptors(ServerTest):
+    server_args = ("--request-timeout-s", "1")
+
+    def test_a_full_descriptor_table_does_not_spin(self):
+        """More idle clients than the server may open files: it stops accepting without burning
+        a core, says so once, and serves again as the header timeout frees descriptors."""
+        import resource
+        pid = self.server.proc.pid
+        resource.prlimit(pid, resource.RLIMIT_NOFILE, (64, 64))
+
+        def cpu_s():
+            with open(f"/proc/{pid}/stat") as f:
+                fields = f.read().rsplit(")", 1)[1].split()
+            return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+        idle = [socket.create_connection(("127.0.0.1", self.server.port), timeout=5)
+                for _ in range(150)]
+        try:
+            time.sleep(0.5)
+            before = cpu_s()
+            time.sleep(2)
+            self.assertLess(cpu_s() - before, 0.5)  # it was a whole core per second
+            self.assertIn("cannot accept connections: Too many open files", self.server.read_log())
+        finally:
+            for s in idle:
+                s.close()
+        deadline = time.time() + 20
+        while time.time() < deadline:
+            try:
+                if self.server.request("GET", "/healthz", timeout=2).status == 200:
+                    break
+            except OSError:
+                pass
+        self.assertEqual(self.server.request("GET", "/healthz").status, 200)
+        self.assertIn("accepting connections again", self.server.read_log())
+
+
 class Crash(ServerTest):
     def test_kill_9_loses_no_acknowledged_upload(self):
         bodies = []
