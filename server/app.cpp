@@ -1,5 +1,7 @@
 #include "server/app.hpp"
 
+#include <sys/resource.h>
+
 #include <chrono>
 #include <cstdio>
 #include <ctime>
@@ -59,8 +61,27 @@ App::~App() {
   if (impl_->workers) impl_->workers->stop();
 }
 
+namespace {
+
+// Every connection holds a descriptor: the usual soft limit of 1024 would cap the server near a
+// thousand clients while the hard limit allows far more (as Go's runtime and nginx do).
+void raise_open_files_limit(const LogLine& log) {
+  rlimit lim{};
+  if (getrlimit(RLIMIT_NOFILE, &lim) != 0 || lim.rlim_cur >= lim.rlim_max) return;
+  const rlim_t wanted = std::min<rlim_t>(lim.rlim_max, rlim_t{1} << 20);
+  if (wanted <= lim.rlim_cur) return;
+  const rlim_t before = lim.rlim_cur;
+  lim.rlim_cur = wanted;
+  if (setrlimit(RLIMIT_NOFILE, &lim) == 0)
+    log("open files: the limit is raised from " + std::to_string(before) + " to " +
+        std::to_string(wanted));
+}
+
+}  // namespace
+
 void App::start() {
   auto& im = *impl_;
+  raise_open_files_limit(im.log);
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
   HttpSettings http;
   split_listen(im.options.listen, http.host, http.port);

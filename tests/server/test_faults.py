@@ -196,6 +196,21 @@ class OutOfDescriptors(ServerTest):
         self.assertEqual(self.server.request("GET", "/healthz").status, 200)
         self.assertIn("accepting connections again", self.server.read_log())
 
+    def test_the_open_files_limit_is_raised_to_the_hard_one(self):
+        import resource
+        soft, hard = resource.getrlimit(resource.RLIMIT_NOFILE)
+        if hard <= 256:
+            self.skipTest(f"the hard open-files limit is {hard}: nothing to raise")
+        self.server.stop()
+        resource.setrlimit(resource.RLIMIT_NOFILE, (256, hard))
+        try:
+            self.server = Server(self.data).start()  # inherits the low soft limit
+        finally:
+            resource.setrlimit(resource.RLIMIT_NOFILE, (soft, hard))
+        got = resource.prlimit(self.server.proc.pid, resource.RLIMIT_NOFILE)
+        self.assertEqual(got, (min(hard, 1 << 20), hard))
+        self.assertIn("open files: the limit is raised from 256 to", self.server.read_log())
+
 
 class Crash(ServerTest):
     def test_kill_9_loses_no_acknowledged_upload(self):
