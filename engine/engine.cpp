@@ -1040,6 +1040,20 @@ struct Engine::Impl {
       s.issues.insert(s.issues.end(), v.issues().begin(), v.issues().end());
     }
     s.issues.insert(s.issues.end(), late_issues.begin(), late_issues.end());
+    // Steps need only the accelerometer, their direction a gyroscope or a compass (seed §4):
+    // say so when the azimuths measure nothing, or nothing about north.
+    const bool gyro = validators[1].accepted() > 0, compass = validators[2].accepted() > 0;
+    if (s.steps > 0 && !gyro && !compass)
+      s.issues.push_back({Severity::warning, "gyroscope", 0, "", 0, "no_heading",
+                          "no gyroscope and no magnetometer: the direction of the walk is not "
+                          "known; every step holds azimuth 0 (σ 180°), its length is measured",
+                          1});
+    else if (s.steps > 0 && !compass && adaptation.counts().heading_updates == 0)
+      s.issues.push_back({Severity::warning, "magnetometer", 0, "", 0, "no_north",
+                          "no magnetometer and no GNSS baseline: the azimuths are the "
+                          "gyroscope's turns from an assumed 0° at the start; the walk's shape is "
+                          "measured, not its orientation",
+                          1});
     for (int i = 0; i < 4; ++i)
       s.samples[i] = validators[i].accepted() - (i < kStreams ? late_by_stream[i] : 0);
     return s;

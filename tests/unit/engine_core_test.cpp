@@ -333,6 +333,30 @@ TEST(EngineCore, NaNSampleIsDroppedAndReported) {
   EXPECT_GT(sum.steps, 5);  // one dropped sample does not stop the walk
 }
 
+// Steps without a gyroscope or a compass still count and measure; the summary says what their
+// azimuths are worth.
+TEST(EngineCore, MissingHeadingSensorsAreSaid) {
+  const auto kinds = [](const Session& s) {
+    std::vector<std::string> out;
+    const Reconstruction r = reconstruct(s, config_for(s));
+    EXPECT_GT(r.summary.steps, 5);
+    for (const auto& i : r.summary.issues) out.push_back(i.kind);
+    return out;
+  };
+  const Session both = walk_north(3.0, 5.0);
+  Session no_compass = both, neither = both;
+  no_compass.magnetometer = {};
+  neither.magnetometer = {};
+  neither.gyroscope = {};
+  const std::vector<std::string> none;
+  EXPECT_EQ(kinds(both), none);
+  EXPECT_EQ(kinds(no_compass), std::vector<std::string>{"no_north"});
+  EXPECT_EQ(kinds(neither), std::vector<std::string>{"no_heading"});
+  Session compass_only = both;
+  compass_only.gyroscope = {};
+  EXPECT_EQ(kinds(compass_only), none);
+}
+
 TEST(EngineCore, TimeBackwardsSampleIsDroppedNotFatal) {
   Engine e(EngineConfig{});
   e.push_accelerometer(0.00, 0, 0, 9.81);
