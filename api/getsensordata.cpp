@@ -209,121 +209,117 @@ ParsedSession parse_getsensordata(std::string_view text) {
   double first_fix_utc = kNaN, first_fix_t = kNaN;
   std::string_view creation;
 
-  const auto read_line = [&](std::string_view line, std::size_t line_no, std::size_t offset) {
-    if (line[0] == '%') {
-      const std::string_view body = trim(line.substr(1));
-      if (body.starts_with("Model:")) s.device.model = std::string(trim(body.substr(6)));
-      if (body.starts_with("Date of creation:")) creation = trim(body.substr(17));
-      return;
-    }
-
-    const std::string_view tag = line.substr(0, std::min(line.find(';'), line.size()));
-    if (tag == "GYRO") {
-      Record r(line, line_no, offset, kGyro);
-      read_vec3(r, s.gyroscope);
-    } else if (tag == "ACCE") {
-      Record r(line, line_no, offset, kAcce);
-      read_vec3(r, s.accelerometer);
-    } else if (tag == "MAGN") {
-      Record r(line, line_no, offset, kMagn);
-      read_vec3(r, s.magnetometer);
-    } else if (tag == "PRES") {
-      Record r(line, line_no, offset, kPres);
-      const double t = r.number(1, 3), hpa = r.number(3, 3);
-      s.barometer.t.push_back(t);
-      s.barometer.pressure_hpa.push_back(hpa);
-    } else if (tag == "GNSS") {
-      Record r(line, line_no, offset, kGnss);
-      const double t = r.number(1, 8);
-      const std::string_view app_ts = r.field(1, 8);
-      const std::string_view fix =
-          line.substr(static_cast<std::size_t>(app_ts.data() - line.data()) + app_ts.size());
-      const double utc = r.number(2, 8);
-      const double lat = r.number(3, 8);
-      const double lon = r.number(4, 8);
-      if (lat < -90 || lat > 90) r.fail(3, "expected a latitude in degrees between -90 and 90");
-      if (lon < -180 || lon > 180)
-        r.fail(4, "expected a longitude in degrees between -180 and 180");
-      const double alt = r.optional_number(5, 8);
-      const double bearing = r.optional_number(6, 8);
-      const double accuracy = r.optional_number(7, 8);
-      const double speed = r.optional_number(8, 8);
-      if (fix == previous_fix) {
-        ++repeated_fixes;
-        return;
-      }
-      previous_fix = fix;
-      if (s.gnss.empty()) first_fix_utc = utc, first_fix_t = t;
-      GnssSeries& g = s.gnss;
-      g.t.push_back(t);
-      g.lat.push_back(lat);
-      g.lon.push_back(lon);
-      g.alt.push_back(alt);
-      g.h_acc_m.push_back(accuracy);
-      g.v_acc_m.push_back(kNaN);
-      g.speed_mps.push_back(speed);
-      g.course_deg.push_back(bearing);
-    } else if (tag == "POSI") {
-      Record r(line, line_no, offset, kPosi);
-      ControlPoint cp;
-      cp.t = r.number(1, 5);
-      const std::string_view counter = trim(r.field(2, 5));
-      int n = 0;
-      const auto c = std::from_chars(counter.data(), counter.data() + counter.size(), n);
-      if (counter.empty() || c.ec != std::errc() || c.ptr != counter.data() + counter.size())
-        r.fail(2, "expected an integer landmark counter, found " + quote_excerpt(counter));
-      cp.lat = r.number(3, 5);
-      if (cp.lat < -90 || cp.lat > 90)
-        r.fail(3, "expected a latitude in degrees between -90 and 90");
-      cp.lon = r.number(4, 5);
-      if (cp.lon < -180 || cp.lon > 180)
-        r.fail(4, "expected a longitude in degrees between -180 and 180");
-      const std::string_view floor = trim(r.field(5, 5));
-      int f = 0;
-      const auto fr = std::from_chars(floor.data(), floor.data() + floor.size(), f);
-      if (floor.empty() || fr.ec != std::errc() || fr.ptr != floor.data() + floor.size())
-        r.fail(5, "expected an integer floor, found " + quote_excerpt(floor));
-      cp.floor = f;
-      cp.sigma_m = 0.5;
-      cp.name = "POSI " + std::string(counter);
-      s.control_points.push_back(std::move(cp));
-    } else if (is_tag(tag)) {
-      auto it = skipped.find(tag);
-      if (it == skipped.end()) it = skipped.emplace(std::string(tag), 0).first;
-      ++it->second;
-    } else {
-      ParseLocation where;
-      where.line = line_no;
-      where.byte_offset = offset;
-      throw ParseError(std::move(where),
-                       "expected a record like \"ACCE;...\" or a \"%\" comment, found " +
-                           quote_excerpt(line, 32));
-    }
-  };
-
   std::size_t pos = 0, line_no = 0;
-  while (pos < text.size()) {
-    ++line_no;
-    const std::size_t offset = pos;
-    const void* nl = std::memchr(text.data() + pos, '\n', text.size() - pos);
-    const std::size_t end =
-        nl ? static_cast<std::size_t>(static_cast<const char*>(nl) - text.data()) : text.size();
-    std::string_view line = text.substr(pos, end - pos);
-    pos = end + 1;
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    if (line.empty()) continue;
-    if (nl || line_no == 1) {
-      read_line(line, line_no, offset);
-      continue;
+  bool unterminated = false;  // the line being read is the last and has no newline
+  try {
+    while (pos < text.size()) {
+      ++line_no;
+      const std::size_t offset = pos;
+      const void* nl = std::memchr(text.data() + pos, '\n', text.size() - pos);
+      const std::size_t end =
+          nl ? static_cast<std::size_t>(static_cast<const char*>(nl) - text.data()) : text.size();
+      std::string_view line = text.substr(pos, end - pos);
+      pos = end + 1;
+      unterminated = nl == nullptr;
+      if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+      if (line.empty()) continue;
+      if (line[0] == '%') {
+        const std::string_view body = trim(line.substr(1));
+        if (body.starts_with("Model:")) s.device.model = std::string(trim(body.substr(6)));
+        if (body.starts_with("Date of creation:")) creation = trim(body.substr(17));
+        continue;
+      }
+
+      const std::string_view tag = line.substr(0, std::min(line.find(';'), line.size()));
+      if (tag == "GYRO") {
+        Record r(line, line_no, offset, kGyro);
+        read_vec3(r, s.gyroscope);
+      } else if (tag == "ACCE") {
+        Record r(line, line_no, offset, kAcce);
+        read_vec3(r, s.accelerometer);
+      } else if (tag == "MAGN") {
+        Record r(line, line_no, offset, kMagn);
+        read_vec3(r, s.magnetometer);
+      } else if (tag == "PRES") {
+        Record r(line, line_no, offset, kPres);
+        const double t = r.number(1, 3), hpa = r.number(3, 3);
+        s.barometer.t.push_back(t);
+        s.barometer.pressure_hpa.push_back(hpa);
+      } else if (tag == "GNSS") {
+        Record r(line, line_no, offset, kGnss);
+        const double t = r.number(1, 8);
+        const std::string_view app_ts = r.field(1, 8);
+        const std::string_view fix =
+            line.substr(static_cast<std::size_t>(app_ts.data() - line.data()) + app_ts.size());
+        const double utc = r.number(2, 8);
+        const double lat = r.number(3, 8);
+        const double lon = r.number(4, 8);
+        if (lat < -90 || lat > 90) r.fail(3, "expected a latitude in degrees between -90 and 90");
+        if (lon < -180 || lon > 180)
+          r.fail(4, "expected a longitude in degrees between -180 and 180");
+        const double alt = r.optional_number(5, 8);
+        const double bearing = r.optional_number(6, 8);
+        const double accuracy = r.optional_number(7, 8);
+        const double speed = r.optional_number(8, 8);
+        if (fix == previous_fix) {
+          ++repeated_fixes;
+          continue;
+        }
+        previous_fix = fix;
+        if (s.gnss.empty()) first_fix_utc = utc, first_fix_t = t;
+        GnssSeries& g = s.gnss;
+        g.t.push_back(t);
+        g.lat.push_back(lat);
+        g.lon.push_back(lon);
+        g.alt.push_back(alt);
+        g.h_acc_m.push_back(accuracy);
+        g.v_acc_m.push_back(kNaN);
+        g.speed_mps.push_back(speed);
+        g.course_deg.push_back(bearing);
+      } else if (tag == "POSI") {
+        Record r(line, line_no, offset, kPosi);
+        ControlPoint cp;
+        cp.t = r.number(1, 5);
+        const std::string_view counter = trim(r.field(2, 5));
+        int n = 0;
+        const auto c = std::from_chars(counter.data(), counter.data() + counter.size(), n);
+        if (counter.empty() || c.ec != std::errc() || c.ptr != counter.data() + counter.size())
+          r.fail(2, "expected an integer landmark counter, found " + quote_excerpt(counter));
+        cp.lat = r.number(3, 5);
+        if (cp.lat < -90 || cp.lat > 90)
+          r.fail(3, "expected a latitude in degrees between -90 and 90");
+        cp.lon = r.number(4, 5);
+        if (cp.lon < -180 || cp.lon > 180)
+          r.fail(4, "expected a longitude in degrees between -180 and 180");
+        const std::string_view floor = trim(r.field(5, 5));
+        int f = 0;
+        const auto fr = std::from_chars(floor.data(), floor.data() + floor.size(), f);
+        if (floor.empty() || fr.ec != std::errc() || fr.ptr != floor.data() + floor.size())
+          r.fail(5, "expected an integer floor, found " + quote_excerpt(floor));
+        cp.floor = f;
+        cp.sigma_m = 0.5;
+        cp.name = "POSI " + std::string(counter);
+        s.control_points.push_back(std::move(cp));
+      } else if (is_tag(tag)) {
+        auto it = skipped.find(tag);
+        if (it == skipped.end()) it = skipped.emplace(std::string(tag), 0).first;
+        ++it->second;
+      } else {
+        ParseLocation where;
+        where.line = line_no;
+        where.byte_offset = offset;
+        throw ParseError(std::move(where),
+                         "expected a record like \"ACCE;...\" or a \"%\" comment, found " +
+                             quote_excerpt(line, 32));
+      }
     }
+  } catch (const ParseError& e) {
     // A last line with no newline, after others, is where the app stopped writing (killed,
-    // battery out): one record cut short is dropped and said; anything earlier is an error.
-    try {
-      read_line(line, line_no, offset);
-    } catch (const ParseError& e) {
-      parsed.notes.push_back(
-          std::string("dropped the last line, cut short with no newline after it: ") + e.what());
-    }
+    // battery out): that one record, cut short, is dropped and said (a record that fails stores
+    // nothing, and every line before it was read). Anything earlier is an error.
+    if (!unterminated || line_no == 1) throw;
+    parsed.notes.push_back(
+        std::string("dropped the last line, cut short with no newline after it: ") + e.what());
   }
 
   if (s.accelerometer.empty())
