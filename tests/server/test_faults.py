@@ -167,6 +167,12 @@ class OutOfDescriptors(ServerTest):
         """More idle clients than the server may open files: it stops accepting without burning
         a core, says so once, and serves again as the header timeout frees descriptors."""
         import resource
+        import subprocess
+        libs = subprocess.run(["ldd", self.server.proc.args[0]], capture_output=True, text=True)
+        if "libubsan" in libs.stdout:
+            # UBSan checks a vptr by probing memory through a pipe, which it cannot open with no
+            # descriptor left: it reports the error_category Boost consults as invalid and halts.
+            self.skipTest("a sanitizer build cannot run out of descriptors (UBSan needs a pipe)")
         pid = self.server.proc.pid
         resource.prlimit(pid, resource.RLIMIT_NOFILE, (64, 64))
 
