@@ -446,6 +446,8 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '507':
+          $ref: '#/components/responses/InsufficientStorage'
 
   /subjects/{id}:
     parameters:
