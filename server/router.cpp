@@ -86,11 +86,12 @@ Response route_request(Context& c, Request& r, std::string& route) {
   try {
     return answer_request(c, r, route);
   } catch (const db::StorageFull& e) {
-    // Nothing was stored (each write is one transaction): the client may send it again.
-    Response resp = problem(507, "Insufficient Storage",
-                            "the server's storage is full; nothing was stored, send it again "
-                            "later (" +
-                                std::string(e.what()) + ")");
+    // Nothing was stored (each write is one transaction): the client may send it again. Which
+    // file could not be written is the operator's to read, in the log, not the client's.
+    r.log_note = e.what();
+    Response resp =
+        problem(507, "Insufficient Storage",
+                "the server's storage is full; nothing was stored, send it again later");
     resp.headers.emplace_back("Retry-After", "60");
     return resp;
   }

@@ -377,6 +377,9 @@ class StorageFaults(unittest.TestCase):
         self.assertEqual(r.headers["content-type"], "application/problem+json")
         self.assertEqual(r.headers.get("retry-after"), "60")
         self.assertIn("storage is full; nothing was stored", r.json()["detail"])
+        self.assertNotIn(self.data, r.json()["detail"])  # the server's paths stay in its log
+        self.assertIn("507", self.server.read_log())
+        self.assertIn("No space left on device", self.server.read_log())
         listed = self.server.request("GET", "/api/v1/sessions", token=self.tokens["reader"]).json()
         self.assertEqual([x["id"] for x in listed["sessions"]], [sid])
         leftovers = [f for _, _, files in os.walk(os.path.join(self.data, "raw"))
