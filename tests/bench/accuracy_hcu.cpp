@@ -73,6 +73,11 @@ int run_hcu_bench(const std::string& data_dir, bool realtime) {
   s.t0_unix = t0_ms / 1000.0;
   s.device.placement = "hand";
   s.device.forward_axis = "+y";
+  // The rates are Android's drift-compensated gyroscope: integrated alone over the 130 s walk,
+  // the azimuth stays within 8° of one offset from the true path's (a bias under 0.06°/s).
+  // Without saying so, the heading filter sets out with no bias known (1.5°/s) and fits one to
+  // the building's bent compass: p75 post 11.7 m, real time 24.9 m.
+  s.gyroscope_bias_removed = true;
   auto fill = [&](const std::vector<std::vector<double>>& rows, traverse::Vec3Series& out) {
     for (const auto& r : rows) {
       if (r.size() < 4) continue;
@@ -132,5 +137,11 @@ int run_hcu_bench(const std::string& data_dir, bool realtime) {
   std::printf("error at the waypoints: p50 %.2f m, p75 %.2f m, max %.2f m, at the end %.2f m\n",
               percentile(errors, 50), percentile(errors, 75),
               *std::max_element(errors.begin(), errors.end()), errors.back());
+  const auto& sm = r.summary;
+  std::printf(
+      "compass: calibration %s (coverage %.2f), %d of %d steps disturbed, gyroscope bias %s, "
+      "heading bias residual %.2f deg/s\n",
+      sm.mag_calibration.c_str(), sm.mag_coverage, sm.disturbed_steps, sm.steps,
+      sm.gyro_bias_source.c_str(), sm.heading_bias_residual_deg_s);
   return 0;
 }
