@@ -3,7 +3,8 @@
 foreach(bench accuracy speed)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${bench}_*.cpp)
   if(srcs)
-    add_executable(${bench}_bench ${srcs})
+    # The product's allocation policy (large blocks on huge pages) is the traverse executable's.
+    add_executable(${bench}_bench ${srcs} ${PROJECT_SOURCE_DIR}/cli/huge_pages.cpp)
     target_include_directories(${bench}_bench PRIVATE ${PROJECT_SOURCE_DIR})
     target_link_libraries(${bench}_bench PRIVATE traverse_engine traverse_geo traverse_api
                           traverse_sim traverse_warnings)
