@@ -1,6 +1,7 @@
 #include "engine/heading_smoother.hpp"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -73,7 +74,9 @@ void smooth_headings(std::vector<Step>& steps, const std::vector<HeadingRecord>&
     Step& s = steps[k];
     if (r[k].valid) {
       s.azimuth_deg = wrap_2pi(r[k].psi_g + o_s[k] + r[k].offset) / kDeg;
-      s.sigma_azimuth_deg = std::sqrt(std::max(p_s[k], 0.0)) / kDeg;
+      // As in real time, an offset nothing observed (no compass, no GNSS heading) is "unknown"
+      // at π: the smoother's σ of it grows past any angle's meaning.
+      s.sigma_azimuth_deg = std::min(std::sqrt(std::max(p_s[k], 0.0)), std::numbers::pi) / kDeg;
     }
     tr.add({s.length_m, s.sigma_length_m, s.azimuth_deg * kDeg, s.sigma_azimuth_deg * kDeg});
     tr.store(s);

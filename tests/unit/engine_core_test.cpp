@@ -357,6 +357,19 @@ TEST(EngineCore, MissingHeadingSensorsAreSaid) {
   EXPECT_EQ(kinds(compass_only), none);
 }
 
+// With no compass and no GNSS the azimuths are turns from an assumed 0°, of unknown offset: the
+// smoothed σ says so at π, as the real-time pass does, and never past it.
+TEST(EngineCore, UnknownOffsetIsSaidAtPiInPost) {
+  Session s = walk_north(3.0, 120.0);
+  s.magnetometer = {};
+  for (const Mode mode : {Mode::realtime, Mode::post}) {
+    const Reconstruction r = reconstruct(s, config_for(s), mode);
+    ASSERT_GT(r.summary.steps, 100);
+    for (const Step& st : r.steps) ASSERT_LE(st.sigma_azimuth_deg, 180.0) << st.t;
+    EXPECT_DOUBLE_EQ(r.steps.back().sigma_azimuth_deg, 180.0);
+  }
+}
+
 TEST(EngineCore, TimeBackwardsSampleIsDroppedNotFatal) {
   Engine e(EngineConfig{});
   e.push_accelerometer(0.00, 0, 0, 9.81);
