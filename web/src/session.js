@@ -436,7 +436,12 @@ export async function renderSession(root, id, config) {
       } else if (s.status === 'queued' || s.status === 'processing') {
         early = null;  // asked before the reconstruction: ask again when it is done
         progress.hidden = false;
-        progressText.textContent = s.status === 'queued' ? 'Waiting for a worker to reconstruct the walk…' : 'Reconstructing the walk…';
+        progressText.textContent =
+          s.status === 'processing'
+            ? 'Reconstructing the walk…'
+            : s.error
+              ? 'Waiting for space on the server’s disk to reconstruct the walk…'
+              : 'Waiting for a worker to reconstruct the walk…';
         progressBar.removeAttribute('value');
       } else if (s.status === 'failed') {
         early = null;
