@@ -1,10 +1,11 @@
 // Large blocks on transparent huge pages. A session's samples, the upload that carries them and
-// the parser's copies are blocks of tens of megabytes, written once from start to end. Backed by
-// 4 KiB pages, each block costs a page fault every 4 KiB; on this project's virtual machines a
-// fault costs several microseconds, and parsing a 50 MB native session spent more time in them
-// (0.16 of 0.26 s) than in reading numbers. The kernel backs such blocks with 2 MiB pages when
-// asked (its default is "madvise"): every allocation of a block this large is advised so, and
-// nothing else changes (the blocks come from malloc and go back through free as before).
+// the parser's copies are blocks of megabytes, written once from start to end. Backed by 4 KiB
+// pages, each block costs a page fault every 4 KiB; on this project's virtual machines a fault
+// has cost 7 µs, and parsing a 50 MB native session then spent more time in them (about 0.18
+// of 0.26 s) than in reading numbers. The kernel backs a range with 2 MiB pages when asked
+// (Debian's kernels: "madvise"), so every block of 2 MiB or more starts on a huge page's
+// boundary and is advised so. The blocks still come from the C library's allocator and go back
+// through free; smaller ones are malloc's as before.
 //
 // The sanitizer builds keep their own allocator, which checks every block.
 #include <sys/mman.h>
