@@ -13,6 +13,14 @@
 
 namespace {
 
+#if defined(__SANITIZE_ADDRESS__)
+
+TEST(HugePages, LargeBlocksAreAlignedAndAdvised) {
+  GTEST_SKIP() << "the sanitizer build keeps its own allocator (cli/huge_pages.cpp is off)";
+}
+
+#else
+
 constexpr std::uintptr_t kHugePage = std::uintptr_t{2} << 20;
 
 // The VmFlags of the mapping that holds address a.
@@ -34,9 +42,6 @@ std::string vm_flags_at(std::uintptr_t a) {
 }
 
 TEST(HugePages, LargeBlocksAreAlignedAndAdvised) {
-#if defined(__SANITIZE_ADDRESS__)
-  GTEST_SKIP() << "the sanitizer build keeps its own allocator (cli/huge_pages.cpp is off)";
-#else
   if (!std::filesystem::exists("/sys/kernel/mm/transparent_hugepage/enabled"))
     GTEST_SKIP() << "this kernel has no transparent huge pages";
   // A session's column: 4 million samples of 8 bytes, as std::vector allocates it.
@@ -51,8 +56,8 @@ TEST(HugePages, LargeBlocksAreAlignedAndAdvised) {
   const std::unique_ptr<char[]> raw(new (std::nothrow) char[8 * kHugePage]);
   ASSERT_NE(raw, nullptr);
   EXPECT_EQ(reinterpret_cast<std::uintptr_t>(raw.get()) % kHugePage, 0u);
+}
 
 #endif
-}
 
 }  // namespace
