@@ -115,13 +115,18 @@ export class Server {
     throw new Error(`session ${id} not finished: ${last && last.text}`);
   }
 
-  async stop() {
+  // Stops the server and keeps its data directory.
+  async halt() {
     if (this.proc && this.proc.exitCode === null) {
       const exited = new Promise((r) => this.proc.once('exit', r));
       this.proc.kill('SIGTERM');
       await Promise.race([exited, new Promise((r) => setTimeout(r, 20_000))]);
       if (this.proc.exitCode === null) this.proc.kill('SIGKILL');
     }
+  }
+
+  async stop() {
+    await this.halt();
     rmSync(this.root, { recursive: true, force: true });
   }
 }

@@ -55,11 +55,7 @@ before(async () => {
 
 after(async () => {
   if (browser) await browser.close();
-  if (server && server.proc && server.proc.exitCode === null) {
-    const exited = new Promise((r) => server.proc.once('exit', r));
-    server.proc.kill('SIGTERM');
-    await exited;
-  }
+  if (server) await server.halt();
   if (mounted) execFileSync('umount', ['-l', server.data]);
   if (server) await server.stop();
   if (work) rmSync(work, { recursive: true, force: true });
