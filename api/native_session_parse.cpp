@@ -92,7 +92,7 @@ class Reader {
       case od::json_type::boolean:
       case od::json_type::null:
         if (token == "true" || token == "false" || token == "null") return std::string(token);
-        return "the unquoted word " + std::string(token.substr(0, 40));
+        return "the unquoted word " + quote_excerpt(token, 40);
       case od::json_type::string:
         return "a string " + (token.size() > 40 ? std::string(token.substr(0, 37)) + "...\""
                                                 : std::string(token));
@@ -100,7 +100,7 @@ class Reader {
         double d;
         const auto r = std::from_chars(token.data(), token.data() + token.size(), d);
         if (r.ec != std::errc() || r.ptr != token.data() + token.size())
-          return "the malformed number " + std::string(token.substr(0, 40));
+          return "the malformed number " + quote_excerpt(token, 40);
         return "the number " + std::string(token.substr(0, 40));
       }
     }
@@ -114,9 +114,11 @@ class Reader {
       fail(at, std::move(field), "expected " + std::string(expected) + ", found " + found(v));
     if (e == simdjson::NUMBER_ERROR || e == simdjson::NUMBER_OUT_OF_RANGE) {
       std::string_view token = v.raw_json_token();
+      // Quoted and escaped: a NUL or a control byte inside the token would otherwise cut or
+      // hide the very bytes that are wrong.
       fail(at, std::move(field),
            "expected " + std::string(expected) + ", found a malformed or out-of-range number " +
-               std::string(token.substr(0, token.find_first_of(" \t\r\n,]}"))).substr(0, 40));
+               quote_excerpt(token.substr(0, token.find_first_of(" \t\r\n,]}")), 40));
     }
     fail_malformed(e, std::move(field));
   }

@@ -155,7 +155,12 @@ TEST(NativeSession, WrongTypeInSampleArray) {
             "line 2, streams.accelerometer.t: expected an array of numbers, found the number 0");
   EXPECT_EQ(error_of(document("", R"("accelerometer":{"t":[1e999],"x":[1],"y":[1],"z":[1]})")),
             "line 2, streams.accelerometer.t[0]: expected a number, found a malformed or "
-            "out-of-range number 1e999");
+            "out-of-range number \"1e999\"");
+  // A NUL or control byte in a number is shown escaped, not cut off or printed raw.
+  EXPECT_EQ(error_of(document("", std::string(R"("accelerometer":{"t":[0,1.5)") + '\0' +
+                                      R"(7],"x":[1,2],"y":[1,2],"z":[1,2]})")),
+            "line 2, streams.accelerometer.t[1]: expected a number, found a malformed or "
+            "out-of-range number \"1.5\\x007\"");
 }
 
 TEST(NativeSession, ColumnsOfUnequalLength) {
@@ -224,9 +229,10 @@ TEST(NativeSession, MalformedJson) {
             "line 2: malformed JSON: a string is not closed");
   EXPECT_EQ(error_of(document("\"id\":\"caf\xc3(\"")), "line 3: malformed JSON: invalid UTF-8");
   EXPECT_EQ(error_of(document("\"id\":tru")),
-            "line 3, id: expected a string, found the unquoted word tru");
-  EXPECT_EQ(error_of(document("", R"("accelerometer":{"t":[0,-],"x":[1,2],"y":[1,2],"z":[1,2]})")),
-            "line 2, streams.accelerometer.t[1]: expected a number, found the malformed number -");
+            "line 3, id: expected a string, found the unquoted word \"tru\"");
+  EXPECT_EQ(
+      error_of(document("", R"("accelerometer":{"t":[0,-],"x":[1,2],"y":[1,2],"z":[1,2]})")),
+      "line 2, streams.accelerometer.t[1]: expected a number, found the malformed number \"-\"");
 }
 
 TEST(NativeSession, DeviceAndSubject) {
