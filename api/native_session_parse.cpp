@@ -13,6 +13,7 @@
 #include "api/json_errors.hpp"
 #include "api/native_session.hpp"
 #include "api/utc_time.hpp"
+#include "engine/step_length.hpp"
 
 namespace traverse::api {
 namespace {
@@ -360,10 +361,12 @@ class Reader {
       if (key == "id") {
         if (!is_null(m, path)) s.id = string_of(m, path);
       } else if (key == "height_m") {
-        if (!is_null(m, path)) s.height_m = number_of(m, path, 0.5, 2.5, "a body height in metres");
+        if (!is_null(m, path))
+          s.height_m = number_of(m, path, kMinHeightM, kMaxHeightM, "a body height in metres");
       } else if (key == "leg_length_m") {
         if (!is_null(m, path))
-          s.leg_length_m = number_of(m, path, 0.2, 1.5, "a leg length in metres");
+          s.leg_length_m =
+              number_of(m, path, kMinLegLengthM, kMaxLegLengthM, "a leg length in metres");
       } else {
         ignore("subject", key);
       }

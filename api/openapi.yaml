@@ -1023,11 +1023,11 @@ components:
           maximum: 2.5
         leg_length_m:
           type: number
-          minimum: 0.3
-          maximum: 1.5
+          minimum: 0.25
+          maximum: 1.4
         subject:
           type: object
-          description: Alternative place for `height_m` and `leg_length_m` (as in PUT /subjects/{id}); when present, the top-level ones are not read.
+          description: Alternative place for `height_m` and `leg_length_m` (as in PUT /subjects/{id}); a top-level member wins over the one here.
           properties:
             height_m:
               type: number
@@ -1035,8 +1035,8 @@ components:
               maximum: 2.5
             leg_length_m:
               type: number
-              minimum: 0.3
-              maximum: 1.5
+              minimum: 0.25
+              maximum: 1.4
         step_model:
           $ref: '#/components/schemas/StepModel'
         declination_deg:
@@ -1118,8 +1118,8 @@ components:
         leg_length_m:
           type: number
           nullable: true
-          minimum: 0.3
-          maximum: 1.5
+          minimum: 0.25
+          maximum: 1.4
         step_model:
           $ref: '#/components/schemas/StepModel'
         sessions_learnt:
@@ -1294,8 +1294,12 @@ components:
               type: string
             height_m:
               type: number
+              minimum: 0.5
+              maximum: 2.5
             leg_length_m:
               type: number
+              minimum: 0.25
+              maximum: 1.4
         streams:
           type: object
           required: [accelerometer]

@@ -14,6 +14,7 @@
 #include "api/walls_json.hpp"
 #include "cli/cli.hpp"
 #include "engine/engine.hpp"
+#include "engine/step_length.hpp"
 #include "engine/validation.hpp"
 #include "geo/georeference.hpp"
 
@@ -97,6 +98,14 @@ std::vector<api::SensorLoggerFile> export_files_in(const std::string& folder) {
   return files;
 }
 
+std::invalid_argument out_of_range(const char* option, double lo, double hi,
+                                   const std::string& found) {
+  char expected[96];
+  std::snprintf(expected, sizeof expected, "%s: expected metres between %g and %g, found ", option,
+                lo, hi);
+  return std::invalid_argument(expected + found);
+}
+
 }  // namespace
 
 int reconstruct_main(const Args& args) {
@@ -163,14 +172,12 @@ int reconstruct_main(const Args& args) {
               "--storey-height: expected metres between 1.5 and 10, found " + value);
       } else if (take_option(args, i, "--height", value)) {
         height = parse_number("--height", value);
-        if (!(*height > 0.5 && *height < 2.5))
-          throw std::invalid_argument("--height: expected metres between 0.5 and 2.5, found " +
-                                      value);
+        if (!(*height >= kMinHeightM && *height <= kMaxHeightM))
+          throw out_of_range("--height", kMinHeightM, kMaxHeightM, value);
       } else if (take_option(args, i, "--leg-length", value)) {
         leg = parse_number("--leg-length", value);
-        if (!(*leg > 0.3 && *leg < 1.5))
-          throw std::invalid_argument("--leg-length: expected metres between 0.3 and 1.5, found " +
-                                      value);
+        if (!(*leg >= kMinLegLengthM && *leg <= kMaxLegLengthM))
+          throw out_of_range("--leg-length", kMinLegLengthM, kMaxLegLengthM, value);
       } else if (!a.empty() && a[0] == '-' && a != "-") {
         throw std::invalid_argument("unknown option " + a + " (see traverse reconstruct --help)");
       } else if (file.empty()) {

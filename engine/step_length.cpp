@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -34,12 +35,15 @@ constexpr double kMinLengthM = 0.1, kMaxLengthM = 1.5;
 }  // namespace
 
 StepModel seed_step_model(double height_m, double leg_length_m) {
-  if (!std::isnan(height_m) && !(height_m >= 0.5 && height_m <= 2.6))
-    throw std::invalid_argument("subject height_m must be in [0.5, 2.6] m, found " +
-                                std::to_string(height_m));
-  if (!std::isnan(leg_length_m) && !(leg_length_m >= 0.25 && leg_length_m <= 1.4))
-    throw std::invalid_argument("subject leg_length_m must be in [0.25, 1.4] m, found " +
-                                std::to_string(leg_length_m));
+  auto check = [](const char* name, double v, double lo, double hi) {
+    if (std::isnan(v) || (v >= lo && v <= hi)) return;
+    char message[128];
+    std::snprintf(message, sizeof message, "subject %s must be in [%g, %g] m, found %g", name, lo,
+                  hi, v);
+    throw std::invalid_argument(message);
+  };
+  check("height_m", height_m, kMinHeightM, kMaxHeightM);
+  check("leg_length_m", leg_length_m, kMinLegLengthM, kMaxLegLengthM);
   const double leg = !std::isnan(leg_length_m) ? leg_length_m
                      : !std::isnan(height_m)   ? kLegPerHeight * height_m
                                                : kLegPerHeight * kDefaultHeightM;

@@ -14,9 +14,15 @@ struct StepModel {
   double sigma_k = 0;     // scatter of single steps: σ_d = sigma_k / f², m·Hz²
 };
 
+// The sizes of a walker the model is made for (the leg is about 0.53 of the height). Every reader
+// of a height or leg length (session files, the CLI, the server's parameters and subjects) checks
+// these, so that a size accepted at upload is one the model takes.
+inline constexpr double kMinHeightM = 0.5, kMaxHeightM = 2.5;
+inline constexpr double kMinLegLengthM = 0.25, kMaxLegLengthM = 1.4;
+
 // The default model for a person; NaN means unknown. The leg length is preferred when both are
-// present; with neither, an adult of 1.75 m. Throws std::invalid_argument for implausible sizes
-// (height outside [0.5, 2.6] m, leg length outside [0.25, 1.4] m).
+// present; with neither, an adult of 1.75 m. Throws std::invalid_argument for sizes outside the
+// ranges above.
 StepModel seed_step_model(double height_m, double leg_length_m);
 
 struct StepLength {

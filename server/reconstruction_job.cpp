@@ -9,6 +9,7 @@
 #include "api/parse_error.hpp"
 #include "api/session_format.hpp"
 #include "engine/engine.hpp"
+#include "engine/step_length.hpp"
 #include "engine/validation.hpp"
 #include "geo/georeference.hpp"
 
@@ -90,11 +91,12 @@ std::optional<ReconstructionParams> parse_params(std::string_view text, std::str
     return std::nullopt;
   }
   if (j.contains("subject") &&
-      (!take_number(j["subject"], "height_m", 0.5, 2.5, p.height_m, error) ||
-       !take_number(j["subject"], "leg_length_m", 0.3, 1.5, p.leg_length_m, error)))
+      (!take_number(j["subject"], "height_m", kMinHeightM, kMaxHeightM, p.height_m, error) ||
+       !take_number(j["subject"], "leg_length_m", kMinLegLengthM, kMaxLegLengthM, p.leg_length_m,
+                    error)))
     return std::nullopt;
-  if (!take_number(j, "height_m", 0.5, 2.5, p.height_m, error) ||
-      !take_number(j, "leg_length_m", 0.3, 1.5, p.leg_length_m, error) ||
+  if (!take_number(j, "height_m", kMinHeightM, kMaxHeightM, p.height_m, error) ||
+      !take_number(j, "leg_length_m", kMinLegLengthM, kMaxLegLengthM, p.leg_length_m, error) ||
       !take_number(j, "declination_deg", -180, 180, p.declination_deg, error) ||
       !take_number(j, "grid_azimuth_deg", -360, 360, p.grid_azimuth_deg, error) ||
       !take_number(j, "storey_height_m", 1.5, 10, p.storey_height_m, error))

@@ -2,6 +2,7 @@
 // with GNSS, used for the next ones).
 #include <nlohmann/json.hpp>
 
+#include "engine/step_length.hpp"
 #include "server/auth.hpp"
 #include "server/context.hpp"
 
@@ -74,8 +75,8 @@ Response handle_subjects(Context& c, Request& r, std::string_view rest, std::str
     db::Subject s = existing.value_or(db::Subject{});
     s.id = id;
     std::string error;
-    if (!member(j, "height_m", 0.5, 2.5, s.height_m, error) ||
-        !member(j, "leg_length_m", 0.3, 1.5, s.leg_length_m, error))
+    if (!member(j, "height_m", kMinHeightM, kMaxHeightM, s.height_m, error) ||
+        !member(j, "leg_length_m", kMinLegLengthM, kMaxLegLengthM, s.leg_length_m, error))
       return problem(400, "Bad Request", error);
     if (j.contains("step_model")) {
       const json& m = j["step_model"];

@@ -288,7 +288,9 @@ TEST(Cli, BadInputExitsTwoWithOneClearLine) {
            {"--declination nan", "--declination: expected a number, found 'nan'"},
            {"--declination 400", "--declination: expected degrees between -180 and 180"},
            {"--height inf", "--height: expected a number, found 'inf'"},
-           {"--storey-height 0", "--storey-height: expected metres between 1.5 and 10"}}) {
+           {"--storey-height 0", "--storey-height: expected metres between 1.5 and 10"},
+           {"--leg-length 1.45", "--leg-length: expected metres between 0.25 and 1.4"},
+           {"--height 2.6", "--height: expected metres between 0.5 and 2.5"}}) {
     const Outcome o = run(any + option);
     EXPECT_EQ(o.status, 2) << option;
     EXPECT_NE(o.err.find(says), std::string::npos) << o.err;

@@ -86,6 +86,24 @@ class UploadAndRead(ServerTest):
         self.assertEqual(len(lst["sessions"]), 1)
         self.assertEqual(len(self.raw_files()), 1)  # the refused bytes were not kept
 
+    def test_walker_too_tall_for_the_step_model_is_refused_at_upload(self):
+        doc = json.loads(simulate("straight", self.tmp))
+        doc["subject"]["leg_length_m"] = 1.45  # was accepted, then failed the job
+        r = self.upload(json.dumps(doc))
+        self.assertEqual(r.status, 400, r)
+        self.assertIn("subject.leg_length_m: expected a leg length in metres between 0.25 and 1.4",
+                      r.json()["detail"])
+        self.assertEqual(self.raw_files(), [])
+        doc["subject"]["leg_length_m"] = 1.4
+        ok = self.upload(json.dumps(doc))
+        self.assertEqual(ok.status, 201, ok)
+        done = self.server.wait_done(ok.json()["id"], self.tokens["reader"])
+        self.assertEqual(done["status"], "done", done.get("error"))
+        bad = self.server.request("POST", f"/api/v1/sessions/{ok.json()['id']}/reprocess",
+                                  json.dumps({"subject": {"leg_length_m": 1.45}}), token=self.tokens["admin"])
+        self.assertEqual(bad.status, 400, bad)
+        self.assertIn("leg_length_m", bad.json()["detail"])
+
     def test_gzip_body(self):
         body = simulate("straight", self.tmp)
         r = self.upload(gzip.compress(body), headers={"Content-Encoding": "gzip"})
@@ -187,6 +205,11 @@ class UploadAndRead(ServerTest):
                                   token=self.tokens["admin"])
         self.assertEqual(bad.status, 400)
         self.assertIn("height_m", bad.json()["detail"])
+        # A leg the step model cannot take is refused here, not by every later job of the walker.
+        bad = self.server.request("PUT", "/api/v1/subjects/walker-x", json.dumps({"leg_length_m": 1.45}),
+                                  token=self.tokens["admin"])
+        self.assertEqual(bad.status, 400)
+        self.assertIn("leg_length_m: expected a number between 0.25 and 1.4", bad.json()["detail"])
         self.assertEqual(self.server.request("GET", "/api/v1/subjects/nobody", token=self.tokens["reader"]).status, 404)
 
         d = self.server.request("DELETE", f"/api/v1/sessions/{sid}", token=self.tokens["admin"])

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "api/native_session.hpp"
+#include "engine/step_length.hpp"
 
 using traverse::Session;
 using traverse::api::parse_native_session;
@@ -245,12 +246,39 @@ TEST(NativeSession, DeviceAndSubject) {
             "line 3, subject.height_m: expected a body height in metres between 0.5 and 2.5, "
             "found 178");
   EXPECT_EQ(error_of(document(R"("subject":{"leg_length_m":-1})")),
-            "line 3, subject.leg_length_m: expected a leg length in metres between 0.2 and 1.5, "
+            "line 3, subject.leg_length_m: expected a leg length in metres between 0.25 and 1.4, "
             "found -1");
+  // 1.45 m was read here and then refused by the step model, failing the job after a 201.
+  EXPECT_EQ(error_of(document(R"("subject":{"leg_length_m":1.45})")),
+            "line 3, subject.leg_length_m: expected a leg length in metres between 0.25 and 1.4, "
+            "found 1.45");
   EXPECT_EQ(error_of(document(R"("subject":{"height_m":"1.8"})")),
             "line 3, subject.height_m: expected a body height in metres, found a string \"1.8\"");
   EXPECT_EQ(error_of(document(R"("device":[])")),
             "line 3, device: expected an object, found an array");
+}
+
+// The reader and the step model agree on a walker's sizes: whatever the reader accepts, the
+// model takes, and the rest is refused at upload, not by a failing job after the 201.
+TEST(NativeSession, SizesReadAreSizesTheStepModelTakes) {
+  auto model_takes = [](double height, double leg) {
+    try {
+      traverse::seed_step_model(height, leg);
+      return true;
+    } catch (const std::invalid_argument&) {
+      return false;
+    }
+  };
+  const double nan = traverse::kNaN;
+  for (int cm = 10; cm <= 300; ++cm) {
+    const std::string m = std::to_string(cm / 100.0);
+    EXPECT_EQ(error_of(document(R"("subject":{"height_m":)" + m + "}")) == "accepted",
+              model_takes(cm / 100.0, nan))
+        << "height " << m;
+    EXPECT_EQ(error_of(document(R"("subject":{"leg_length_m":)" + m + "}")) == "accepted",
+              model_takes(nan, cm / 100.0))
+        << "leg length " << m;
+  }
 }
 
 TEST(NativeSession, T0) {

@@ -147,7 +147,7 @@ export async function renderSession(root, id, config) {
             <p class="hint">Reconstructs the stored upload again with these subject parameters (admin token). Empty fields: the session's own.</p>
             <div class="field"><label for="rp-mode">Mode</label><select id="rp-mode" name="mode"><option value="post">post-processing</option><option value="realtime">real time</option></select></div>
             <div class="field"><label for="rp-height">Height (m)</label><input id="rp-height" name="height_m" type="number" step="0.01" min="0.5" max="2.5" /></div>
-            <div class="field"><label for="rp-leg">Leg length (m)</label><input id="rp-leg" name="leg_length_m" type="number" step="0.01" min="0.3" max="1.5" /></div>
+            <div class="field"><label for="rp-leg">Leg length (m)</label><input id="rp-leg" name="leg_length_m" type="number" step="0.01" min="0.25" max="1.4" /></div>
             <div class="field"><label for="rp-a">Step model a (m)</label><input id="rp-a" name="a_m" type="number" step="0.001" min="-2" max="2" /></div>
             <div class="field"><label for="rp-b">Step model b (m/Hz)</label><input id="rp-b" name="b_m_per_hz" type="number" step="0.001" min="-1" max="1" /></div>
             <div class="field"><label for="rp-decl">Declination (°)</label><input id="rp-decl" name="declination_deg" type="number" step="0.01" min="-180" max="180" /></div>
