@@ -207,7 +207,8 @@ bool parse_time_ns(std::string_view text, std::int64_t& out) {
   }
   if (t.empty()) return false;
   const auto r = std::from_chars(t.data(), t.data() + t.size(), out);
-  return r.ec == std::errc() && r.ptr == t.data() + t.size();
+  // Before 1970 is no recording's time; and two times ≥ 0 subtract without overflow.
+  return r.ec == std::errc() && r.ptr == t.data() + t.size() && out >= 0;
 }
 
 std::string check_record(Stream s, std::span<const double> v, std::size_t& column) {

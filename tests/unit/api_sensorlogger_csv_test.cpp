@@ -147,6 +147,11 @@ TEST(SensorLoggerCsv, ErrorsNameFileLineAndColumn) {
   EXPECT_EQ(error_of({{"TotalAcceleration.csv", "time,x,y,z\n1.5e18,1,2,3\n"}}),
             "line 2 (TotalAcceleration.csv): column 1 (time): expected an integer time in "
             "nanoseconds since 1970, found \"1.5e18\"");
+  // A time before 1970 is refused (it overflowed the difference to the first time).
+  EXPECT_EQ(error_of({{"TotalAcceleration.csv",
+                       "time,x,y,z\n1700000000000000000,1,2,3\n-9223372036854775808,1,2,3\n"}}),
+            "line 3 (TotalAcceleration.csv): column 1 (time): expected an integer time in "
+            "nanoseconds since 1970, found \"-9223372036854775808\"");
   EXPECT_EQ(error_of({{"TotalAcceleration.csv", "time,x,y\n1,1,2\n"}}),
             "line 1 (TotalAcceleration.csv): header: expected a column named z, found columns "
             "time, x, y");

@@ -76,6 +76,9 @@ TEST(SensorLoggerJson, ErrorsNameLineRecordAndField) {
   EXPECT_EQ(error_of("[{\"sensor\":\"Gyroscope\",\"time\":\"1.5\",\"x\":1,\"y\":2,\"z\":3}]"),
             "line 1, [0].time (Gyroscope): expected an integer time in nanoseconds since 1970, "
             "found \"1.5\"");
+  EXPECT_EQ(error_of("[{\"sensor\":\"Gyroscope\",\"time\":\"-1\",\"x\":1,\"y\":2,\"z\":3}]"),
+            "line 1, [0].time (Gyroscope): expected an integer time in nanoseconds since 1970, "
+            "found \"-1\"");
   EXPECT_NE(error_of("[{\"sensor\":\"Gyroscope\",\"time\":\"1\"").find("malformed JSON"),
             std::string::npos);
   EXPECT_EQ(error_of("[{\"sensor\":\"Gyroscope\",\"time\":\"1\",\"x\":1,\"y\":2,\"z\":3}]"),

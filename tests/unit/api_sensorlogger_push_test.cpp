@@ -85,6 +85,11 @@ TEST(SensorLoggerPush, PreciseErrors) {
   EXPECT_EQ(
       error_of(R"({"messageId":1,"payload":[{"name":"gyroscope","values":{"x":1,"y":2,"z":3}}]})"),
       "line 1, payload[0].time: expected an integer (UTC epoch ns), found none");
+  EXPECT_EQ(
+      error_of(
+          R"({"messageId":1,"payload":[{"name":"gyroscope","time":-9223372036854775808,"values":{"x":1,"y":2,"z":3}}]})"),
+      "line 1, payload[0].time: expected an integer (UTC epoch ns), found "
+      "\"-9223372036854775808\"");
   EXPECT_EQ(error_of(R"({"messageId":1,"payload":[{"time":5}]})"),
             "line 1, payload[0].name: expected a string, found none");
   EXPECT_NE(error_of(R"({"messageId":1,"payload":[)").find("malformed JSON"), std::string::npos);
