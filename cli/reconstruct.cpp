@@ -162,7 +162,8 @@ int reconstruct_main(const Args& args) {
       } else if (take_option(args, i, "--grid-azimuth", value)) {
         grid = parse_number("--grid-azimuth", value);
         if (!(*grid >= -360 && *grid <= 360))
-          throw std::invalid_argument("--grid-azimuth: expected degrees, found " + value);
+          throw std::invalid_argument(
+              "--grid-azimuth: expected degrees between -360 and 360, found " + value);
       } else if (take_option(args, i, "--walls-from", value)) {
         walls_from.push_back(value);
       } else if (take_option(args, i, "--storey-height", value)) {

@@ -147,8 +147,9 @@ ValidationReport validate(const Session& s) {
   ValidationReport r;
   if (s.accelerometer.size() < 2) {
     r.issues.push_back({Severity::error, "accelerometer", 0, "t", 0, "missing",
-                        "accelerometer: " + std::to_string(s.accelerometer.size()) +
-                            " samples; the reconstruction needs the accelerometer stream",
+                        "accelerometer: expected at least 2 samples, found " +
+                            std::to_string(s.accelerometer.size()) +
+                            " (the steps are found in the accelerometer stream)",
                         1});
   }
   check_vec3("accelerometer", s.accelerometer, r);

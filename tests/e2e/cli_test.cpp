@@ -289,6 +289,7 @@ TEST(Cli, BadInputExitsTwoWithOneClearLine) {
            {"--declination 400", "--declination: expected degrees between -180 and 180"},
            {"--height inf", "--height: expected a number, found 'inf'"},
            {"--storey-height 0", "--storey-height: expected metres between 1.5 and 10"},
+           {"--grid-azimuth 400", "--grid-azimuth: expected degrees between -360 and 360"},
            {"--leg-length 1.45", "--leg-length: expected metres between 0.25 and 1.4"},
            {"--height 2.6", "--height: expected metres between 0.5 and 2.5"}}) {
     const Outcome o = run(any + option);

@@ -184,7 +184,9 @@ TEST(Validation, MissingAccelerometerIsAnError) {
   ASSERT_NE(i, nullptr);
   EXPECT_EQ(i->severity, Severity::error);
   EXPECT_FALSE(r.usable());
-  EXPECT_NE(r.first_error().find("accelerometer"), std::string::npos);
+  EXPECT_EQ(r.first_error(),
+            "accelerometer: expected at least 2 samples, found 0 (the steps are found in the "
+            "accelerometer stream)");
 }
 
 TEST(Validation, IssuesOfOneKindAreCountedNotRepeated) {
