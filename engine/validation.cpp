@@ -16,6 +16,9 @@ std::string num(double v) {
 // A stream mostly unusable cannot be reconstructed from: reject rather than guess.
 constexpr double kMaxDroppedFraction = 0.1;
 
+// The instants a step's ISO 8601 time can say: 0000-01-01 to 9999-12-31 (four-digit years).
+constexpr double kFirstDateS = -62167219200.0, kEndDateS = 253402300800.0;
+
 }  // namespace
 
 StreamLimits limits_for(std::string_view stream) {
@@ -174,6 +177,30 @@ ValidationReport validate(const Session& s) {
                             1});
     }
     r.issues.insert(r.issues.end(), v.issues().begin(), v.issues().end());
+  }
+  if (s.t0_unix) {
+    // The first time of a stream whose date cannot be written (the rest would follow it).
+    auto check_dates = [&](const char* name, std::size_t n, auto time_of) {
+      for (std::size_t i = 0; i < n; ++i) {
+        const double t = time_of(i), when = *s.t0_unix + t;
+        if (when >= kFirstDateS && when < kEndDateS) continue;
+        r.issues.push_back({Severity::error, name, i, "t", t, "date_out_of_range",
+                            std::string(name) + "[" + std::to_string(i) + "].t = " + num(t) +
+                                ": t0 + t is " +
+                                (when < kFirstDateS ? "before the year 0" : "after the year 9999") +
+                                " (t counts seconds from t0)",
+                            1});
+        return;
+      }
+    };
+    auto column = [](const std::vector<double>& t) { return [&t](std::size_t i) { return t[i]; }; };
+    check_dates("accelerometer", s.accelerometer.t.size(), column(s.accelerometer.t));
+    check_dates("gyroscope", s.gyroscope.t.size(), column(s.gyroscope.t));
+    check_dates("magnetometer", s.magnetometer.t.size(), column(s.magnetometer.t));
+    check_dates("barometer", s.barometer.t.size(), column(s.barometer.t));
+    check_dates("gnss", s.gnss.t.size(), column(s.gnss.t));
+    check_dates("control_points", s.control_points.size(),
+                [&s](std::size_t i) { return s.control_points[i].t; });
   }
   for (std::size_t i = 0; i < s.control_points.size(); ++i) {
     const auto& c = s.control_points[i];

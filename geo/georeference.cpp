@@ -123,9 +123,11 @@ Placement place(const std::vector<Step>& steps, const Anchor& anchor, const std:
 
 namespace traverse::geo {
 
-EarthField earth_field_at(double lat, double lon, double height_m, double unix_time) {
+std::optional<EarthField> earth_field_at(double lat, double lon, double height_m,
+                                         double unix_time) {
+  if (!wmm_reaches(unix_time)) return std::nullopt;
   const MagneticField f = wmm_field(lat, lon, height_m, decimal_year(unix_time));
-  return {f.declination_deg, f.total_nt / 1000.0, f.inclination_deg};
+  return EarthField{f.declination_deg, f.total_nt / 1000.0, f.inclination_deg};
 }
 
 std::string resolve_earth_field(const Session& s, EngineConfig& config) {
@@ -139,10 +141,20 @@ std::string resolve_earth_field(const Session& s, EngineConfig& config) {
     when = static_cast<double>(std::time(nullptr));
     note = "session has no t0: declination for today's date";
   }
-  const EarthField f = earth_field_at(start->lat_deg, start->lon_deg, start->height_m, when);
-  if (!config.calibration.declination_deg) config.declination_deg = f.declination_deg;
-  config.field_strength_ut = f.strength_ut;
-  config.field_dip_deg = f.dip_deg;
+  const auto f = earth_field_at(start->lat_deg, start->lon_deg, start->height_m, when);
+  if (!f) {
+    const YearSpan reach = wmm_reach();
+    const std::string dated = std::abs(when) < 1e11
+                                  ? "in " + std::to_string(static_cast<int>(decimal_year(when)))
+                                  : "more than 3000 years from 1970";
+    return "the walk is dated " + dated + ", outside the years the World Magnetic Model answers " +
+           "for (" + std::to_string(static_cast<int>(reach.first)) + " to " +
+           std::to_string(static_cast<int>(reach.last)) +
+           "): magnetic declination not applied (azimuths are magnetic)";
+  }
+  if (!config.calibration.declination_deg) config.declination_deg = f->declination_deg;
+  config.field_strength_ut = f->strength_ut;
+  config.field_dip_deg = f->dip_deg;
   return note;
 }
 

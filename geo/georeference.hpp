@@ -4,6 +4,7 @@
 // position in the local tangent plane there, then taken to WGS84 and to the output CRS. The
 // covariances become relative to the anchor (plus its own σ), and azimuths are turned from true
 // to grid north by the meridian convergence when the output CRS is projected.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -42,11 +43,13 @@ namespace traverse::geo {
 struct EarthField {
   double declination_deg = 0, strength_ut = 0, dip_deg = 0;
 };
-EarthField earth_field_at(double lat_deg, double lon_deg, double height_m, double unix_time);
+// None for an instant outside the models' reach (geo::wmm_reach).
+std::optional<EarthField> earth_field_at(double lat_deg, double lon_deg, double height_m,
+                                         double unix_time);
 
 // Fills the configuration's Earth field (declination, strength, dip) from the World Magnetic
 // Model at the session's start_position() and date.
-// Returns a note for the log when something had to be assumed, empty otherwise.
+// Returns a note for the log when something had to be assumed or was left out, empty otherwise.
 std::string resolve_earth_field(const Session& session, EngineConfig& config);
 
 }  // namespace traverse::geo

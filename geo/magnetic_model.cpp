@@ -1,6 +1,7 @@
 // Which World Magnetic Model applies on a date, and the calendar arithmetic to say so.
 #include "geo/magnetic_model.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -13,6 +14,7 @@ namespace traverse::geo {
 namespace {
 
 constexpr double kModelSpanYears = 5.0;  // each WMM is issued for five years from its epoch
+constexpr double kExtrapolationYears = 10.0;
 
 // The model whose span [epoch, epoch + 5) holds the date, else the nearest one: outside every
 // span an extrapolated model beats none, and the compass needs some declination.
@@ -59,6 +61,22 @@ double decimal_year(double unix_seconds) {
   };
   const double start = seconds_at(y / January / 1), end = seconds_at((y + years(1)) / January / 1);
   return int(y) + (unix_seconds - start) / (end - start);
+}
+
+YearSpan wmm_reach() {
+  YearSpan span{INFINITY, -INFINITY};
+  for (int i = 0; i < kWmmModelCount; ++i) {
+    span.first = std::min(span.first, kWmmModels[i].epoch - kExtrapolationYears);
+    span.last = std::max(span.last, kWmmModels[i].epoch + kModelSpanYears + kExtrapolationYears);
+  }
+  return span;
+}
+
+bool wmm_reaches(double unix_seconds) {
+  if (!(std::abs(unix_seconds) < 1e11)) return false;  // decimal_year's own limit
+  const double year = decimal_year(unix_seconds);
+  const YearSpan span = wmm_reach();
+  return year >= span.first && year < span.last;
 }
 
 }  // namespace traverse::geo

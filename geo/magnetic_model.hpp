@@ -19,4 +19,13 @@ MagneticField wmm_field(double lat_deg, double lon_deg, double height_m, double 
 // Decimal year of a UTC instant given in seconds since 1970.
 double decimal_year(double unix_seconds);
 
+// The years the models answer for: their own five-year spans, and a decade either side
+// extrapolated with their secular variation. Far beyond, the linear extrapolation is no longer
+// the Earth's field (a session dated 1970 by a reset clock, or 2262 by a wrong one).
+struct YearSpan {
+  double first = 0, last = 0;
+};
+YearSpan wmm_reach();
+bool wmm_reaches(double unix_seconds);
+
 }  // namespace traverse::geo

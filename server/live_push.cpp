@@ -49,8 +49,9 @@ struct LivePush::Live {
       field_known = true;
       const double alt = std::isfinite(fix.alt) ? fix.alt : 0.0;
       const double when = meta.t0_unix.value_or(0.0) + fix.t;
-      const geo::EarthField f = geo::earth_field_at(fix.lat, fix.lon, alt, when);
-      engine->set_earth_field(f.declination_deg, f.strength_ut, f.dip_deg);
+      // Outside the model's years the job's post-processing says so; live, no declination.
+      if (const auto f = geo::earth_field_at(fix.lat, fix.lon, alt, when))
+        engine->set_earth_field(f->declination_deg, f->strength_ut, f->dip_deg);
     }
     if (!walls_known && geo::places(fix.lat, fix.lon, fix.h_acc_m, kBuildingStartAccuracyM)) {
       walls_known = true;

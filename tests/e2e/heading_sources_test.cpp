@@ -95,6 +95,25 @@ TEST(HeadingSources, WithoutAGyroscopeTheLastGoodAzimuthIsHeld) {
   EXPECT_LT(mean_azimuth_error(r, sim.truth, 0, 1e9), 6.0);
 }
 
+// A session dated where the World Magnetic Model has no answer (a phone whose clock was reset
+// to 1970) gets no declination, and a note saying why, rather than a field extrapolated 45 years.
+TEST(HeadingSources, ADateOutsideTheModelsYearsGetsNoDeclination) {
+  const auto sim = traverse::sim::simulate("loop");
+  traverse::Session s = sim.session;
+  auto config = traverse::config_for(s);
+  EXPECT_EQ(traverse::geo::resolve_earth_field(s, config), "");
+  EXPECT_TRUE(config.declination_deg.has_value());
+  s.t0_unix = 0;
+  config = traverse::config_for(s);
+  EXPECT_EQ(traverse::geo::resolve_earth_field(s, config),
+            "the walk is dated in 1970, outside the years the World Magnetic Model answers for "
+            "(2005 to 2040): magnetic declination not applied (azimuths are magnetic)");
+  EXPECT_FALSE(config.declination_deg.has_value());
+  EXPECT_FALSE(config.field_strength_ut.has_value());
+  const auto r = traverse::reconstruct(s, config);
+  EXPECT_EQ(r.summary.declination_source, "none");
+}
+
 TEST(HeadingSources, WithoutKnownPointsTheWalkIsLocal) {
   const auto sim = traverse::sim::simulate("loop");
   traverse::Session s = sim.session;

@@ -189,6 +189,22 @@ TEST(Validation, MissingAccelerometerIsAnError) {
             "accelerometer stream)");
 }
 
+// A time whose date cannot be written (t0 + t beyond the year 9999) is refused here, with the
+// sample, and not by the output's clock after the whole walk was reconstructed.
+TEST(Validation, TimesBeyondTheWritableDatesAreAnError) {
+  Session s = clean_session();
+  for (double& t : s.gyroscope.t) t += 3e11;
+  EXPECT_EQ(find(validate(s), "gyroscope", "date_out_of_range"), nullptr);  // no t0: relative
+  s.t0_unix = 1780304400.0;                                                 // 2026-06-01
+  const ValidationReport r = validate(s);
+  const ValidationIssue* i = find(r, "gyroscope", "date_out_of_range");
+  ASSERT_NE(i, nullptr);
+  EXPECT_EQ(i->index, 0u);
+  EXPECT_FALSE(r.usable());
+  EXPECT_EQ(find(r, "accelerometer", "date_out_of_range"), nullptr);
+  EXPECT_NE(describe(*i).find("t0 + t is after the year 9999"), std::string::npos) << describe(*i);
+}
+
 TEST(Validation, IssuesOfOneKindAreCountedNotRepeated) {
   Session s = clean_session();
   for (int k : {3, 9, 20, 33, 71}) s.gyroscope.z[k] = std::nan("");

@@ -191,5 +191,18 @@ TEST(DecimalYear, CountsTheCalendarYearIncludingLeapDays) {
   EXPECT_LT(decimal_year(1735689600.0 - 1.0), 2025.0);
 }
 
+TEST(WmmReach, TheModelsSpansAndADecadeEitherSide) {
+  const YearSpan reach = wmm_reach();
+  EXPECT_EQ(reach.first, 2005.0);               // WMM2015's epoch, less ten years
+  EXPECT_EQ(reach.last, 2040.0);                // WMM2025's span ends in 2030, and ten years more
+  EXPECT_TRUE(wmm_reaches(1782900000.0));       // 2026
+  EXPECT_TRUE(wmm_reaches(1104537600.0));       // 2005-01-01
+  EXPECT_FALSE(wmm_reaches(1104537600.0 - 1));  // the last second of 2004
+  EXPECT_FALSE(wmm_reaches(0));                 // a clock reset to 1970
+  EXPECT_FALSE(wmm_reaches(2208988800.0));      // 2040-01-01
+  EXPECT_FALSE(wmm_reaches(1e12));              // beyond decimal_year's own limit: no throw
+  EXPECT_FALSE(wmm_reaches(NAN));
+}
+
 }  // namespace
 }  // namespace traverse::geo
