@@ -20,6 +20,7 @@
 
 #include "api/parse_error.hpp"
 #include "api/utc_time.hpp"
+#include "engine/validation.hpp"
 
 namespace traverse::api::sensorlogger {
 namespace {
@@ -220,6 +221,12 @@ std::string check_record(Stream s, std::span<const double> v, std::size_t& colum
   if (!(v[kLon] >= -180 && v[kLon] <= 180)) {
     column = kLon;
     return "expected a longitude in degrees between -180 and 180";
+  }
+  if (!std::isnan(v[kAlt]) && !(v[kAlt] >= kLowestAltitudeM && v[kAlt] <= kHighestAltitudeM)) {
+    column = kAlt;
+    return "expected an altitude in metres between " +
+           std::to_string(static_cast<int>(kLowestAltitudeM)) + " and " +
+           std::to_string(static_cast<int>(kHighestAltitudeM));
   }
   return {};
 }

@@ -202,6 +202,18 @@ ValidationReport validate(const Session& s) {
     check_dates("control_points", s.control_points.size(),
                 [&s](std::size_t i) { return s.control_points[i].t; });
   }
+  // An altitude (NaN: unknown) the place, the Earth's field and the floors are computed from.
+  auto check_altitude = [&](const char* name, std::size_t i, double alt) {
+    if (std::isnan(alt) || (alt >= kLowestAltitudeM && alt <= kHighestAltitudeM)) return;
+    r.issues.push_back({Severity::error, name, i, "alt", alt, "impossible_altitude",
+                        std::string(name) + "[" + std::to_string(i) + "].alt = " + num(alt) +
+                            ": expected a height in metres between " + num(kLowestAltitudeM) +
+                            " and " + num(kHighestAltitudeM),
+                        1});
+  };
+  for (std::size_t i = 0; i < s.gnss.alt.size(); ++i) check_altitude("gnss", i, s.gnss.alt[i]);
+  for (std::size_t i = 0; i < s.control_points.size(); ++i)
+    check_altitude("control_points", i, s.control_points[i].alt);
   for (std::size_t i = 0; i < s.control_points.size(); ++i) {
     const auto& c = s.control_points[i];
     if (!std::isfinite(c.t) || !std::isfinite(c.lat) || !std::isfinite(c.lon))

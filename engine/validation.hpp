@@ -4,7 +4,8 @@
 // the sample index, the field and the value. Issues of one kind are counted, with the first one
 // kept in full, so that a long broken stream yields one line, not a million.
 //   rejected (error): no accelerometer, a clock that goes backwards or is not finite, a stream
-//                     mostly made of unusable samples;
+//                     mostly made of unusable samples, a date beyond the year 9999, an
+//                     altitude no walk has;
 //   flagged (warning): NaN/Inf or impossible values (the sample is dropped), duplicate times
 //                     (dropped), gaps (kept: the engine bridges or restarts across them).
 #include <cstddef>
@@ -37,6 +38,9 @@ struct StreamLimits {
 };
 
 StreamLimits limits_for(std::string_view stream);
+
+// Heights a walk can have (WGS84 ellipsoid): below the deepest mine and sea floor, above Everest.
+inline constexpr double kLowestAltitudeM = -12000.0, kHighestAltitudeM = 10000.0;
 
 class StreamValidator {
  public:

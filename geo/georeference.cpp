@@ -118,6 +118,7 @@ Placement place(const std::vector<Step>& steps, const Anchor& anchor, const std:
 
 #include <ctime>
 
+#include "engine/validation.hpp"
 #include "geo/magnetic_model.hpp"
 #include "geo/start_position.hpp"
 
@@ -126,6 +127,7 @@ namespace traverse::geo {
 std::optional<EarthField> earth_field_at(double lat, double lon, double height_m,
                                          double unix_time) {
   if (!wmm_reaches(unix_time)) return std::nullopt;
+  if (!(height_m >= kLowestAltitudeM && height_m <= kHighestAltitudeM)) return std::nullopt;
   const MagneticField f = wmm_field(lat, lon, height_m, decimal_year(unix_time));
   return EarthField{f.declination_deg, f.total_nt / 1000.0, f.inclination_deg};
 }

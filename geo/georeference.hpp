@@ -43,7 +43,8 @@ namespace traverse::geo {
 struct EarthField {
   double declination_deg = 0, strength_ut = 0, dip_deg = 0;
 };
-// None for an instant outside the models' reach (geo::wmm_reach).
+// None for an instant outside the models' reach (geo::wmm_reach), or a height no walk has
+// (validate() refuses those in a session; a live fix is not validated first).
 std::optional<EarthField> earth_field_at(double lat_deg, double lon_deg, double height_m,
                                          double unix_time);
 

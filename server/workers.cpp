@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdio>
 
+#include "engine/validation.hpp"
 #include "geo/start_position.hpp"
 #include "server/building_walls.hpp"
 #include "server/reconstruction_job.hpp"
@@ -109,7 +110,11 @@ void WorkerPool::process(const db::Job& job, int worker) {
       session = std::move(*handed);  // only this worker holds it now
       handed.reset();
     } else if (record->format == "sensorlogger-push") {
+      // Each message was checked when it came; the session they make is checked here, as an
+      // upload is before its 201.
       session = push_(job.session_id);
+      const ValidationReport report = validate(session);
+      if (!report.usable()) throw std::invalid_argument(report.first_error());
     } else {
       const std::string raw = store_.read_raw(record->raw.sha256);
       InputError error;

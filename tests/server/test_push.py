@@ -143,6 +143,37 @@ class Push(ServerTest):
         r = self.server.request("POST", "/api/v1/push/sensorlogger/nope/finish", b"", token=self.tokens["device"])
         self.assertEqual(r.status, 404)
 
+    def test_a_session_its_messages_cannot_make_fails_saying_why(self):
+        # Every message is well formed, but the gyroscope turns faster than any sensor can
+        # (40 rad/s): the walk is checked at finish, as an upload is before its 201, and fails
+        # saying so rather than being reconstructed without a word about its gyroscope.
+        lines = simulate_as(self.tmp, "straight", "sensorlogger-push").splitlines()[:20]
+        sid = None
+        for line in lines:
+            m = json.loads(line)
+            m["sessionId"] = "spinning"
+            for p in m["payload"]:
+                if p["name"] == "gyroscope":
+                    p["values"] = {"x": 40.0, "y": 0.0, "z": 0.0}
+            r = self.push(json.dumps(m))
+            self.assertEqual(r.status, 200, r)
+            sid = r.json()["session_id"]
+        f = self.server.request("POST", "/api/v1/push/sensorlogger/spinning/finish", b"", token=self.tokens["device"])
+        self.assertEqual(f.status, 202, f)
+        done = self.server.wait_done(sid, self.tokens["reader"])
+        self.assertEqual(done["status"], "failed")
+        self.assertIn("samples are unusable (more than 10 %); the stream cannot be used", done["error"])
+        self.assertIn("gyroscope", done["error"])
+        # A fix whose altitude no walk has is refused with its message.
+        m = json.loads(lines[0])
+        m["sessionId"] = "high"
+        m["payload"] = [{"name": "location", "time": m["payload"][0]["time"],
+                         "values": {"latitude": 46.5, "longitude": 6.6, "altitude": 1e9, "horizontalAccuracy": 4}}]
+        r = self.push(json.dumps(m))
+        self.assertEqual(r.status, 400, r)
+        self.assertIn("payload[0].values.altitude: expected an altitude in metres between -12000 and 10000",
+                      r.json()["detail"])
+
     def test_token_in_query_as_the_app_sends_it(self):
         lines = simulate_as(self.tmp, "straight", "sensorlogger-push").splitlines()
         r = self.server.request("POST", "/push/sensorlogger?token=" + self.tokens["device"], lines[0],

@@ -166,6 +166,12 @@ TEST(SensorLoggerCsv, ErrorsNameFileLineAndColumn) {
                 {"Location.csv", "time,latitude,longitude\n1,91,8\n"}}),
       "line 2 (Location.csv): column 2 (latitude): expected a latitude in degrees between -90 "
       "and 90, found \"91\"");
+  // An altitude no walk has would reach the magnetic model's height domain (and floors).
+  EXPECT_EQ(
+      error_of({{"TotalAcceleration.csv", "time,x,y,z\n1,1,2,3\n"},
+                {"Location.csv", "time,latitude,longitude,altitude\n1,47,8,400\n2,47,8,1e9\n"}}),
+      "line 3 (Location.csv): column 4 (altitude): expected an altitude in metres between "
+      "-12000 and 10000, found \"1e9\"");
 }
 
 TEST(SensorLoggerCsv, MissingAccelerometerIsAnError) {

@@ -205,6 +205,29 @@ TEST(Validation, TimesBeyondTheWritableDatesAreAnError) {
   EXPECT_NE(describe(*i).find("t0 + t is after the year 9999"), std::string::npos) << describe(*i);
 }
 
+// An altitude no walk has (the WMM's height domain is passed to it, and floors counted from it)
+// is refused with its sample; an unknown one (NaN) is not.
+TEST(Validation, ImpossibleAltitudesAreAnError) {
+  Session s = clean_session();
+  s.gnss.t = {1, 2, 3};
+  s.gnss.lat = {46.5, 46.5, 46.5};
+  s.gnss.lon = {6.6, 6.6, 6.6};
+  s.gnss.alt = {400, traverse::kNaN, 400};
+  s.control_points.push_back({});
+  s.control_points[0].t = 1, s.control_points[0].lat = 46.5, s.control_points[0].lon = 6.6;
+  EXPECT_TRUE(validate(s).usable());
+  s.gnss.alt[2] = 1e9;
+  s.control_points[0].alt = -1e300;
+  const ValidationReport r = validate(s);
+  EXPECT_FALSE(r.usable());
+  const ValidationIssue* g = find(r, "gnss", "impossible_altitude");
+  ASSERT_NE(g, nullptr);
+  EXPECT_EQ(g->index, 2u);
+  EXPECT_EQ(describe(*g),
+            "gnss[2].alt = 1e+09: expected a height in metres between -12000 and 10000");
+  EXPECT_NE(find(r, "control_points", "impossible_altitude"), nullptr);
+}
+
 TEST(Validation, IssuesOfOneKindAreCountedNotRepeated) {
   Session s = clean_session();
   for (int k : {3, 9, 20, 33, 71}) s.gyroscope.z[k] = std::nan("");
