@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
+#include <string>
 
 #include "api/json_writer.hpp"
 #include "api/utc_time.hpp"
@@ -13,10 +15,22 @@ namespace {
 // Geographic coordinates to 1e-9° (0.1 mm), projected ones to 0.1 mm; the altitude (seed §6:
 // barometric, relative to the start unless a known point gave it) to 1 mm.
 void coords(JsonWriter& w, const geo::PlacedPoint& p, bool geographic, double z) {
-  char buf[128];
+  // "nan" or a number cut at the buffer's end would make the whole document unreadable.
+  if (!std::isfinite(p.x) || !std::isfinite(p.y))
+    throw std::runtime_error("a position to write is not finite (" + std::to_string(p.x) + ", " +
+                             std::to_string(p.y) + ")");
   const int d = geographic ? 9 : 4;
-  std::snprintf(buf, sizeof buf, "[%.*f,%.*f,%.3f]", d, p.x, d, p.y, std::isfinite(z) ? z : 0.0);
-  w.raw_value(buf);
+  if (!std::isfinite(z)) z = 0.0;
+  char buf[128];
+  const int n = std::snprintf(buf, sizeof buf, "[%.*f,%.*f,%.3f]", d, p.x, d, p.y, z);
+  if (n > 0 && static_cast<std::size_t>(n) < sizeof buf) {
+    w.raw_value(buf);
+    return;
+  }
+  std::string big(static_cast<std::size_t>(n) + 1, '\0');
+  std::snprintf(big.data(), big.size(), "[%.*f,%.*f,%.3f]", d, p.x, d, p.y, z);
+  big.pop_back();
+  w.raw_value(big);
 }
 
 void point(JsonWriter& w, const geo::PlacedPoint& p, bool geographic, double z) {
