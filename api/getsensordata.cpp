@@ -252,11 +252,16 @@ ParsedSession parse_getsensordata(std::string_view text) {
         const std::string_view fix =
             line.substr(static_cast<std::size_t>(app_ts.data() - line.data()) + app_ts.size());
         const double utc = r.number(2, 8);
+        const std::string_view lat_text = r.field(3, 8);
         const double lat = r.number(3, 8);
+        if (lat < -90 || lat > 90)
+          r.fail(3, "expected a latitude in degrees between -90 and 90, found " +
+                        quote_excerpt(trim(lat_text)));
+        const std::string_view lon_text = r.field(4, 8);
         const double lon = r.number(4, 8);
-        if (lat < -90 || lat > 90) r.fail(3, "expected a latitude in degrees between -90 and 90");
         if (lon < -180 || lon > 180)
-          r.fail(4, "expected a longitude in degrees between -180 and 180");
+          r.fail(4, "expected a longitude in degrees between -180 and 180, found " +
+                        quote_excerpt(trim(lon_text)));
         const double alt = r.optional_number(5, 8);
         const double bearing = r.optional_number(6, 8);
         const double accuracy = r.optional_number(7, 8);
@@ -285,17 +290,23 @@ ParsedSession parse_getsensordata(std::string_view text) {
         const auto c = std::from_chars(counter.data(), counter.data() + counter.size(), n);
         if (counter.empty() || c.ec != std::errc() || c.ptr != counter.data() + counter.size())
           r.fail(2, "expected an integer landmark counter, found " + quote_excerpt(counter));
+        const std::string_view lat_text = r.field(3, 5);
         cp.lat = r.number(3, 5);
         if (cp.lat < -90 || cp.lat > 90)
-          r.fail(3, "expected a latitude in degrees between -90 and 90");
+          r.fail(3, "expected a latitude in degrees between -90 and 90, found " +
+                        quote_excerpt(trim(lat_text)));
+        const std::string_view lon_text = r.field(4, 5);
         cp.lon = r.number(4, 5);
         if (cp.lon < -180 || cp.lon > 180)
-          r.fail(4, "expected a longitude in degrees between -180 and 180");
+          r.fail(4, "expected a longitude in degrees between -180 and 180, found " +
+                        quote_excerpt(trim(lon_text)));
         const std::string_view floor = trim(r.field(5, 5));
         int f = 0;
         const auto fr = std::from_chars(floor.data(), floor.data() + floor.size(), f);
-        if (floor.empty() || fr.ec != std::errc() || fr.ptr != floor.data() + floor.size())
-          r.fail(5, "expected an integer floor, found " + quote_excerpt(floor));
+        if (floor.empty() || fr.ec != std::errc() || fr.ptr != floor.data() + floor.size() ||
+            f < kLowestFloor || f > kHighestFloor)
+          r.fail(5, "expected an integer floor between " + std::to_string(kLowestFloor) + " and " +
+                        std::to_string(kHighestFloor) + ", found " + quote_excerpt(floor));
         cp.floor = f;
         cp.sigma_m = 0.5;
         cp.name = "POSI " + std::string(counter);

@@ -406,9 +406,10 @@ class Reader {
           std::int64_t floor;
           if (auto e = m.get_int64().get(floor))
             fail_value(m, member, "an integer floor number", e);
-          if (floor < -100 || floor > 500)
+          if (floor < kLowestFloor || floor > kHighestFloor)
             fail(floor_at, member,
-                 "expected a floor number between -100 and 500, found " + std::to_string(floor));
+                 "expected a floor number between " + std::to_string(kLowestFloor) + " and " +
+                     std::to_string(kHighestFloor) + ", found " + std::to_string(floor));
           cp.floor = static_cast<int>(floor);
         } else if (key == "name") {
           if (!is_null(m, member)) cp.name = string_of(m, member);

@@ -31,6 +31,10 @@ struct GnssSeries {  // optional fields hold NaN where the device did not report
   bool empty() const { return t.empty(); }
 };
 
+// Floor numbers a building can have (the deepest basements, the tallest towers), so that counting
+// storeys from one cannot overflow.
+inline constexpr int kLowestFloor = -100, kHighestFloor = 500;
+
 struct ControlPoint {  // a known point the walker passed: survey mark, landmark
   double t = kNaN;
   double lat = kNaN, lon = kNaN, alt = kNaN;

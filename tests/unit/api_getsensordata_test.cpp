@@ -125,11 +125,20 @@ TEST(GetSensorData, BadRecordsNameLineTypeAndField) {
             "line 3 (ACCE): field 3 (Acc_X): expected a number, found \"1e999\" (out of double "
             "range)");
   EXPECT_EQ(error_of(head + "GNSS;1;1686729678;95.5;11.1;346;0;9;0;22;19\n"),
-            "line 3 (GNSS): field 3 (Latit): expected a latitude in degrees between -90 and 90");
+            "line 3 (GNSS): field 3 (Latit): expected a latitude in degrees between -90 and 90, "
+            "found \"95.5\"");
   EXPECT_EQ(error_of(head + "GNSS;1;1686729678;49.5;11.1;346;0;9;fast;22;19\n"),
             "line 3 (GNSS): field 8 (Speed): expected a number, found \"fast\"");
   EXPECT_EQ(error_of(head + "POSI;61.4;1;49.46;11.11;ground;100\n"),
-            "line 3 (POSI): field 5 (floor ID): expected an integer floor, found \"ground\"");
+            "line 3 (POSI): field 5 (floor ID): expected an integer floor between -100 and 500, "
+            "found \"ground\"");
+  // A floor no building has: counting storeys from it would overflow.
+  EXPECT_EQ(error_of(head + "POSI;61.4;1;49.46;11.11;2147483647;100\n"),
+            "line 3 (POSI): field 5 (floor ID): expected an integer floor between -100 and 500, "
+            "found \"2147483647\"");
+  EXPECT_EQ(error_of(head + "POSI;61.4;1;49.46;181;0;100\n"),
+            "line 3 (POSI): field 4 (Longitude): expected a longitude in degrees between -180 and "
+            "180, found \"181\"");
   EXPECT_EQ(error_of(head + "POSI;61.4;first;49.46;11.11;0;100\n"),
             "line 3 (POSI): field 2 (Counter): expected an integer landmark counter, found "
             "\"first\"");
