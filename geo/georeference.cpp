@@ -143,8 +143,7 @@ std::string resolve_earth_field(const Session& s, EngineConfig& config) {
     when = static_cast<double>(std::time(nullptr));
     note = "session has no t0: declination for today's date";
   }
-  const auto f = earth_field_at(start->lat_deg, start->lon_deg, start->height_m, when);
-  if (!f) {
+  if (!wmm_reaches(when)) {
     const YearSpan reach = wmm_reach();
     const std::string dated = std::abs(when) < 1e11
                                   ? "in " + std::to_string(static_cast<int>(decimal_year(when)))
@@ -154,6 +153,10 @@ std::string resolve_earth_field(const Session& s, EngineConfig& config) {
            std::to_string(static_cast<int>(reach.last)) +
            "): magnetic declination not applied (azimuths are magnetic)";
   }
+  const auto f = earth_field_at(start->lat_deg, start->lon_deg, start->height_m, when);
+  if (!f)  // validate() refuses such heights first
+    return "the start's height (" + std::to_string(start->height_m) +
+           " m) is no walk's: magnetic declination not applied (azimuths are magnetic)";
   if (!config.calibration.declination_deg) config.declination_deg = f->declination_deg;
   config.field_strength_ut = f->strength_ut;
   config.field_dip_deg = f->dip_deg;
