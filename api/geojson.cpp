@@ -23,7 +23,8 @@ void coords(JsonWriter& w, const geo::PlacedPoint& p, bool geographic, double z)
   if (!std::isfinite(z)) z = 0.0;
   char buf[128];
   const int n = std::snprintf(buf, sizeof buf, "[%.*f,%.*f,%.3f]", d, p.x, d, p.y, z);
-  if (n > 0 && static_cast<std::size_t>(n) < sizeof buf) {
+  if (n < 0) throw std::runtime_error("a position could not be formatted");
+  if (static_cast<std::size_t>(n) < sizeof buf) {
     w.raw_value(buf);
     return;
   }

@@ -8,6 +8,7 @@ import math
 import os
 import random
 import re
+import shutil
 import tempfile
 import unittest
 import zipfile
@@ -76,6 +77,10 @@ class Mutations(unittest.TestCase):
             run("simulate", scenario, "-o", path, "--as", form)
             with open(path, "rb") as f:
                 cls.seeds[form] = f.read()
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.tmp, ignore_errors=True)
 
     def reconstruct(self, data, ext, *args):
         path = os.path.join(self.tmp, "input." + ext)
