@@ -21,15 +21,18 @@ void coords(JsonWriter& w, const geo::PlacedPoint& p, bool geographic, double z)
                              std::to_string(p.y) + ")");
   const int d = geographic ? 9 : 4;
   if (!std::isfinite(z)) z = 0.0;
+  auto format = [&](char* out, std::size_t size) {
+    return std::snprintf(out, size, "[%.*f,%.*f,%.3f]", d, p.x, d, p.y, z);
+  };
   char buf[128];
-  const int n = std::snprintf(buf, sizeof buf, "[%.*f,%.*f,%.3f]", d, p.x, d, p.y, z);
+  const int n = format(buf, sizeof buf);
   if (n < 0) throw std::runtime_error("a position could not be formatted");
   if (static_cast<std::size_t>(n) < sizeof buf) {
     w.raw_value(buf);
     return;
   }
-  std::string big(static_cast<std::size_t>(n) + 1, '\0');
-  std::snprintf(big.data(), big.size(), "[%.*f,%.*f,%.3f]", d, p.x, d, p.y, z);
+  std::string big(static_cast<std::size_t>(n) + 1, '\0');  // the rare long one, written whole
+  format(big.data(), big.size());
   big.pop_back();
   w.raw_value(big);
 }

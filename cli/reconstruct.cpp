@@ -169,8 +169,7 @@ int reconstruct_main(const Args& args) {
       } else if (take_option(args, i, "--storey-height", value)) {
         storey = parse_number("--storey-height", value);
         if (!(*storey >= 1.5 && *storey <= 10))
-          throw std::invalid_argument(
-              "--storey-height: expected metres between 1.5 and 10, found " + value);
+          throw out_of_range("--storey-height", 1.5, 10, value);
       } else if (take_option(args, i, "--height", value)) {
         height = parse_number("--height", value);
         if (!(*height >= kMinHeightM && *height <= kMaxHeightM))
