@@ -16,6 +16,8 @@ namespace {
 // How long the workers wait after a job found the disk full: long enough not to spin, short
 // enough that queued sessions move soon after space is freed.
 constexpr auto kStorageFullPause = std::chrono::seconds(10);
+constexpr const char* kWaitingForStorage =
+    "waiting for storage (the server's disk is full; the job runs again once space is freed)";
 
 }  // namespace
 
@@ -65,9 +67,20 @@ void WorkerPool::loop(int worker) {
       if (stopping_) return;
       seen = wakeups_;
     }
+    if (!requeue_stranded(worker)) continue;  // still no room: paused again
     std::optional<db::Job> job;
     try {
       job = store_.claim_job();
+      std::lock_guard lock(mu_);
+      storage_full_ = false;
+    } catch (const db::StorageFull& e) {
+      // Even taking a job is a write. Wait as after a job that could not be stored, and say
+      // so once rather than at every try.
+      if (pause_for_storage())
+        log_("worker " + std::to_string(worker) + ": cannot claim a job: " + e.what() +
+             " (the workers try again every " + std::to_string(kStorageFullPause.count()) +
+             " s until space is freed)");
+      continue;
     } catch (const std::exception& e) {
       log_("worker " + std::to_string(worker) + ": cannot claim a job: " + e.what());
     }
@@ -81,6 +94,39 @@ void WorkerPool::loop(int worker) {
   }
 }
 
+bool WorkerPool::pause_for_storage() {
+  std::lock_guard lock(mu_);
+  paused_until_ = std::chrono::steady_clock::now() + kStorageFullPause;
+  const bool first = !storage_full_;
+  storage_full_ = true;
+  return first;
+}
+
+bool WorkerPool::requeue_stranded(int worker) {
+  std::vector<db::Job> jobs;
+  {
+    std::lock_guard lock(mu_);
+    jobs.swap(stranded_);
+  }
+  for (std::size_t i = 0; i < jobs.size(); ++i) {
+    try {
+      store_.requeue_job(jobs[i], kWaitingForStorage);
+      log_("worker " + std::to_string(worker) + ": job " + std::to_string(jobs[i].id) +
+           " session " + jobs[i].session_id + " back in the queue");
+    } catch (const db::StorageFull&) {
+      std::lock_guard lock(mu_);
+      stranded_.insert(stranded_.end(), jobs.begin() + static_cast<std::ptrdiff_t>(i), jobs.end());
+      paused_until_ = std::chrono::steady_clock::now() + kStorageFullPause;
+      return false;
+    } catch (const std::exception& e) {
+      // Deleted meanwhile, or finished by another process: nothing left to put back.
+      log_("worker " + std::to_string(worker) + ": job " + std::to_string(jobs[i].id) +
+           " not put back in the queue: " + e.what());
+    }
+  }
+  return true;
+}
+
 void WorkerPool::process(const db::Job& job, int worker) {
   const auto t0 = std::chrono::steady_clock::now();
   auto seconds = [&] {
@@ -88,6 +134,7 @@ void WorkerPool::process(const db::Job& job, int worker) {
   };
   std::string failure;
   bool requeued = false;
+  bool stranded = false;  // kept in stranded_ until its requeue can be stored
   int steps = 0;
   try {
     const auto record = store_.session(job.session_id);
@@ -140,19 +187,21 @@ void WorkerPool::process(const db::Job& job, int worker) {
     // Not the session's fault: it goes back to the queue, and no worker claims a job until
     // the pause is over, so the log is not flooded while the disk stays full.
     failure = e.what();
-    {
-      std::lock_guard lock(mu_);
-      paused_until_ = std::chrono::steady_clock::now() + kStorageFullPause;
-    }
-    const std::string why =
-        "waiting for storage (the server's disk is full; the job runs again "
-        "once space is freed): " +
-        failure;
+    pause_for_storage();
+    const std::string why = kWaitingForStorage + std::string(": ") + failure;
+    requeued = true;
     try {
       store_.requeue_job(job, why);
       failure = why;
-      requeued = true;
+    } catch (const db::StorageFull& e2) {
+      // No room even to say so: the job stays processing until a worker can put it back.
+      std::lock_guard lock(mu_);
+      stranded_.push_back(job);
+      failure = std::string("the disk is full (") + e2.what() +
+                "); it goes back in the queue once space is freed";
+      stranded = true;
     } catch (const std::exception& e2) {
+      requeued = false;
       log_("worker " + std::to_string(worker) + ": cannot put job " + std::to_string(job.id) +
            " back in the queue (it runs again at the next start): " + e2.what());
     }
@@ -169,7 +218,8 @@ void WorkerPool::process(const db::Job& job, int worker) {
   malloc_trim(0);
   const double s = seconds();
   if (!requeued) metrics_.job(failure.empty(), s);
-  const std::string outcome = requeued          ? "back in the queue"
+  const std::string outcome = stranded          ? "waiting for storage"
+                              : requeued        ? "back in the queue"
                               : failure.empty() ? "done, " + std::to_string(steps) + " steps"
                                                 : "failed";
   char line[160];

@@ -37,6 +37,10 @@ class WorkerPool {
  private:
   void loop(int worker);
   void process(const db::Job& job, int worker);
+  // Pauses the claims after a full disk; true when the disk was not known full before.
+  bool pause_for_storage();
+  // Puts back the jobs whose requeue found the disk full; false (paused) while it still is.
+  bool requeue_stranded(int worker);
 
   db::Store& store_;
   Metrics& metrics_;
@@ -48,6 +52,9 @@ class WorkerPool {
   long wakeups_ = 0;
   // After a job could not be stored for a full disk, no job is claimed before this.
   std::chrono::steady_clock::time_point paused_until_{};
+  bool storage_full_ = false;  // a claim found the disk full; reset by the next claim
+  // Jobs left processing because not even their requeue could be stored.
+  std::vector<db::Job> stranded_;
   std::vector<std::thread> threads_;
   std::vector<std::pair<std::string, std::shared_ptr<Session>>> handed_;  // oldest first
   std::size_t max_handed_ = 2;

@@ -44,13 +44,15 @@ def simulate(scenario, directory, *extra):
 
 
 class Server:
-    def __init__(self, data_dir, *args, env=None):
+    def __init__(self, data_dir, *args, env=None, log_dir=None):
         self.data_dir = data_dir
         self.args = list(args)
         self.env = dict(os.environ, **(env or {}))
         self.proc = None
         self.port = None
-        self.log_path = os.path.join(data_dir, "..", os.path.basename(data_dir) + ".log")
+        # Beside the data directory unless that is a disk the test fills.
+        self.log_path = os.path.join(log_dir or os.path.join(data_dir, ".."),
+                                     os.path.basename(data_dir) + ".log")
 
     def start(self):
         os.makedirs(self.data_dir, exist_ok=True)

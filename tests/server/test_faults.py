@@ -318,7 +318,7 @@ class StorageFaults(unittest.TestCase):
         self.tokens = {role: run("token", "create", "--data", self.data, "--name", role,
                                  "--role", role).stdout.strip().splitlines()[-1]
                        for role in ("device", "reader")}
-        self.server = Server(self.data, "--workers", "1").start()
+        self.server = Server(self.data, "--workers", "1", log_dir=self.tmp).start()
         self.filler = os.path.join(self.mount, "filler")
 
     def tearDown(self):
@@ -387,6 +387,48 @@ class StorageFaults(unittest.TestCase):
         self.assertEqual(leftovers, [])
 
         # Space freed: the waiting job runs (the workers pause 10 s after a full disk).
+        self.assertGreater(self.runs_once_space_is_freed(sid)["steps"], 200)
+        self.assertEqual(self.upload(json.dumps(other)).status, 201)
+
+    def walk_left_by_a_full_disk(self, wanted):
+        """Uploads a walk onto a disk filled to leave its bytes and a margin, from a fresh data
+        directory each time, until the disk fills at the step `wanted` names: "claim" (the job
+        cannot even be taken) or "stranded" (its result does not fit, nor does putting it back in
+        the queue). Returns the session id; the margins are swept because where each write falls
+        depends on SQLite's pages."""
+        import shutil
+        body = simulate("straight", self.tmp)
+        seen = []
+        for margin in range(64000, 116001, 4000):
+            self.server.stop()
+            shutil.rmtree(self.data, ignore_errors=True)
+            if os.path.exists(self.filler):
+                os.remove(self.filler)
+            self.tokens = {role: run("token", "create", "--data", self.data, "--name", role,
+                                     "--role", role).stdout.strip().splitlines()[-1]
+                           for role in ("device", "reader")}
+            logs = os.path.join(self.tmp, f"log-{margin}")
+            os.makedirs(logs)
+            self.server = Server(self.data, "--workers", "1", log_dir=logs).start()
+            self.fill(len(body) + margin)
+            r = self.upload(body)
+            outcome = "refused" if r.status == 507 else None
+            deadline = time.time() + 15
+            while outcome is None and time.time() < deadline:
+                log = self.server.read_log()
+                for mark, name in (("waiting for storage in", "stranded"),
+                                   ("back in the queue in", "requeued"),
+                                   ("cannot claim a job", "claim"), ("steps in", "done")):
+                    if mark in log:
+                        outcome = name
+                        break
+                time.sleep(0.1)
+            seen.append((margin, outcome))
+            if outcome == wanted:
+                return r.json()["id"]
+        self.fail(f"no margin left the job at '{wanted}': {seen}")
+
+    def runs_once_space_is_freed(self, sid):
         os.remove(self.filler)
         deadline = time.time() + 90
         while time.time() < deadline and self.session(sid)["status"] != "done":
@@ -394,8 +436,27 @@ class StorageFaults(unittest.TestCase):
         s = self.session(sid)
         self.assertEqual(s["status"], "done", s)
         self.assertFalse(s.get("error"))
-        self.assertGreater(s["steps"], 200)
-        self.assertEqual(self.upload(json.dumps(other)).status, 201)
+        return s
+
+    def test_a_job_with_no_room_to_go_back_in_the_queue_runs_once_space_is_freed(self):
+        sid = self.walk_left_by_a_full_disk("stranded")
+        s = self.session(sid)
+        self.assertEqual(s["status"], "processing", s)
+        log = self.server.read_log()
+        self.assertIn("it goes back in the queue once space is freed", log)
+        self.assertNotIn("runs again at the next start", log)
+        self.runs_once_space_is_freed(sid)
+        self.assertRegex(self.server.read_log(), f"job [0-9]+ session {sid} back in the queue")
+
+    def test_workers_that_cannot_claim_a_job_say_so_once_and_wait(self):
+        sid = self.walk_left_by_a_full_disk("claim")
+        self.assertEqual(self.session(sid)["status"], "queued")
+        time.sleep(4)  # claims were tried every second before the workers waited for space
+        log = self.server.read_log()
+        self.assertEqual(log.count("cannot claim a job"), 1, log)
+        self.assertIn("disk is full", log)
+        self.assertIn("try again every 10 s until space is freed", log)
+        self.runs_once_space_is_freed(sid)
 
     def test_a_read_only_data_directory_is_named(self):
         import subprocess
