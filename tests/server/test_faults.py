@@ -315,11 +315,15 @@ class StorageFaults(unittest.TestCase):
             shutil.rmtree(self.tmp, ignore_errors=True)
             self.skipTest("cannot mount a small tmpfs to fill (needs root): " + p.stderr.strip())
         self.data = os.path.join(self.mount, "data")
+        self.start_server(self.tmp)
+        self.filler = os.path.join(self.mount, "filler")
+
+    def start_server(self, log_dir):
+        """Tokens in the data directory, and a server with one worker on it."""
         self.tokens = {role: run("token", "create", "--data", self.data, "--name", role,
                                  "--role", role).stdout.strip().splitlines()[-1]
                        for role in ("device", "reader")}
-        self.server = Server(self.data, "--workers", "1", log_dir=self.tmp).start()
-        self.filler = os.path.join(self.mount, "filler")
+        self.server = Server(self.data, "--workers", "1", log_dir=log_dir).start()
 
     def tearDown(self):
         import shutil
@@ -404,12 +408,9 @@ class StorageFaults(unittest.TestCase):
             shutil.rmtree(self.data, ignore_errors=True)
             if os.path.exists(self.filler):
                 os.remove(self.filler)
-            self.tokens = {role: run("token", "create", "--data", self.data, "--name", role,
-                                     "--role", role).stdout.strip().splitlines()[-1]
-                           for role in ("device", "reader")}
             logs = os.path.join(self.tmp, f"log-{margin}")
             os.makedirs(logs)
-            self.server = Server(self.data, "--workers", "1", log_dir=logs).start()
+            self.start_server(logs)
             self.fill(len(body) + margin)
             r = self.upload(body)
             outcome = "refused" if r.status == 507 else None
