@@ -2,15 +2,42 @@
 
 #include <atomic>
 #include <cerrno>
+#include <cstring>
 
 #include "db/gpkg_functions.hpp"
 
 namespace traverse::db::sqlite {
 
+namespace {
+
+// SQLITE_FULL, or an I/O error whose cause was a full disk or quota.
+bool storage_full(sqlite3* db) {
+  if ((sqlite3_extended_errcode(db) & 0xff) == SQLITE_FULL) return true;
+  const int e = sqlite3_system_errno(db);
+  return (sqlite3_extended_errcode(db) & 0xff) == SQLITE_IOERR && (e == ENOSPC || e == EDQUOT);
+}
+
+// SQLite's "disk I/O error" and "unable to open database file" leave out why; the system's
+// error says it ("No space left on device", "Permission denied").
+std::string sqlite_message(sqlite3* db, std::string message) {
+  const int primary = sqlite3_extended_errcode(db) & 0xff;
+  const int e = sqlite3_system_errno(db);
+  if ((primary == SQLITE_IOERR || primary == SQLITE_CANTOPEN) && e != 0)
+    message += std::string(": ") + std::strerror(e);
+  return message;
+}
+
+[[noreturn]] void throw_error(sqlite3* db, const std::string& message) {
+  if (storage_full(db)) throw StorageFull(message);
+  throw StoreError(message);
+}
+
+}  // namespace
+
 Connection::Connection(const std::string& path, Role role, int busy_timeout_ms) {
   const int flags = SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX;
   if (sqlite3_open_v2(path.c_str(), &db_, flags, nullptr) != SQLITE_OK) {
-    const std::string msg = db_ ? sqlite3_errmsg(db_) : "out of memory";
+    const std::string msg = db_ ? sqlite_message(db_, sqlite3_errmsg(db_)) : "out of memory";
     sqlite3_close(db_);
     throw StoreError("cannot open " + path + ": " + msg);
   }
@@ -37,24 +64,9 @@ Connection::~Connection() {
   sqlite3_close(db_);
 }
 
-namespace {
-
-// SQLITE_FULL, or an I/O error whose cause was a full disk or quota.
-bool storage_full(sqlite3* db) {
-  if ((sqlite3_extended_errcode(db) & 0xff) == SQLITE_FULL) return true;
-  const int e = sqlite3_system_errno(db);
-  return (sqlite3_extended_errcode(db) & 0xff) == SQLITE_IOERR && (e == ENOSPC || e == EDQUOT);
-}
-
-[[noreturn]] void throw_error(sqlite3* db, const std::string& message) {
-  if (storage_full(db)) throw StorageFull(message);
-  throw StoreError(message);
-}
-
-}  // namespace
-
 void Connection::fail(std::string_view what) const {
-  throw_error(db_, "sqlite: " + std::string(sqlite3_errmsg(db_)) + " (" + std::string(what) + ")");
+  throw_error(
+      db_, "sqlite: " + sqlite_message(db_, sqlite3_errmsg(db_)) + " (" + std::string(what) + ")");
 }
 
 void Connection::exec(const std::string& sql) {
@@ -62,7 +74,7 @@ void Connection::exec(const std::string& sql) {
   if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &err) != SQLITE_OK) {
     std::string msg = err ? err : sqlite3_errmsg(db_);
     sqlite3_free(err);
-    throw_error(db_, "sqlite: " + msg + " (in: " + sql.substr(0, 120) + ")");
+    throw_error(db_, "sqlite: " + sqlite_message(db_, msg) + " (in: " + sql.substr(0, 120) + ")");
   }
 }
 

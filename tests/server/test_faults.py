@@ -459,6 +459,20 @@ class StorageFaults(unittest.TestCase):
         self.assertIn("try again every 10 s until space is freed", log)
         self.runs_once_space_is_freed(sid)
 
+    def test_a_full_disk_at_start_is_named(self):
+        # A store in use (its WAL and shared-memory files exist), then a disk with no room left:
+        # SQLite says only "disk I/O error"; the system's reason is what the user needs.
+        self.assertEqual(self.upload(simulate("straight", self.tmp)).status, 201)
+        self.server.stop()
+        self.server = None
+        self.fill(0)
+        for args in (["serve", "--data", self.data, "--listen", "127.0.0.1:0"],
+                     ["token", "list", "--data", self.data]):
+            p = run(*args, check=False)
+            self.assertEqual(p.returncode, 1, p.stderr)
+            self.assertIn("No space left on device", p.stderr)
+            self.assertEqual(len(p.stderr.strip().splitlines()), 1, p.stderr)
+
     def test_a_read_only_data_directory_is_named(self):
         import subprocess
         self.server.stop()
