@@ -114,9 +114,12 @@ bool WorkerPool::requeue_stranded(int worker) {
       log_("worker " + std::to_string(worker) + ": job " + std::to_string(jobs[i].id) +
            " session " + jobs[i].session_id + " back in the queue");
     } catch (const db::StorageFull&) {
-      std::lock_guard lock(mu_);
-      stranded_.insert(stranded_.end(), jobs.begin() + static_cast<std::ptrdiff_t>(i), jobs.end());
-      paused_until_ = std::chrono::steady_clock::now() + kStorageFullPause;
+      {
+        std::lock_guard lock(mu_);
+        stranded_.insert(stranded_.end(), jobs.begin() + static_cast<std::ptrdiff_t>(i),
+                         jobs.end());
+      }
+      pause_for_storage();
       return false;
     } catch (const std::exception& e) {
       // Deleted meanwhile, or finished by another process: nothing left to put back.

@@ -52,7 +52,7 @@ class WorkerPool {
   long wakeups_ = 0;
   // After a job could not be stored for a full disk, no job is claimed before this.
   std::chrono::steady_clock::time_point paused_until_{};
-  bool storage_full_ = false;  // a claim found the disk full; reset by the next claim
+  bool storage_full_ = false;  // a write found the disk full; reset by the next claim made
   // Jobs left processing because not even their requeue could be stored.
   std::vector<db::Job> stranded_;
   std::vector<std::thread> threads_;
