@@ -145,7 +145,7 @@ std::string resolve_earth_field(const Session& s, EngineConfig& config) {
   }
   if (!wmm_reaches(when)) {
     const YearSpan reach = wmm_reach();
-    const std::string dated = std::abs(when) < 1e11
+    const std::string dated = has_decimal_year(when)
                                   ? "in " + std::to_string(static_cast<int>(decimal_year(when)))
                                   : "more than 3000 years from 1970";
     return "the walk is dated " + dated + ", outside the years the World Magnetic Model answers " +

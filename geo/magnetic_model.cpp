@@ -47,8 +47,7 @@ MagneticField wmm_field(double lat_deg, double lon_deg, double height_m, double 
 
 double decimal_year(double unix_seconds) {
   using namespace std::chrono;
-  // ±1e11 s is some three thousand years either side of 1970, more than any recording needs.
-  if (!(std::abs(unix_seconds) < 1e11)) {
+  if (!has_decimal_year(unix_seconds)) {
     std::ostringstream message;
     message << "decimal_year: seconds since 1970 must be finite and within ±1e11, got "
             << unix_seconds;
@@ -73,7 +72,7 @@ YearSpan wmm_reach() {
 }
 
 bool wmm_reaches(double unix_seconds) {
-  if (!(std::abs(unix_seconds) < 1e11)) return false;  // decimal_year's own limit
+  if (!has_decimal_year(unix_seconds)) return false;
   const double year = decimal_year(unix_seconds);
   const YearSpan span = wmm_reach();
   return year >= span.first && year < span.last;

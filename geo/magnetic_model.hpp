@@ -16,8 +16,12 @@ struct MagneticField {
 // lat/lon in degrees (WGS84), height above the ellipsoid in metres, date as a decimal year.
 MagneticField wmm_field(double lat_deg, double lon_deg, double height_m, double decimal_year);
 
-// Decimal year of a UTC instant given in seconds since 1970.
+// Decimal year of a UTC instant given in seconds since 1970; it throws outside has_decimal_year.
 double decimal_year(double unix_seconds);
+// ±1e11 s: some three thousand years either side of 1970, more than any recording needs.
+inline bool has_decimal_year(double unix_seconds) {
+  return unix_seconds > -1e11 && unix_seconds < 1e11;
+}
 
 // The years the models answer for: their own five-year spans, and a decade either side
 // extrapolated with their secular variation. Far beyond, the linear extrapolation is no longer
