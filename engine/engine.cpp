@@ -38,6 +38,10 @@ struct Sample {
   Vec3 v;
 };
 
+struct PressureSample {
+  double t, hpa;
+};
+
 // One entry of the short history the step decisions look back into (bounded in time).
 struct HistoryEntry {
   double t = 0;
@@ -127,11 +131,17 @@ struct Engine::Impl {
   std::vector<ValidationIssue> late_issues;
   std::size_t late_samples = 0;
 
-  // time-ordered merge of the IMU streams
+  // Time-ordered merge of the streams, in reconstruct()'s order at equal times: accelerometer,
+  // gyroscope, magnetometer, then barometer and GNSS. The IMU streams wait for each other; the
+  // barometer and GNSS wait for the IMU streams (up to max_stream_lag_s), so that a fix meets
+  // the traverse as it stood at the fix's time, not ahead of queued samples.
   Fifo<Sample> queue[kStreams];
+  Fifo<PressureSample> pressure_queue;
+  Fifo<GnssFix> gnss_queue;
   double last_pushed[kStreams] = {-1e300, -1e300, -1e300};
+  double newest_any = -1e300;  // the latest time pushed on any stream
   bool started = false;
-  bool seen[kStreams] = {false, false, false};
+  bool seen[kStreams] = {false, false, false};  // a sample of the stream has been processed
   std::size_t late_by_stream[kStreams] = {0, 0, 0};
   double processed_t = -1e300;
   bool finished = false;
@@ -315,15 +325,16 @@ struct Engine::Impl {
     if (!started) {
       // Every IMU stream is expected from the first sample of any: one not seen yet holds the
       // others back for up to max_stream_lag_s, then counts as absent (stalled).
+      // Just before t, so that another stream's sample at the same instant is still awaited.
       started = true;
-      for (double& lp : last_pushed) lp = t;
+      for (double& lp : last_pushed) lp = std::nextafter(t, -1e300);
     }
-    seen[s] = true;
     if (t < processed_t) {  // behind a stream treated as stalled: too late to use
       note_late(s, t);
       return;
     }
     last_pushed[s] = std::max(last_pushed[s], t);
+    newest_any = std::max(newest_any, t);
     if (config.time_ordered_input) {
       processed_t = t;
       process(s, {t, v});
@@ -348,33 +359,82 @@ struct Engine::Impl {
       late_issues.front().count = late_samples;
   }
 
-  // Processes queued samples in time order as far as every active stream allows; a stream that
+  void push_pressure(double t, double hpa) {
+    static const char* const kFields[] = {"pressure_hpa"};
+    if (!validators[3].check(t, &hpa, kFields, 1)) return;
+    if (config.time_ordered_input || !started) {
+      altitude.update_pressure(t, hpa);
+      return;
+    }
+    newest_any = std::max(newest_any, t);
+    pressure_queue.push_back({t, hpa});
+    drain(false);
+  }
+
+  void push_gnss(const GnssFix& f) {
+    if (config.time_ordered_input || !started || !std::isfinite(f.t)) {
+      on_gnss(f);
+      return;
+    }
+    newest_any = std::max(newest_any, f.t);
+    gnss_queue.push_back(f);
+    drain(false);
+  }
+
+  // Processes queued samples in time order as far as every active IMU stream allows; one that
   // lags the newest sample by more than max_stream_lag_s no longer holds the others back.
   void drain(bool all) {
-    const double newest = std::max({last_pushed[0], last_pushed[1], last_pushed[2]});
+    constexpr int kPressure = kStreams, kGnss = kStreams + 1;
+    const double newest_imu = std::max({last_pushed[0], last_pushed[1], last_pushed[2]});
     while (true) {
       int best = -1;
+      double t = 1e300;
       for (int s = 0; s < kStreams; ++s)
-        if (!queue[s].empty() && (best < 0 || queue[s].front().t < queue[best].front().t)) best = s;
+        if (!queue[s].empty() && (best < 0 || queue[s].front().t < t)) {
+          best = s;
+          t = queue[s].front().t;
+        }
+      if (!pressure_queue.empty() && (best < 0 || pressure_queue.front().t < t)) {
+        best = kPressure;
+        t = pressure_queue.front().t;
+      }
+      if (!gnss_queue.empty() && (best < 0 || gnss_queue.front().t < t)) {
+        best = kGnss;
+        t = gnss_queue.front().t;
+      }
       if (best < 0) return;
-      const double t = queue[best].front().t;
       if (!all) {
+        // The barometer and GNSS do not hold the IMU back; the IMU holds them back. A stalled
+        // stream resumes, if ever, at or after the newest time pushed: a sample at that time
+        // waits for the next one, so that the order at equal times stays reconstruct()'s.
+        const double newest = best < kStreams ? newest_imu : newest_any;
         bool ready = true;
         for (int s = 0; s < kStreams; ++s) {
-          if (s == best || !queue[s].empty()) continue;
-          if (last_pushed[s] < t && newest - last_pushed[s] <= config.max_stream_lag_s)
-            ready = false;
+          if (s == best || !queue[s].empty() || last_pushed[s] >= t) continue;
+          const bool stalled = newest - last_pushed[s] > config.max_stream_lag_s;
+          if (!stalled || t >= newest) ready = false;
         }
         if (!ready) return;
       }
-      const Sample smp = queue[best].front();
-      queue[best].pop_front();
-      processed_t = t;
-      process(best, smp);
+      if (best == kPressure) {
+        const PressureSample p = pressure_queue.front();
+        pressure_queue.pop_front();
+        altitude.update_pressure(p.t, p.hpa);
+      } else if (best == kGnss) {
+        const GnssFix f = gnss_queue.front();
+        gnss_queue.pop_front();
+        on_gnss(f);
+      } else {
+        const Sample smp = queue[best].front();
+        queue[best].pop_front();
+        processed_t = t;
+        process(best, smp);
+      }
     }
   }
 
   void process(int stream, const Sample& smp) {
+    seen[stream] = true;  // when processed, not pushed: the samples before it see it absent
     switch (stream) {
       case kAccel:
         on_accel(smp.t, smp.v);
@@ -1075,11 +1135,10 @@ void Engine::push_magnetometer(double t, double x, double y, double z) {
   impl_->push_vec3(kMag, t, {x, y, z});
 }
 void Engine::push_pressure(double t, double hpa) {
-  static const char* const kFields[] = {"pressure_hpa"};
-  if (impl_->validators[3].check(t, &hpa, kFields, 1)) impl_->altitude.update_pressure(t, hpa);
+  impl_->push_pressure(t, hpa);
 }
 void Engine::push_gnss(const GnssFix& fix) {
-  impl_->on_gnss(fix);
+  impl_->push_gnss(fix);
 }
 void Engine::finish() {
   impl_->finish_all();

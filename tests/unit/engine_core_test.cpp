@@ -3,6 +3,7 @@
 #include "tests/unit/test_normal.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <functional>
@@ -184,6 +185,141 @@ TEST(EngineCore, ChunkedPushFromTheVeryFirstSample) {
     if (i.kind == "late") late = i.count;
   EXPECT_EQ(late, 0u);
   expect_same_steps(chunked, r.steps);
+}
+
+// Feeds a session sample by sample in time order, as a live device sends it, every step taken
+// as soon as it is decided. At equal times the streams go in `tie_order` (a device may send the
+// magnetometer's sample of an instant before the accelerometer's).
+enum Feed { kAcc, kGyr, kMag, kBaro, kFix };
+std::vector<Step> push_one_by_one(const Session& s, const EngineConfig& c,
+                                  const std::array<Feed, 5>& tie_order,
+                                  std::vector<ScreenedFix>* fixes = nullptr) {
+  Engine e(c);
+  std::vector<Step> out;
+  std::size_t next[5] = {0, 0, 0, 0, 0};
+  const std::vector<double>* times[5] = {&s.accelerometer.t, &s.gyroscope.t, &s.magnetometer.t,
+                                         &s.barometer.t, &s.gnss.t};
+  while (true) {
+    int pick = -1;
+    double t_pick = 0;
+    for (const Feed f : tie_order) {
+      if (next[f] >= times[f]->size()) continue;
+      const double t = (*times[f])[next[f]];
+      if (pick < 0 || t < t_pick) {
+        pick = f;
+        t_pick = t;
+      }
+    }
+    if (pick < 0) break;
+    const std::size_t i = next[pick]++;
+    switch (pick) {
+      case kAcc:
+        e.push_accelerometer(t_pick, s.accelerometer.x[i], s.accelerometer.y[i],
+                             s.accelerometer.z[i]);
+        break;
+      case kGyr:
+        e.push_gyroscope(t_pick, s.gyroscope.x[i], s.gyroscope.y[i], s.gyroscope.z[i]);
+        break;
+      case kMag:
+        e.push_magnetometer(t_pick, s.magnetometer.x[i], s.magnetometer.y[i], s.magnetometer.z[i]);
+        break;
+      case kBaro:
+        e.push_pressure(t_pick, s.barometer.pressure_hpa[i]);
+        break;
+      default:
+        e.push_gnss({t_pick, s.gnss.lat[i], s.gnss.lon[i], s.gnss.alt[i], s.gnss.h_acc_m[i]});
+    }
+    for (auto& st : e.take_steps()) out.push_back(st);
+  }
+  e.finish();
+  for (auto& st : e.take_steps()) out.push_back(st);
+  if (fixes) *fixes = e.take_fixes();
+  return out;
+}
+
+// walk_north with every stream on the accelerometer's clock: the gyroscope at its instants, the
+// magnetometer at every other one.
+Session walk_north_one_clock(double still_s, double walk_s) {
+  Session s = walk_north(still_s, walk_s);
+  s.gyroscope.t = s.accelerometer.t;
+  for (std::size_t i = 0; i < s.magnetometer.size(); ++i) s.magnetometer.t[i] = 0.02 * i;
+  return s;
+}
+
+constexpr std::array<Feed, 5> kReconstructOrder{kAcc, kGyr, kMag, kBaro, kFix};
+constexpr std::array<Feed, 5> kReversedOrder{kFix, kBaro, kMag, kGyr, kAcc};
+
+TEST(EngineCore, SamplesOfOneInstantGiveTheSameStepsInWhateverOrderTheyCome) {
+  // Found by tests/fuzz/fuzz_engine: the first sample (a magnetometer's) made the core take the
+  // other streams as having been pushed at its time, so their samples of that very instant came
+  // after it; and a stream counted as present from its push, before its samples were used.
+  const Session s = walk_north_one_clock(3.0, 12.0);
+  const Reconstruction r = reconstruct(s, config_for(s), Mode::realtime);
+  ASSERT_GT(r.steps.size(), 15u);
+  expect_same_steps(push_one_by_one(s, config_for(s), kReversedOrder), r.steps);
+  expect_same_steps(push_one_by_one(s, config_for(s), kReconstructOrder), r.steps);
+}
+
+TEST(EngineCore, AStreamThatResumesAfterAStallKeepsTheOrderOfItsFirstInstant) {
+  // The accelerometer starts 2 s after the gyroscope (stalled by then); its first sample shares
+  // its instant with a gyroscope sample already pushed, and must still be used before it.
+  Session s = walk_north_one_clock(3.0, 12.0);
+  auto& a = s.accelerometer;
+  const std::size_t skip = 200;  // 2 s at 100 Hz
+  for (auto* v : {&a.t, &a.x, &a.y, &a.z}) v->erase(v->begin(), v->begin() + skip);
+  const Reconstruction r = reconstruct(s, config_for(s), Mode::realtime);
+  ASSERT_GT(r.steps.size(), 15u);
+  expect_same_steps(push_one_by_one(s, config_for(s), kReversedOrder), r.steps);
+}
+
+TEST(EngineCore, AFixMeetsTheTraverseAsItStoodAtTheFixsTime) {
+  // A fix (and a barometer sample) pushed while earlier IMU samples still wait for a slower
+  // stream was used at once, ahead of them: the live position update then met an older traverse
+  // than reconstruct()'s did. Both now wait for the IMU streams to reach their time.
+  Session s = walk_north(3.0, 12.0);
+  // The magnetometer at 5 Hz: the IMU samples of each 0.2 s wait for its next sample.
+  Vec3Series slow;
+  for (std::size_t i = 0; i < s.magnetometer.size(); i += 10)
+    push(slow, s.magnetometer.t[i],
+         {s.magnetometer.x[i], s.magnetometer.y[i], s.magnetometer.z[i]});
+  s.magnetometer = slow;
+  EngineConfig c = config_for(s);
+  ControlPoint start;
+  start.t = 0.5;
+  start.lat = 46.5191;
+  start.lon = 6.5668;
+  start.alt = 400;
+  c.control_points = {start};
+  for (int i = 0; i < 60; ++i) {
+    const double t = 3.15 + 0.2 * i;  // 143 ms after a magnetometer sample, 57 ms before the next
+    s.gnss.t.push_back(t);
+    // Northwards at about 1.3 m/s, 2 m east of the walk.
+    s.gnss.lat.push_back(start.lat + 1.3 * 0.2 * i / 111195.0);
+    s.gnss.lon.push_back(start.lon + 2.0 / (111195.0 * std::cos(start.lat * kPi / 180)));
+    s.gnss.alt.push_back(400);
+    s.gnss.h_acc_m.push_back(4.0);
+    s.gnss.v_acc_m.push_back(kNaN);
+    s.gnss.speed_mps.push_back(kNaN);
+    s.gnss.course_deg.push_back(kNaN);
+  }
+  for (int i = 0; i * 0.04 < 18.0; ++i) {
+    s.barometer.t.push_back(0.013 + 0.04 * i);
+    s.barometer.pressure_hpa.push_back(963.0 - 0.0004 * i);
+  }
+  const Reconstruction r = reconstruct(s, c, Mode::realtime);
+  int moved = 0;
+  for (const auto& f : r.fixes) moved += f.moved_position;
+  ASSERT_GT(moved, 3);  // the fixes do move the traverse, so their timing matters
+  std::vector<ScreenedFix> fixes;
+  expect_same_steps(push_one_by_one(s, c, kReconstructOrder, &fixes), r.steps);
+  ASSERT_EQ(fixes.size(), r.fixes.size());
+  for (std::size_t i = 0; i < fixes.size(); ++i) {
+    EXPECT_EQ(fixes[i].reason, r.fixes[i].reason) << "fix " << i;
+    EXPECT_EQ(fixes[i].moved_position, r.fixes[i].moved_position) << "fix " << i;
+    if (!std::isnan(r.fixes[i].innovation_m)) {  // NaN: no dead reckoning yet to compare with
+      EXPECT_EQ(fixes[i].innovation_m, r.fixes[i].innovation_m) << "fix " << i;
+    }
+  }
 }
 
 TEST(EngineCore, ThePlaceLearntBeforeTheFirstSampleIsAsIfConfigured) {
