@@ -55,6 +55,7 @@ struct SensorSample {
   double pressure_hpa = kNaN;           // barometer
   double lat = kNaN, lon = kNaN, alt = kNaN, h_acc_m = kNaN, v_acc_m = kNaN, speed_mps = kNaN,
          course_deg = kNaN;  // gnss; negative accuracies, speeds, bearings → NaN
+  GnssFix fix() const { return {t, lat, lon, alt, h_acc_m, speed_mps}; }  // gnss
 };
 
 struct PushAssemblerOptions {

@@ -23,11 +23,6 @@
 
 namespace traverse {
 
-struct GnssFix {
-  double t = kNaN, lat = kNaN, lon = kNaN, alt = kNaN, h_acc_m = kNaN;
-  double speed_m_s = kNaN;  // reported (Doppler), when the receiver gives it
-};
-
 // Every fix, screened (seed §5): accepted or rejected with the reason; none is dropped.
 struct ScreenedFix {
   GnssFix fix;

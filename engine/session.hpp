@@ -25,6 +25,11 @@ struct PressureSeries {
   bool empty() const { return t.empty(); }
 };
 
+struct GnssFix {  // one fix, as the engine takes it live
+  double t = kNaN, lat = kNaN, lon = kNaN, alt = kNaN, h_acc_m = kNaN;
+  double speed_m_s = kNaN;  // reported (Doppler), when the receiver gives it
+};
+
 struct GnssSeries {  // optional fields hold NaN where the device did not report them
   std::vector<double> t, lat, lon, alt, h_acc_m, v_acc_m, speed_mps, course_deg;
   std::size_t size() const { return t.size(); }

@@ -84,14 +84,7 @@ struct LivePush::Live {
           break;
         case K::gnss: {
           if (!walls_known) place(s, store, id);
-          GnssFix f;
-          f.t = s.t;
-          f.lat = s.lat;
-          f.lon = s.lon;
-          f.alt = s.alt;
-          f.h_acc_m = s.h_acc_m;
-          f.speed_m_s = s.speed_mps;
-          engine->push_gnss(f);
+          engine->push_gnss(s.fix());
           break;
         }
       }
