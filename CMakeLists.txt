@@ -10,6 +10,7 @@ set(CMAKE_INTERPROCEDURAL_OPTIMIZATION_RELEASE ON)
 
 option(TRAVERSE_TESTS "Build the tests" ON)
 option(TRAVERSE_BENCH "Build the benchmarks" ON)
+option(TRAVERSE_FUZZ "Build the libFuzzer targets (clang; preset fuzz)" OFF)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(PROJ REQUIRED CONFIG)
@@ -86,4 +87,7 @@ include(web/web.cmake)  # the review page, built with npm and served by traverse
 if(TRAVERSE_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(TRAVERSE_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

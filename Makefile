@@ -2,7 +2,7 @@
 JOBS ?= $(shell nproc)
 DEPS_STAMP := build/.deps-installed
 
-.PHONY: deps build run test test-release test-asan bench clean format
+.PHONY: deps build run test test-release test-asan bench fuzz clean format
 
 deps: $(DEPS_STAMP)
 $(DEPS_STAMP): scripts/install-deps.sh geo/wmm/package-lock.json web/package-lock.json
@@ -25,6 +25,17 @@ test: deps
 	cmake --preset asan >/dev/null
 	cmake --build --preset asan -j $(JOBS)
 	ctest --preset asan -j $(JOBS)
+	cmake --preset fuzz >/dev/null
+	cmake --build --preset fuzz -j $(JOBS)
+	$(FUZZ) --runs --work build/fuzz/smoke
+
+## fuzz: every fuzz target for FUZZ_SECONDS (default 300) on its own, findings in build/fuzz/work
+FUZZ_SECONDS ?= 300
+FUZZ = /usr/bin/python3 tests/fuzz/fuzz.py --traverse build/release/traverse --fuzzers build/fuzz/tests/fuzz
+fuzz: build
+	cmake --preset fuzz >/dev/null
+	cmake --build --preset fuzz -j $(JOBS)
+	$(FUZZ) --seconds $(FUZZ_SECONDS) --work build/fuzz/work
 
 ## bench: the accuracy and speed benchmarks (read ../shared/data or TRAVERSE_DATA)
 bench: build

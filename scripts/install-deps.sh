@@ -29,6 +29,7 @@ if [ "${TRAVERSE_DEPS:-all}" != build ]; then
     libxml2-utils python3-owslib python3-qgis  # GIS client tests: xmllint, OWSLib, headless QGIS
     cgi-mapserver lighttpd wrk  # the feature-server benchmark: MapServer 8 beside Traverse
     chromium                 # the review page's tests (headless, driven by playwright-core)
+    clang libclang-rt-14-dev  # the fuzz targets (libFuzzer; tests/fuzz)
   )
 fi
 

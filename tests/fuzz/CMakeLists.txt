@@ -1,0 +1,24 @@
+# libFuzzer targets over everything that reads bytes from outside: the upload parsers (and the
+# engine behind them), the zip reader, the live-push messages, the walls files and the WFS and
+# OGC API query parsers. Built only with -DTRAVERSE_FUZZ=ON and clang (preset "fuzz"); a crash
+# they find becomes a regression case in the unit or server tests. See tests/fuzz/README.md.
+set(_fuzz_flags -fsanitize=fuzzer,address,undefined)
+function(traverse_fuzzer name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE ${ARGN})
+  target_link_options(${name} PRIVATE ${_fuzz_flags})
+endfunction()
+traverse_fuzzer(fuzz_upload traverse_api traverse_geo traverse_engine)
+traverse_fuzzer(fuzz_zip traverse_api)
+traverse_fuzzer(fuzz_push traverse_api traverse_engine)
+traverse_fuzzer(fuzz_engine traverse_engine)
+traverse_fuzzer(fuzz_walls traverse_api)
+# The query parsers alone, not the whole server library (its Asio coroutines need GCC here).
+set(_server ${PROJECT_SOURCE_DIR}/server)
+traverse_fuzzer(fuzz_wfs traverse_db traverse_geo traverse_api EXPAT::EXPAT)
+target_sources(fuzz_wfs PRIVATE ${_server}/wfs_request.cpp ${_server}/wfs_xml.cpp
+               ${_server}/wfs_filter.cpp ${_server}/wfs_crs.cpp ${_server}/wfs_exception.cpp
+               ${_server}/xml_writer.cpp)
+traverse_fuzzer(fuzz_oapif traverse_api)
+target_sources(fuzz_oapif PRIVATE ${_server}/oapif_params.cpp)
+add_custom_target(fuzzers DEPENDS fuzz_upload fuzz_engine fuzz_zip fuzz_push fuzz_walls fuzz_wfs fuzz_oapif)
