@@ -134,6 +134,9 @@ class Engine {
   Engine(Engine&&) noexcept;
   Engine& operator=(Engine&&) noexcept;
 
+  // Samples in any interleaving of the streams, each stream in its own time order. The core
+  // merges them by time: the IMU streams wait for each other (up to max_stream_lag_s), the
+  // barometer and GNSS wait for the IMU. The steps decided are reconstruct()'s real-time ones.
   void push_accelerometer(double t, double x, double y, double z);
   void push_gyroscope(double t, double x, double y, double z);
   void push_magnetometer(double t, double x, double y, double z);
