@@ -3,7 +3,8 @@
 
 The seeds are made here, small, from `traverse simulate` (the sessions cut to their first
 seconds, coarsened, in every upload format, and as fuzz_engine records), plus the hand-written
-query strings, XML bodies and walls files of tests/fuzz/seeds. Each target then runs for a number
+query strings, XML bodies and walls files of tests/fuzz/seeds and the inputs that found bugs
+(seeds/engine: each, minimised, once made the live feed differ from reconstruct()). Each target then runs for a number
 of inputs (--runs: the same inputs on every run of the same build, as CI wants) or seconds.
 Exit status 1 names the targets that found something and where their findings are.
 """
@@ -159,7 +160,7 @@ def make_seeds(traverse, corpus, scratch):
     put("fuzz_push", "three", "\x1e".join(bodies))
     put("fuzz_push", "one", bodies[0])
 
-    for kind in ("wfs", "oapif", "walls"):
+    for kind in ("wfs", "oapif", "walls", "engine"):
         src = os.path.join(HERE, "seeds", kind)
         for name in sorted(os.listdir(src)):
             shutil.copy(os.path.join(src, name), dirs["fuzz_" + kind])

@@ -1,10 +1,11 @@
 // The incremental engine fed directly, as a live session feeds it: no parser, no validation in
 // front. The input is a run of 8-byte records, each one sample:
 //   byte 0      stream (low 3 bits: 0, 5, 7 accelerometer; 1, 6 gyroscope; 2 magnetometer;
-//               3 barometer; 4 GNSS fix), bit 3: the values are raw float32 bit patterns
-//               (NaN, infinities, denormals, 1e38) instead of realistic scaled integers
+//               3 barometer; 4 GNSS fix); bit 3: one value is a raw float32 bit pattern (NaN,
+//               infinities, denormals, 1e38) read from bytes 2–5, in the first place or, with
+//               bit 4, the second
 //   byte 1      time step: b × 1 ms, 255 = a 100 s gap
-//   bytes 2–7   three int16 values (scaled per stream), or with bit 3 one float32 + one int16
+//   bytes 2–7   three int16 values, scaled per stream to realistic ranges
 // The same samples then go through validate() and, when usable, reconstruct(): its real-time
 // pass must decide exactly the steps the sample-by-sample feed decided (issue 3: "--mode realtime
 // must give the same steps as feeding the samples one by one"; a difference aborts), and its
@@ -14,6 +15,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <vector>
 
 #include "engine/engine.hpp"
 #include "engine/validation.hpp"
