@@ -18,7 +18,7 @@ set(_server ${PROJECT_SOURCE_DIR}/server)
 traverse_fuzzer(fuzz_wfs traverse_db traverse_geo traverse_api EXPAT::EXPAT)
 target_sources(fuzz_wfs PRIVATE ${_server}/wfs_request.cpp ${_server}/wfs_xml.cpp
                ${_server}/wfs_filter.cpp ${_server}/wfs_crs.cpp ${_server}/wfs_exception.cpp
-               ${_server}/xml_writer.cpp)
+               ${_server}/xml_writer.cpp ${_server}/http.cpp)
 traverse_fuzzer(fuzz_oapif traverse_api)
-target_sources(fuzz_oapif PRIVATE ${_server}/oapif_params.cpp)
+target_sources(fuzz_oapif PRIVATE ${_server}/oapif_params.cpp ${_server}/http.cpp)
 add_custom_target(fuzzers DEPENDS fuzz_upload fuzz_engine fuzz_zip fuzz_push fuzz_walls fuzz_wfs fuzz_oapif)

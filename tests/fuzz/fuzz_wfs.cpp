@@ -1,6 +1,7 @@
 // WFS requests: an XML POST body when the input opens with '<' (after blanks), else a KVP query
-// string "a=b&c=d"; then every query's filter, BBOX, RESOURCEID and SORTBY is turned into the
-// store's query model for each of its types, as wfs_handler.cpp does. Only WfsException may escape.
+// string "a=b&c=d" (percent-decoded as the server decodes it); then every query's filter, BBOX,
+// RESOURCEID and SORTBY is turned into the store's query model for each of its types, as
+// wfs_handler.cpp does. Only WfsException may escape.
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -8,6 +9,7 @@
 #include <vector>
 
 #include "db/feature_query.hpp"
+#include "server/http.hpp"
 #include "server/wfs_exception.hpp"
 #include "server/wfs_filter.hpp"
 #include "server/wfs_request.hpp"
@@ -15,32 +17,13 @@
 using namespace traverse;
 using namespace traverse::server;
 
-namespace {
-
-std::vector<std::pair<std::string, std::string>> split_query(std::string_view q) {
-  std::vector<std::pair<std::string, std::string>> out;
-  while (!q.empty()) {
-    const auto amp = q.find('&');
-    const std::string_view part = q.substr(0, amp);
-    const auto eq = part.find('=');
-    if (eq == std::string_view::npos)
-      out.emplace_back(std::string(part), "");
-    else
-      out.emplace_back(std::string(part.substr(0, eq)), std::string(part.substr(eq + 1)));
-    q = amp == std::string_view::npos ? std::string_view{} : q.substr(amp + 1);
-  }
-  return out;
-}
-
-}  // namespace
-
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);
   const auto first = text.find_first_not_of(" \t\r\n");
   try {
     const WfsRequest r = first != std::string_view::npos && text[first] == '<'
                              ? parse_xml_request(text)
-                             : parse_kvp_request(split_query(text));
+                             : parse_kvp_request(parse_query(text));
     for (const auto& q : r.queries) {
       for (const auto t : q.tables) {
         FilterContext fc;
