@@ -5,7 +5,7 @@
 set(_fuzz_flags -fsanitize=fuzzer,address,undefined)
 function(traverse_fuzzer name)
   add_executable(${name} ${name}.cpp)
-  target_link_libraries(${name} PRIVATE ${ARGN})
+  target_link_libraries(${name} PRIVATE traverse_warnings ${ARGN})
   target_link_options(${name} PRIVATE ${_fuzz_flags})
 endfunction()
 traverse_fuzzer(fuzz_upload traverse_api traverse_geo traverse_engine)
