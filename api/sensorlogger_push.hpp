@@ -18,6 +18,10 @@
 #include "api/parse_error.hpp"
 #include "api/parsed_session.hpp"
 
+namespace traverse {
+class Engine;
+}
+
 namespace traverse::api {
 
 // One reading, as sent. Which fields hold values depends on `name`: x, y, z for accelerometer,
@@ -55,8 +59,10 @@ struct SensorSample {
   double pressure_hpa = kNaN;           // barometer
   double lat = kNaN, lon = kNaN, alt = kNaN, h_acc_m = kNaN, v_acc_m = kNaN, speed_mps = kNaN,
          course_deg = kNaN;  // gnss; negative accuracies, speeds, bearings → NaN
-  GnssFix fix() const { return {t, lat, lon, alt, h_acc_m, speed_mps}; }  // gnss
 };
+
+// Pushes one sample into the incremental engine on its stream, as a live session does.
+void push_to(Engine& engine, const SensorSample& s);
 
 struct PushAssemblerOptions {
   // A missing messageId is given up as lost once more than this many later messages have

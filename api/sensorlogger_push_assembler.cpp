@@ -8,6 +8,7 @@
 #include "api/sensorlogger.hpp"
 #include "api/sensorlogger_push.hpp"
 #include "api/sensorlogger_records.hpp"
+#include "engine/engine.hpp"
 
 namespace traverse::api {
 namespace {
@@ -206,6 +207,27 @@ Session PushAssembler::build() const {
 }
 std::vector<std::string> PushAssembler::notes() const {
   return assemble_all().notes;
+}
+
+void push_to(Engine& engine, const SensorSample& s) {
+  using K = SensorSample::Kind;
+  switch (s.kind) {
+    case K::accelerometer:
+      engine.push_accelerometer(s.t, s.x, s.y, s.z);
+      break;
+    case K::gyroscope:
+      engine.push_gyroscope(s.t, s.x, s.y, s.z);
+      break;
+    case K::magnetometer:
+      engine.push_magnetometer(s.t, s.x, s.y, s.z);
+      break;
+    case K::barometer:
+      engine.push_pressure(s.t, s.pressure_hpa);
+      break;
+    case K::gnss:
+      engine.push_gnss({s.t, s.lat, s.lon, s.alt, s.h_acc_m, s.speed_mps});
+      break;
+  }
 }
 
 }  // namespace traverse::api

@@ -67,27 +67,9 @@ struct LivePush::Live {
       EngineConfig config = config_for(meta);
       engine = std::make_unique<Engine>(config);
     }
-    using K = api::SensorSample::Kind;
     for (const auto& s : samples) {
-      switch (s.kind) {
-        case K::accelerometer:
-          engine->push_accelerometer(s.t, s.x, s.y, s.z);
-          break;
-        case K::gyroscope:
-          engine->push_gyroscope(s.t, s.x, s.y, s.z);
-          break;
-        case K::magnetometer:
-          engine->push_magnetometer(s.t, s.x, s.y, s.z);
-          break;
-        case K::barometer:
-          engine->push_pressure(s.t, s.pressure_hpa);
-          break;
-        case K::gnss: {
-          if (!walls_known) place(s, store, id);
-          engine->push_gnss(s.fix());
-          break;
-        }
-      }
+      if (s.kind == api::SensorSample::Kind::gnss && !walls_known) place(s, store, id);
+      api::push_to(*engine, s);
     }
     for (auto& st : engine->take_steps()) so_far.steps.push_back(std::move(st));
     for (auto& fx : engine->take_fixes()) so_far.fixes.push_back(std::move(fx));

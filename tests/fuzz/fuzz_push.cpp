@@ -14,26 +14,7 @@ using namespace traverse;
 namespace {
 
 void feed(Engine& engine, const std::vector<api::SensorSample>& samples) {
-  using K = api::SensorSample::Kind;
-  for (const auto& s : samples) {
-    switch (s.kind) {
-      case K::accelerometer:
-        engine.push_accelerometer(s.t, s.x, s.y, s.z);
-        break;
-      case K::gyroscope:
-        engine.push_gyroscope(s.t, s.x, s.y, s.z);
-        break;
-      case K::magnetometer:
-        engine.push_magnetometer(s.t, s.x, s.y, s.z);
-        break;
-      case K::barometer:
-        engine.push_pressure(s.t, s.pressure_hpa);
-        break;
-      case K::gnss:
-        engine.push_gnss(s.fix());
-        break;
-    }
-  }
+  for (const auto& s : samples) api::push_to(engine, s);
   (void)engine.take_steps();
   (void)engine.take_fixes();
 }
