@@ -3,6 +3,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <string>
 
 #include "api/parse_error.hpp"
 
@@ -27,21 +28,33 @@ double member(const nlohmann::json& walls, const char* name, double lo, double h
   return v;
 }
 
+// A GeoJSON object's "type": empty when absent. Any JSON may come in, so a "type" that is not a
+// string is named, not left to the JSON library's exception.
+std::string type_of(const nlohmann::json& object, const std::string& field) {
+  const auto it = object.find("type");
+  if (it == object.end()) return {};
+  if (!it->is_string()) fail(field, "expected a string, found " + it->dump());
+  return it->get<std::string>();
+}
+
 }  // namespace
 
 WallEvidence walls_from_json(std::string_view text) {
   const auto doc = nlohmann::json::parse(text, nullptr, false);
   if (doc.is_discarded() || !doc.is_object()) fail("", "expected a JSON object");
   const nlohmann::json* props = &doc;
-  if (doc.value("type", "") == "FeatureCollection") {
+  if (type_of(doc, "type") == "FeatureCollection") {
     props = nullptr;
     if (const auto f = doc.find("features"); f != doc.end() && f->is_array())
-      for (const auto& feature : *f)
+      for (std::size_t i = 0; i < f->size(); ++i) {
+        const auto& feature = (*f)[i];
         if (feature.is_object() && feature.contains("geometry") &&
             feature["geometry"].is_object() &&
-            feature["geometry"].value("type", "") == "LineString" &&
+            type_of(feature["geometry"], "features[" + std::to_string(i) + "].geometry.type") ==
+                "LineString" &&
             feature.contains("properties") && feature["properties"].is_object())
           props = &feature["properties"];
+      }
     if (!props) fail("features", "expected the walk's LineString, found none");
   }
   const auto cal = props->find("calibration");

@@ -6,6 +6,7 @@
 
 #include "api/getsensordata.hpp"
 #include "tests/data_dir.hpp"
+#include "tests/unit/api_parse_error_of.hpp"
 
 using traverse::Session;
 using traverse::api::parse_getsensordata;
@@ -36,12 +37,7 @@ constexpr const char* kLog =
     "AHRS;0.0548;65093.5471;49.9;11.5;-16.5;0.4;0.03;-0.08;3\n";
 
 std::string error_of(const std::string& text) {
-  try {
-    parse_getsensordata(text);
-  } catch (const ParseError& e) {
-    return e.what();
-  }
-  return "accepted";
+  return traverse::test::parse_error_of([&] { parse_getsensordata(text); });
 }
 
 }  // namespace

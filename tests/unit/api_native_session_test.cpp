@@ -9,6 +9,7 @@
 
 #include "api/native_session.hpp"
 #include "engine/step_length.hpp"
+#include "tests/unit/api_parse_error_of.hpp"
 
 using traverse::Session;
 using traverse::api::parse_native_session;
@@ -27,12 +28,7 @@ std::string document(const std::string& members, const std::string& streams = kA
 }
 
 std::string error_of(const std::string& json) {
-  try {
-    parse_native_session(json);
-  } catch (const ParseError& e) {
-    return e.what();
-  }
-  return "accepted";
+  return traverse::test::parse_error_of([&] { parse_native_session(json); });
 }
 
 }  // namespace

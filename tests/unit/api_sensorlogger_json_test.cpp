@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "api/sensorlogger.hpp"
+#include "tests/unit/api_parse_error_of.hpp"
 #include "tests/unit/api_sensorlogger_fixture.hpp"
 
 using traverse::api::parse_sensorlogger_json;
@@ -11,12 +12,7 @@ using traverse::api::ParseError;
 namespace {
 
 std::string error_of(std::string_view json) {
-  try {
-    parse_sensorlogger_json(json);
-  } catch (const ParseError& e) {
-    return e.what();
-  }
-  return "no error";
+  return traverse::test::parse_error_of([&] { parse_sensorlogger_json(json); });
 }
 
 }  // namespace
