@@ -14,7 +14,6 @@
 using traverse::Session;
 using traverse::api::parse_native_session;
 using traverse::api::ParsedSession;
-using traverse::api::ParseError;
 using traverse::api::write_native_session;
 
 namespace {

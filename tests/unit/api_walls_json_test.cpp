@@ -4,7 +4,6 @@
 #include <numbers>
 #include <string>
 
-#include "api/parse_error.hpp"
 #include "api/walls_json.hpp"
 #include "tests/unit/api_parse_error_of.hpp"
 
