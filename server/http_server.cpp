@@ -12,6 +12,7 @@
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/http/span_body.hpp>
+#include <charconv>
 #include <chrono>
 #include <cstring>
 #include <map>
@@ -44,6 +45,14 @@ std::string seconds(double s) {
   text.erase(text.find_last_not_of('0') + 1);
   if (text.back() == '.') text.pop_back();
   return text;
+}
+
+// The Content-Length a header announces, 0 when it has none that reads as a number.
+std::uint64_t announced_length(const http::request_header<>& head) {
+  const auto field = head[http::field::content_length];
+  std::uint64_t n = 0;
+  const auto [end, ec] = std::from_chars(field.data(), field.data() + field.size(), n);
+  return ec == std::errc() && end == field.data() + field.size() ? n : 0;
 }
 
 // Inflates a gzip body; false when it is not gzip or exceeds the limit (then `too_large`).
@@ -353,7 +362,9 @@ struct HttpServer::Impl {
         r.method = std::string(head.get().method_string());
         r.target = std::string(head.get().target());
         r.remote = remote;
-        co_await refuse(stream, r, too_large(head.content_length().value_or(0)), 11, t0);
+        // The parser stops before the header is done, so its content_length() may not be asked
+        // (Beast asserts); the field itself is there and was validated as it was read.
+        co_await refuse(stream, r, too_large(announced_length(head.get())), 11, t0);
         break;
       }
       if (ec == beast::error::timeout && buffer.size() > 0) {  // headers started, never finished

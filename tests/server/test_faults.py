@@ -77,9 +77,13 @@ class Refusals(ServerTest):
                   b"Authorization: Bearer " + self.tokens["device"].encode() +
                   b"\r\nContent-Length: 500000000\r\n\r\n")
         t0 = time.time()
-        answer = s.recv(65536).decode()
+        answer = b""
+        while part := s.recv(65536):  # the server shuts its side once it has answered
+            answer += part
         s.close()
+        answer = answer.decode()
         self.assertTrue(answer.startswith("HTTP/1.1 413"), answer[:100])
+        self.assertIn("the body is 500000000 bytes", answer)
         self.assertLess(time.time() - t0, 5)
         # Chunked (no length announced): read up to the limit, then refused.
         s = socket.create_connection(("127.0.0.1", self.server.port), timeout=10)
