@@ -20,6 +20,7 @@ line of its output, once. Roles: device may upload and push sessions, reader may
 (REST, WFS, OGC API), admin may do everything (reprocess, delete, subjects).
 Clients send a token as "Authorization: Bearer TOKEN", as HTTP Basic with any user name and
 the token as password (QGIS, GDAL), or as ?token=TOKEN (Sensor Logger's push URL).
+A name stays with one token, revoked or not (a new device token needs a new name).
 The server need not be stopped: tokens take effect at once. `create` makes the data directory
 when there is none yet; `list` and `revoke` need an existing one.
 )";
@@ -83,10 +84,13 @@ int token_main(const Args& args) {
     return kExitFailure;
   }
   if (action == "create") {
+    // Names stay unique, revoked tokens' too, so a name in the request log means one token.
     for (const auto& t : store->tokens())
-      if (t.name == name && !t.revoked) {
-        std::fprintf(stderr, "traverse token: a token named '%s' exists (id %s); revoke it first\n",
-                     name.c_str(), t.id.c_str());
+      if (t.name == name) {
+        std::fprintf(stderr,
+                     "traverse token: a token named '%s' %s (id %s); names are not reused, "
+                     "choose another\n",
+                     name.c_str(), t.revoked ? "was revoked" : "exists", t.id.c_str());
         return kExitBadInput;
       }
     const std::string token = server::new_token();
