@@ -28,7 +28,7 @@ struct ServeOptions : ::testing::Test {
   std::filesystem::path dir;
   void SetUp() override {
     for (const char* v : {"TRAVERSE_CONFIG", "TRAVERSE_DATA_DIR", "TRAVERSE_WORKERS",
-                          "TRAVERSE_LISTEN", "TRAVERSE_RESPONSE_CACHE_MB"})
+                          "TRAVERSE_LISTEN", "TRAVERSE_RESPONSE_CACHE_MB", "TRAVERSE_WFS_CRS"})
       ::unsetenv(v);
     dir =
         std::filesystem::temp_directory_path() / ("traverse-options-" + std::to_string(::getpid()));
@@ -78,6 +78,29 @@ TEST_F(ServeOptions, ErrorsNameTheVariableOrTheFileLine) {
   EXPECT_EQ(error_of({"--config", conf}), conf + ":3: expected name = value, found 'listen'");
   EXPECT_EQ(error_of({"--bogus"}), "unknown option --bogus (see traverse serve --help)");
   EXPECT_EQ(error_of({"--workers"}), "--workers: missing value");
+}
+
+TEST_F(ServeOptions, EveryWfsCrsIsOneTheWfsCanOffer) {
+  const auto o = parse_serve_options({"--wfs-crs",
+                                      "EPSG:25832, urn:ogc:def:crs:EPSG::2056,utm,"
+                                      "http://www.opengis.net/def/crs/EPSG/0/3857"});
+  EXPECT_EQ(o.wfs_crs, (std::vector<std::string>{"EPSG:25832", "urn:ogc:def:crs:EPSG::2056", "utm",
+                                                 "http://www.opengis.net/def/crs/EPSG/0/3857"}));
+  EXPECT_EQ(error_of({"--wfs-crs", "EPSG:2056,LV95"}),
+            "--wfs-crs: 'LV95' is not a CRS the WFS can name; expected EPSG:CODE (or its URN or "
+            "http://www.opengis.net/def/crs/EPSG/0/CODE form) or UTM");
+  EXPECT_EQ(error_of({"--wfs-crs", "EPSG:2056,,UTM"}),
+            "--wfs-crs: expected CRSs separated by commas (EPSG:2056,UTM), found an empty entry in "
+            "'EPSG:2056,,UTM'");
+  // Known to PROJ, or not; and a CRS features can be given in (geocentric ones cannot).
+  const std::string unknown = error_of({"--wfs-crs", "EPSG:999999"});
+  EXPECT_EQ(unknown.rfind("--wfs-crs: ", 0), 0u) << unknown;
+  EXPECT_NE(unknown.find("EPSG:999999"), std::string::npos) << unknown;
+  const std::string geocentric = error_of({"--wfs-crs", "EPSG:4978"});
+  EXPECT_NE(geocentric.find("EPSG:4978"), std::string::npos) << geocentric;
+  ::setenv("TRAVERSE_WFS_CRS", "EPSG:4326,bogus", 1);
+  EXPECT_EQ(error_of({}).rfind("TRAVERSE_WFS_CRS: 'bogus' is not a CRS", 0), 0u);
+  ::unsetenv("TRAVERSE_WFS_CRS");
 }
 
 TEST(ServeHelp, NamesEveryOption) {
