@@ -15,6 +15,7 @@
 #include "server/oapif.hpp"
 #include "server/oapif_params.hpp"
 #include "server/page_stream.hpp"
+#include "server/wfs_crs.hpp"
 
 namespace traverse::server::oapif {
 namespace {
@@ -179,34 +180,27 @@ db::FeatureValue typed_value(const db::FeatureColumn& column, const std::string&
   return text;
 }
 
-// A bbox sent in a projected CRS as the lon/lat box around it: the inverse of points along its
-// edges (a projected straight edge is curved in lon/lat).
-std::array<double, 4> lon_lat_box(const std::array<double, 4>& sent, const ServiceCrs& crs) {
-  if (crs.wgs84) return bbox_to_lon_lat(sent, crs);
+// A bbox in bbox-crs as the store's filter: a lon/lat box as it is; a projected one exactly, by
+// its outline (CrsMapper::box_filter).
+db::Filter box_filter(const std::array<double, 4>& sent, const ServiceCrs& crs,
+                      const std::string& column) {
+  if (crs.wgs84) {
+    db::Filter f;
+    f.kind = db::Filter::Kind::bbox;
+    f.column = column;
+    f.bbox = bbox_to_lon_lat(sent, crs);
+    return f;
+  }
   std::array<double, 4> b = sent;
   if (crs.lat_first) b = {sent[1], sent[0], sent[3], sent[2]};
   if (b[0] > b[2] || b[1] > b[3])
     throw ParamError("bbox: the lower corner exceeds the upper one in " + crs.uri);
-  const geo::CrsTransform transform(crs.proj);
-  std::array<double, 4> out{180, 90, -180, -90};
-  constexpr int kSteps = 8;
-  for (int i = 0; i <= kSteps; ++i) {
-    const double f = static_cast<double>(i) / kSteps;
-    const double x = b[0] + f * (b[2] - b[0]), y = b[1] + f * (b[3] - b[1]);
-    for (const auto& [px, py] :
-         {std::pair{x, b[1]}, std::pair{x, b[3]}, std::pair{b[0], y}, std::pair{b[2], y}}) {
-      geo::LatLon p;
-      try {
-        p = transform.inverse(px, py);
-      } catch (const std::invalid_argument& e) {
-        throw ParamError("bbox: the box cannot be expressed in longitude/latitude from " + crs.uri +
-                         ": " + e.what());
-      }
-      out = {std::min(out[0], p.lon_deg), std::min(out[1], p.lat_deg), std::max(out[2], p.lon_deg),
-             std::max(out[3], p.lat_deg)};
-    }
+  try {
+    return CrsMapper(std::stoi(crs.proj.substr(crs.proj.find(':') + 1))).box_filter(b, column);
+  } catch (const std::invalid_argument& e) {
+    throw ParamError("bbox: the box cannot be expressed in longitude/latitude from " + crs.uri +
+                     ": " + e.what());
   }
-  return out;
 }
 
 db::Filter all_of(std::vector<db::Filter> conditions) {
@@ -226,10 +220,7 @@ db::FeatureQuery items_query(const Collection& col, const ItemsParams& p) {
   q.count = p.limit;
   std::vector<db::Filter> conditions;
   if (p.bbox) {
-    db::Filter f;
-    f.kind = db::Filter::Kind::bbox;
-    f.bbox = lon_lat_box(*p.bbox, *p.bbox_crs);
-    conditions.push_back(std::move(f));
+    conditions.push_back(box_filter(*p.bbox, *p.bbox_crs, schema.geometry_column));
   }
   if (p.datetime) {
     if (schema.time_column.empty())

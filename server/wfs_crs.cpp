@@ -152,30 +152,47 @@ std::array<double, 2> CrsMapper::to_wgs84(double x, double y) const {
   return {p.lon_deg, p.lat_deg};
 }
 
-std::array<double, 4> CrsMapper::box_to_wgs84(const std::array<double, 4>& b) const {
-  if (!impl_) return b;
-  constexpr int kSteps = 16;
-  std::array<double, 4> out = {INFINITY, INFINITY, -INFINITY, -INFINITY};
-  auto take = [&](double x, double y) {
-    const geo::LatLon p = impl_->transform.inverse(x, y);
-    out[0] = std::min(out[0], p.lon_deg);
-    out[1] = std::min(out[1], p.lat_deg);
-    out[2] = std::max(out[2], p.lon_deg);
-    out[3] = std::max(out[3], p.lat_deg);
-  };
-  for (int i = 0; i <= kSteps; ++i) {
-    const double f = double(i) / kSteps;
-    const double x = b[0] + f * (b[2] - b[0]), y = b[1] + f * (b[3] - b[1]);
-    take(x, b[1]);
-    take(x, b[3]);
-    take(b[0], y);
-    take(b[2], y);
+db::Filter CrsMapper::box_filter(const std::array<double, 4>& b, const std::string& column) const {
+  db::Filter f;
+  f.column = column;
+  f.kind = db::Filter::Kind::bbox;
+  if (!impl_) {
+    f.bbox = b;
+    return f;
   }
-  return out;
+  constexpr int kSteps = 16;  // per edge
+  std::vector<std::array<double, 2>> ring;
+  ring.reserve(4 * kSteps);
+  const std::array<std::array<double, 2>, 5> corners = {
+      {{b[0], b[1]}, {b[2], b[1]}, {b[2], b[3]}, {b[0], b[3]}, {b[0], b[1]}}};
+  for (int edge = 0; edge < 4; ++edge)
+    for (int i = 0; i < kSteps; ++i) {
+      const double u = double(i) / kSteps;
+      const auto& [x0, y0] = corners[edge];
+      const auto& [x1, y1] = corners[edge + 1];
+      ring.push_back(to_wgs84(x0 + u * (x1 - x0), y0 + u * (y1 - y0)));
+    }
+  f.bbox = {INFINITY, INFINITY, -INFINITY, -INFINITY};
+  for (const auto& [lon, lat] : ring)
+    f.bbox = {std::min(f.bbox[0], lon), std::min(f.bbox[1], lat), std::max(f.bbox[2], lon),
+              std::max(f.bbox[3], lat)};
+  // Another datum's lon/lat is a box still, up to the datum shift; so is a Mercator box (its
+  // outline lies on its envelope): the R-tree alone answers those.
+  constexpr double kOnEdgeDeg = 1e-9;
+  const bool boxed = std::all_of(ring.begin(), ring.end(), [&](const std::array<double, 2>& p) {
+    return std::abs(p[0] - f.bbox[0]) < kOnEdgeDeg || std::abs(p[0] - f.bbox[2]) < kOnEdgeDeg ||
+           std::abs(p[1] - f.bbox[1]) < kOnEdgeDeg || std::abs(p[1] - f.bbox[3]) < kOnEdgeDeg;
+  });
+  if (geographic_ || boxed) return f;
+  f.kind = db::Filter::Kind::intersects;
+  f.shape.type = db::Shape::Type::polygon;
+  f.shape.parts = {std::move(ring)};
+  return f;
 }
 
-std::array<double, 4> bbox_to_wgs84(const std::array<double, 4>& n, const CrsName& crs,
-                                    const std::vector<int>& offered, const std::string& locator) {
+db::Filter bbox_filter(const std::array<double, 4>& n, const CrsName& crs,
+                       const std::vector<int>& offered, const std::string& locator,
+                       const std::string& column) {
   if (std::find(offered.begin(), offered.end(), crs.epsg) == offered.end())
     throw WfsException("InvalidParameterValue", locator,
                        locator + ": EPSG:" + std::to_string(crs.epsg) +
@@ -189,7 +206,7 @@ std::array<double, 4> bbox_to_wgs84(const std::array<double, 4>& n, const CrsNam
             std::string(crs.northing_first ? " (axis order: northing/latitude first)"
                                            : " (axis order: easting/longitude first)"));
   try {
-    return CrsMapper(crs.epsg).box_to_wgs84(box);
+    return CrsMapper(crs.epsg).box_filter(box, column);
   } catch (const std::invalid_argument& e) {
     throw WfsException("InvalidParameterValue", locator, locator + ": " + e.what());
   }

@@ -13,6 +13,8 @@
 #include <string_view>
 #include <vector>
 
+#include "db/feature_query.hpp"
+
 namespace traverse::server {
 
 struct CrsName {
@@ -45,9 +47,12 @@ class CrsMapper {
   std::array<double, 2> forward(double lon, double lat) const;
   // easting/northing (or lon/lat) → lon/lat.
   std::array<double, 2> to_wgs84(double x, double y) const;
-  // A box in the CRS (min x, min y, max x, max y in easting/northing order) to the EPSG:4326 box
-  // that holds it: the edges are densified so a curved image is covered.
-  std::array<double, 4> box_to_wgs84(const std::array<double, 4>& box) const;
+  // A box in the CRS (min x, min y, max x, max y in easting/northing order) as the store's filter
+  // on `column`. In a geographic CRS, the EPSG:4326 box. In a projected one, the box's outline in
+  // lon/lat (its edges densified, as they curve there): the lon/lat box around a projected one
+  // holds features outside it, 17 m beyond a 1 km box turned by 1° of grid convergence.
+  // Throws std::invalid_argument when a corner or edge cannot be expressed in lon/lat.
+  db::Filter box_filter(const std::array<double, 4>& box, const std::string& column) const;
 
  private:
   struct Impl;
@@ -56,10 +61,11 @@ class CrsMapper {
   std::unique_ptr<Impl> impl_;
 };
 
-// BBOX=a,b,c,d[,crs]: the four numbers in the CRS's axis order (see above), defaulting to
-// `default_crs`, reprojected to [min_lon, min_lat, max_lon, max_lat]. `offered` are the EPSG codes
-// accepted. Throws WfsException(InvalidParameterValue, locator).
-std::array<double, 4> bbox_to_wgs84(const std::array<double, 4>& numbers, const CrsName& crs,
-                                    const std::vector<int>& offered, const std::string& locator);
+// BBOX=a,b,c,d[,crs]: the four numbers in the CRS's axis order (see above) as the store's filter
+// on `column` (CrsMapper::box_filter). `offered` are the EPSG codes accepted. Throws
+// WfsException(InvalidParameterValue, locator).
+db::Filter bbox_filter(const std::array<double, 4>& numbers, const CrsName& crs,
+                       const std::vector<int>& offered, const std::string& locator,
+                       const std::string& column);
 
 }  // namespace traverse::server

@@ -253,11 +253,7 @@ Filter spatial(const XmlElement& e, const FilterContext& c) {
   }
   // Only the numbers matter here: the order of the corners is the CRS's axis order.
   const std::array<double, 4> corners = envelope_of(c, *geometry, 2);
-  Filter f;
-  f.kind = Filter::Kind::bbox;
-  f.column = c.schema->geometry_column;
-  f.bbox = bbox_to_wgs84(corners, crs, c.offered, c.locator);
-  return f;
+  return bbox_filter(corners, crs, c.offered, c.locator, c.schema->geometry_column);
 }
 
 Filter comparison(const XmlElement& e, const FilterContext& c, Filter::Op op) {
@@ -606,11 +602,7 @@ db::Filter bbox_from_kvp(std::string_view text, const FilterContext& c) {
                          "bbox: unsupported CRS '" + parts[4] + "'");
     crs = *named;
   }
-  Filter f;
-  f.kind = Filter::Kind::bbox;
-  f.column = c.schema ? c.schema->geometry_column : "geom";
-  f.bbox = bbox_to_wgs84(n, crs, c.offered, "bbox");
-  return f;
+  return bbox_filter(n, crs, c.offered, "bbox", c.schema ? c.schema->geometry_column : "geom");
 }
 
 db::Filter resource_filter(const std::vector<std::string>& ids, db::FeatureTable t,

@@ -7,8 +7,18 @@ import subprocess
 import urllib.parse
 import xml.etree.ElementTree as ET
 
+from osgeo import osr
+
 from gis import WalksTest
 from harness import simulate
+
+
+def srs(epsg):
+    """An EPSG CRS with longitude/easting first, whatever its declared axis order."""
+    s = osr.SpatialReference()
+    s.ImportFromEPSG(epsg)
+    s.SetAxisMappingStrategy(osr.OAMS_TRADITIONAL_GIS_ORDER)
+    return s
 
 NS = {
     "wfs": "http://www.opengis.net/wfs/2.0",
@@ -317,6 +327,49 @@ class Checklist(WalksTest):
         self.assertGreater(y, 1e6)
         r = self.ogc("/collections/steps/items?limit=1")
         self.assertIn("CRS84", r.headers.get("content-crs", ""))
+
+    # 11b. A box in a projected CRS selects by that box, not by the wider lon/lat box around it
+    # (grid north is turned from true north: the two differ by metres at every edge).
+    def test_11b_projected_box_is_exact(self):
+        lv95 = urllib.parse.quote("http://www.opengis.net/def/crs/EPSG/0/2056")
+        doc = self.ogc(f"/collections/steps/items?limit=10000&crs={lv95}").json()
+        xy = {int(f["id"]): f["geometry"]["coordinates"][:2] for f in doc["features"]}
+        xs, ys = sorted(x for x, _ in xy.values()), sorted(y for _, y in xy.values())
+        box = [xs[len(xs) // 4], ys[len(ys) // 4], xs[3 * len(xs) // 4], ys[3 * len(ys) // 4]]
+        inside = {i for i, (x, y) in xy.items() if box[0] <= x <= box[2] and box[1] <= y <= box[3]}
+        # Steps within a centimetre of an edge may fall either way (the edges are densified).
+        edge = {i for i, (x, y) in xy.items()
+                if min(abs(x - box[0]), abs(x - box[2]), abs(y - box[1]), abs(y - box[3])) < 0.01}
+        # The lon/lat box around this one would take these too: there must be some to leave out.
+        lv95_to_lon_lat = osr.CoordinateTransformation(srs(2056), srs(4326))
+        outline = [lv95_to_lon_lat.TransformPoint(x, y)[:2]
+                   for k in range(33) for x, y in ((box[0] + (box[2] - box[0]) * k / 32, box[1]),
+                                                    (box[0] + (box[2] - box[0]) * k / 32, box[3]),
+                                                    (box[0], box[1] + (box[3] - box[1]) * k / 32),
+                                                    (box[2], box[1] + (box[3] - box[1]) * k / 32))]
+        lons, lats = [p[0] for p in outline], [p[1] for p in outline]
+        around = {r["fid"] for r in self.store.rows("steps")
+                  if min(lons) <= r["coords"][0][0] <= max(lons)
+                  and min(lats) <= r["coords"][0][1] <= max(lats)}
+        self.assertGreater(len(around - inside - edge), 0)
+        numbers = ",".join(repr(v) for v in box)
+        got = self.ogc(f"/collections/steps/items?limit=10000&bbox-crs={lv95}&bbox={numbers}").json()
+        ids = {int(f["id"]) for f in got["features"]}
+        self.assertGreater(len(inside), 50)
+        self.assertEqual(ids - edge, inside - edge)
+        # The same box in the WFS, by KVP and as a FES BBOX.
+        for query in (f"BBOX={numbers},EPSG:2056",
+                      "FILTER=" + urllib.parse.quote(
+                          '<fes:Filter xmlns:fes="http://www.opengis.net/fes/2.0" '
+                          'xmlns:gml="http://www.opengis.net/gml/3.2"><fes:BBOX><gml:Envelope '
+                          f'srsName="EPSG:2056"><gml:lowerCorner>{box[0]} {box[1]}</gml:lowerCorner>'
+                          f'<gml:upperCorner>{box[2]} {box[3]}</gml:upperCorner></gml:Envelope>'
+                          '</fes:BBOX></fes:Filter>')):
+            gj = json.loads(self.wfs("SERVICE=WFS&VERSION=2.0.0&REQUEST=GetFeature&TYPENAMES="
+                                     "traverse:steps&COUNT=10000&OUTPUTFORMAT=application/json&"
+                                     + query).body)
+            ids = {int(f["id"].split(".")[-1]) for f in gj["features"]}
+            self.assertEqual(ids - edge, inside - edge, query[:40])
 
     # 12. One item; unknown → 404 problem JSON.
     def test_12_item(self):

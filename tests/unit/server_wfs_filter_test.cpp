@@ -148,12 +148,24 @@ TEST(WfsFilter, BboxInEveryAxisOrder) {
       "<fes:BBOX><gml:Envelope srsName=\"http://www.opengis.net/def/crs/EPSG/0/2056\">"
       "<gml:lowerCorner>2599000 1199000</gml:lowerCorner><gml:upperCorner>2601000 1201000"
       "</gml:upperCorner></gml:Envelope></fes:BBOX>");
-  EXPECT_NEAR(lv95.bbox[0], 7.425, 0.01);
-  EXPECT_NEAR(lv95.bbox[1], 46.942, 0.01);
+  // A projected box is no lon/lat box: it is compared by its outline, the edges densified.
+  ASSERT_EQ(lv95.kind, Filter::Kind::intersects);
+  ASSERT_EQ(lv95.shape.type, db::Shape::Type::polygon);
+  ASSERT_EQ(lv95.shape.parts.size(), 1u);
+  const auto& ring = lv95.shape.parts[0];
+  ASSERT_EQ(ring.size(), 64u);
+  EXPECT_NEAR(ring[0][0], 7.425, 0.01);  // the lower left corner, first
+  EXPECT_NEAR(ring[0][1], 46.942, 0.01);
+  EXPECT_NEAR(lv95.bbox[0], 7.425, 0.01);  // and the envelope, for the R-tree
   EXPECT_LT(lv95.bbox[0], 7.4386);
   EXPECT_GT(lv95.bbox[2], 7.4386);
   EXPECT_LT(lv95.bbox[1], 46.9511);
   EXPECT_GT(lv95.bbox[3], 46.9511);
+  // West of Bern grid north is turned from true north: the corners are no lon/lat box's.
+  const Filter west = bbox_from_kvp("2537000,1151000,2539000,1153000,EPSG:2056", steps_context());
+  ASSERT_EQ(west.kind, Filter::Kind::intersects);
+  const auto& w = west.shape.parts[0];
+  EXPECT_GT(std::abs(w[16][1] - w[0][1]), 1e-4);  // lower right vs lower left latitude
   // KVP BBOX: default CRS (lat/lon for 2.0), explicit CRS forms.
   const FilterContext c = steps_context();
   const Filter kvp = bbox_from_kvp("46.5,6.6,46.6,6.7", c);
@@ -161,6 +173,7 @@ TEST(WfsFilter, BboxInEveryAxisOrder) {
   const Filter kvp2 = bbox_from_kvp("6.6,46.5,6.7,46.6,EPSG:4326", c);
   EXPECT_DOUBLE_EQ(kvp2.bbox[1], 46.5);
   const Filter merc = bbox_from_kvp("734000,5860000,736000,5862000,urn:ogc:def:crs:EPSG::3857", c);
+  EXPECT_EQ(merc.kind, Filter::Kind::bbox);  // a Mercator box is a lon/lat box
   EXPECT_NEAR(merc.bbox[0], 6.5936, 1e-3);
   EXPECT_NEAR(merc.bbox[1], 46.5044, 1e-2);
   try {
