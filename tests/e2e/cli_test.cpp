@@ -384,6 +384,41 @@ TEST(Cli, RealtimeAndPostDecideTheSameSteps) {
   EXPECT_EQ(run("reconstruct " + s.string() + " --step-model 0.3").status, 2);
 }
 
+TEST(Cli, AGivenStepModelIsTheOneUsed) {
+  const fs::path s = scratch() / "step-model.session.json";
+  ASSERT_EQ(run("simulate floors -o " + s.string()).status, 0);
+  const Outcome shorter = run("reconstruct " + s.string() + " -q --step-model 0.2,0.25");
+  const Outcome longer = run("reconstruct " + s.string() + " -q --step-model 0.35,0.25");
+  ASSERT_EQ(shorter.status, 0) << shorter.err;
+  ASSERT_EQ(longer.status, 0) << longer.err;
+  const json a = json::parse(shorter.out), b = json::parse(longer.out);
+  const json& model = line(a)["properties"]["calibration"]["step_model"];
+  EXPECT_DOUBLE_EQ(model["a_m"].get<double>(), 0.2);
+  EXPECT_DOUBLE_EQ(model["b_m_per_hz"].get<double>(), 0.25);
+  EXPECT_EQ(model["source"], "subject");
+  const auto pa = points(a), pb = points(b);
+  ASSERT_EQ(pa.size(), pb.size());
+  ASSERT_GT(pa.size(), 50u);
+  double sum_a = 0, sum_b = 0;
+  for (std::size_t i = 0; i < pa.size(); ++i) {
+    const double la = (*pa[i])["properties"]["length_m"], lb = (*pb[i])["properties"]["length_m"];
+    sum_a += la;
+    sum_b += lb;
+    // Same steps, each 0.15 m longer on the level (the stairs are normalised, seed §6).
+    EXPECT_LE(la, lb + 1e-9) << i;
+  }
+  EXPECT_GT(sum_b / sum_a, 1.15);
+  const std::string any = "reconstruct " + s.string() + " ";
+  for (const auto& [option, says] : std::vector<std::pair<std::string, std::string>>{
+           {"--step-model 1,1", "the step at 1.8 Hz) must be between 0.2 and 1.5 m, found 1,1"},
+           {"--step-model 0.3,x", "--step-model B"},
+           {"--format csv", "--format: expected auto, native, getsensordata"}}) {
+    const Outcome o = run(any + option);
+    EXPECT_EQ(o.status, 2) << option;
+    EXPECT_NE(o.err.find(says), std::string::npos) << o.err;
+  }
+}
+
 TEST(Cli, GridAzimuthIsTakenAndReported) {
   const fs::path s = scratch() / "grid.session.json";
   ASSERT_EQ(run("simulate intermittent-gnss -o " + s.string()).status, 0);
