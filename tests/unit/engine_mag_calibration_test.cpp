@@ -29,10 +29,12 @@ constexpr double kDeg = kPi / 180.0;
 std::vector<HorizontalField> turn(double from_deg, double to_deg, double step_deg, double noise,
                                   unsigned seed = 1) {
   std::mt19937 rng(seed);
-  std::normal_distribution<double> n(0, noise);
+  // A normal distribution needs σ > 0 (libstdc++ asserts it): none at all when noise is 0.
+  std::normal_distribution<double> n(0, noise > 0 ? noise : 1);
+  auto e = [&] { return noise > 0 ? n(rng) : 0.0; };
   std::vector<HorizontalField> out;
   for (double a = from_deg; a < to_deg; a += step_deg) {
-    out.push_back({5 + 22 * std::cos(a * kDeg) + n(rng), -3 - 18 * std::sin(a * kDeg) + n(rng)});
+    out.push_back({5 + 22 * std::cos(a * kDeg) + e(), -3 - 18 * std::sin(a * kDeg) + e()});
   }
   return out;
 }
