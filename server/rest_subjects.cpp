@@ -83,9 +83,13 @@ Response handle_subjects(Context& c, Request& r, std::string_view rest, std::str
       if (m.is_null()) {
         s.step_a_m.reset();
         s.step_b_m_per_hz.reset();
-      } else if (!m.is_object() || !m.contains("a_m") || !m.contains("b_m_per_hz")) {
+      } else if (!m.is_object() || !m.contains("a_m") || !m.contains("b_m_per_hz") ||
+                 m["a_m"].is_null() || m["b_m_per_hz"].is_null()) {
+        // The model is both numbers or none: a null member would leave half a model.
         return problem(400, "Bad Request",
-                       "step_model: expected {\"a_m\": …, \"b_m_per_hz\": …} or null");
+                       "step_model: expected {\"a_m\": …, \"b_m_per_hz\": …} (two numbers) or "
+                       "null to clear it, found " +
+                           m.dump());
       } else if (!member(m, "a_m", -2, 2, s.step_a_m, error) ||
                  !member(m, "b_m_per_hz", -1, 1, s.step_b_m_per_hz, error)) {
         return problem(400, "Bad Request", "step_model." + error);

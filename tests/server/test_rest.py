@@ -217,6 +217,40 @@ class UploadAndRead(ServerTest):
         self.assertEqual(self.server.request("GET", f"/api/v1/sessions/{sid}", token=self.tokens["reader"]).status, 404)
         self.assertEqual(self.raw_files(), [])
 
+    def test_subject_put_refusals_are_named_and_change_nothing(self):
+        url, admin = "/api/v1/subjects/walker-y", self.tokens["admin"]
+        good = {"height_m": 1.8, "leg_length_m": 0.9, "step_model": {"a_m": 0.25, "b_m_per_hz": 0.27}}
+        self.assertEqual(self.server.request("PUT", url, json.dumps(good), token=admin).status, 201)
+        before = self.server.request("GET", url, token=admin).json()
+        for body, status, says in [
+            ("not json", 400, "expected a JSON object"),
+            ("[1, 2]", 400, "expected a JSON object"),
+            ({"colour": "red"}, 400, "unknown member 'colour'"),
+            ({"id": "someone-else"}, 400, "is not the subject of the URL ('walker-y')"),
+            ({"height_m": "tall"}, 400, "height_m: expected a number between"),
+            ({"step_model": {"a_m": 0.2}}, 400, "step_model: expected"),
+            # Half a model (one member null) was read as a number: the server aborted.
+            ({"step_model": {"a_m": None, "b_m_per_hz": 0.3}}, 400, "two numbers) or null"),
+            ({"step_model": {"a_m": 0.3, "b_m_per_hz": None}}, 400, "two numbers) or null"),
+            ({"step_model": {"a_m": "x", "b_m_per_hz": 0.3}}, 400, "step_model.a_m: expected a number"),
+            ({"step_model": {"a_m": 1.5, "b_m_per_hz": 0.5}}, 400, "(the step at 1.8 Hz) must be between"),
+        ]:
+            text = body if isinstance(body, str) else json.dumps(body)
+            r = self.server.request("PUT", url, text, token=admin)
+            self.assertEqual(r.status, status, (body, r))
+            self.assertIn(says, r.json()["detail"], body)
+        self.assertEqual(self.server.request("GET", url, token=admin).json(), before)
+        self.assertEqual(self.server.request("PUT", url, "{}", token=self.tokens["reader"]).status, 403)
+        self.assertEqual(self.server.request("DELETE", url, token=admin).status, 405)
+        self.assertEqual(self.server.request("GET", "/api/v1/subjects/a/b", token=admin).status, 404)
+        # Clearing: null members and a null model.
+        r = self.server.request("PUT", url, json.dumps({"height_m": None, "step_model": None}), token=admin)
+        self.assertEqual(r.status, 200, r)
+        got = self.server.request("GET", url, token=admin).json()
+        self.assertIsNone(got.get("height_m"))
+        self.assertIsNone(got.get("step_model"))
+        self.assertEqual(got["leg_length_m"], 0.9)
+
     def test_subject_step_model_learnt_and_used(self):
         # A walk with GNSS teaches the subject's step model; the store keeps it for the next one.
         body = simulate("loop", self.tmp)
