@@ -109,7 +109,7 @@ std::optional<std::array<double, 4>> bbox_param(const std::string& text, std::st
     try {
       std::size_t used = 0;
       b[static_cast<std::size_t>(i)] = std::stod(part, &used);
-      if (used != part.size()) break;
+      if (used != part.size() || !std::isfinite(b[static_cast<std::size_t>(i)])) break;
     } catch (const std::exception&) {
       break;
     }

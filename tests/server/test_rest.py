@@ -143,6 +143,10 @@ class UploadAndRead(ServerTest):
         bad = self.server.request("GET", "/api/v1/sessions?bbox=1,2,3", token=self.tokens["reader"])
         self.assertEqual(bad.status, 400)
         self.assertIn("bbox", bad.json()["detail"])
+        for box in ("nan,46,7,47", "6,46,inf,47"):
+            bad = self.server.request("GET", "/api/v1/sessions?bbox=" + box, token=self.tokens["reader"])
+            self.assertEqual(bad.status, 400, box)
+            self.assertIn("bbox: expected four numbers", bad.json()["detail"])
         for s in ids:
             self.server.wait_done(s, self.tokens["reader"])
         # The walks are near Lausanne: a bbox elsewhere finds none, one around them all.
