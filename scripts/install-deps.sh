@@ -9,7 +9,7 @@ packages=(
   build-essential cmake ninja-build pkg-config git ca-certificates
   libeigen3-dev            # engine: linear algebra (calibration fits, adjustment)
   libproj-dev proj-bin proj-data  # geo: CRS transformations; cs2cs/projinfo for the tests
-  libgdal-dev gdal-bin     # exports, GIS tests
+  libgdal-dev gdal-bin python3-gdal  # exports; GIS tests (ogr2ogr, osr)
   libsqlite3-dev sqlite3   # storage
   libssl-dev               # db: SHA-256 of raw uploads and tokens
   zlib1g-dev libminizip-dev  # api: Sensor Logger zip exports, gzip request bodies
