@@ -10,7 +10,6 @@
 #include <map>
 #include <stdexcept>
 
-#include "geo/crs.hpp"
 #include "server/wfs_crs.hpp"
 
 namespace traverse::server {
@@ -91,22 +90,6 @@ bool truth(const std::string& where, const std::string& text) {
   throw std::invalid_argument(where + ": expected true or false, found '" + text + "'");
 }
 
-// A CRS the WFS cannot offer would otherwise be left out of every answer without a word.
-void check_wfs_crs(const std::string& crs, const std::string& where) {
-  if (crs.size() == 3 && (crs[0] | 0x20) == 'u' && (crs[1] | 0x20) == 't' && (crs[2] | 0x20) == 'm')
-    return;
-  const auto name = parse_crs_name(crs);
-  if (!name)
-    throw std::invalid_argument(where + ": '" + crs +
-                                "' is not a CRS the WFS can name; expected EPSG:CODE (or its URN "
-                                "or http://www.opengis.net/def/crs/EPSG/0/CODE form) or UTM");
-  try {
-    [[maybe_unused]] const geo::CrsTransform proj_knows_it("EPSG:" + std::to_string(name->epsg));
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(where + ": " + e.what());
-  }
-}
-
 void apply(ServerOptions& o, const std::string& name, const std::string& value,
            const std::string& where) {
   if (name == "data") {
@@ -147,7 +130,11 @@ void apply(ServerOptions& o, const std::string& name, const std::string& value,
       if (crs.empty())
         throw std::invalid_argument(where + ": expected CRSs separated by commas (EPSG:2056,UTM)" +
                                     ", found an empty entry in '" + value + "'");
-      check_wfs_crs(crs, where);
+      try {
+        check_configured_crs(crs);
+      } catch (const std::invalid_argument& e) {
+        throw std::invalid_argument(where + ": " + e.what());
+      }
       o.wfs_crs.push_back(crs);
       at = comma + 1;
     }

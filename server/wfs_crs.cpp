@@ -23,6 +23,11 @@ bool iequals_prefix(std::string_view s, std::string_view prefix) {
   return true;
 }
 
+// "UTM" in any case: the zone of each feature type's extent centre.
+bool is_utm(std::string_view entry) {
+  return entry.size() == 3 && iequals_prefix(entry, "UTM");
+}
+
 std::optional<int> code_of(std::string_view digits) {
   if (digits.empty() || digits.size() > 9) return std::nullopt;
   int v = 0;
@@ -108,7 +113,7 @@ std::vector<int> offered_crs(const std::vector<std::string>& configured,
   std::vector<int> out = {4326};
   for (const std::string& c : configured) {
     int code = 0;
-    if (c.size() == 3 && iequals_prefix(c, "UTM")) {
+    if (is_utm(c)) {
       if (!extent) continue;
       const double lat = ((*extent)[1] + (*extent)[3]) / 2, lon = ((*extent)[0] + (*extent)[2]) / 2;
       try {
@@ -124,6 +129,17 @@ std::vector<int> offered_crs(const std::vector<std::string>& configured,
     if (std::find(out.begin(), out.end(), code) == out.end()) out.push_back(code);
   }
   return out;
+}
+
+void check_configured_crs(std::string_view entry) {
+  if (is_utm(entry)) return;
+  const auto name = parse_crs_name(entry);
+  if (!name)
+    throw std::invalid_argument("'" + std::string(entry) +
+                                "' is not a CRS the WFS can name; expected EPSG:CODE (or its URN "
+                                "or http://www.opengis.net/def/crs/EPSG/0/CODE form) or UTM");
+  // What PROJ says of an unknown or a geocentric CRS is the reason.
+  [[maybe_unused]] const CrsMapper known(name->epsg);
 }
 
 struct CrsMapper::Impl {

@@ -32,6 +32,10 @@ std::string crs_urn(int epsg);  // "urn:ogc:def:crs:EPSG::<code>"
 // centre of the type's extent, skipped when there is none), duplicates and unknown ones dropped.
 std::vector<int> offered_crs(const std::vector<std::string>& configured,
                              const std::optional<std::array<double, 4>>& extent);
+// A configured entry as offered_crs reads it: "UTM", or a CRS name of the forms above that PROJ
+// knows as a geographic or projected CRS. Throws std::invalid_argument saying why not, so that
+// no entry (--wfs-crs) is dropped without a word.
+void check_configured_crs(std::string_view entry);
 
 // EPSG:4326 (lon, lat) to a CRS and back; identity for 4326.
 class CrsMapper {
