@@ -77,6 +77,12 @@ void raise_open_files_limit(const LogLine& log) {
         std::to_string(wanted));
 }
 
+// A line of the log holds at most `n` bytes of what a client sent (a method or a target may be
+// 64 kB): the log is bounded as the requests are. The target is already token-redacted.
+std::string clipped(const std::string& sent, std::size_t n) {
+  return sent.size() <= n ? sent : sent.substr(0, n) + "…(" + std::to_string(sent.size()) + " B)";
+}
+
 }  // namespace
 
 void App::start() {
@@ -88,8 +94,17 @@ void App::start() {
   http.max_body_bytes = static_cast<std::uint64_t>(im.options.max_upload_mb * 1024 * 1024);
   http.header_timeout_s = std::min(15.0, im.options.request_timeout_s);
   http.body_timeout_s = im.options.request_timeout_s;
-  http.threads =
-      im.options.http_threads > 0 ? im.options.http_threads : static_cast<int>(2 * cores);
+  // Room for two of the largest uploads at once, or more smaller ones.
+  const double body_memory_mb = im.options.body_memory_mb > 0
+                                    ? im.options.body_memory_mb
+                                    : std::max(512.0, 2 * im.options.max_upload_mb);
+  http.body_memory_bytes = static_cast<std::uint64_t>(body_memory_mb * 1024 * 1024);
+  // The I/O threads only move bytes; the heavy lane's threads wait on the store and the parse
+  // slots as well as compute, so it has more of them than there are cores: a few slow queries
+  // (each cut at its deadline) leave threads for the rest.
+  http.threads = im.options.http_threads > 0 ? im.options.http_threads : static_cast<int>(cores);
+  http.quick_threads = 2;
+  http.heavy_threads = static_cast<int>(std::max(8u, 4 * cores));
   try {
     im.store = db::open_sqlite_store(im.options.data_dir);
   } catch (const std::exception& e) {
@@ -114,12 +129,13 @@ void App::start() {
                                im.push.get(), im.cache.get()});
   Context* ctx = im.context.get();
   im.http = std::make_unique<HttpServer>(
-      http, [ctx](Request& r) { return route_request(*ctx, r, r.route); },
+      http, [ctx](Request& r, bool has_body) { return admit_request(*ctx, r, has_body); },
+      [ctx](Request& r) { return route_request(*ctx, r, r.route); },
       [ctx, log = im.log](const Request& r, int status, std::size_t bytes, double ms) {
         ctx->metrics.request(r.method, r.route.empty() ? "none" : r.route, status, ms);
         char line[96];
         std::snprintf(line, sizeof line, " %d %zu B %.1f ms", status, bytes, ms);
-        log(r.remote + " " + r.method + " " + r.target + line +
+        log(r.remote + " " + clipped(r.method, 16) + " " + clipped(r.target, 2048) + line +
             (r.log_note.empty() ? "" : " (" + r.log_note + ")"));
       },
       im.log);

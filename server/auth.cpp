@@ -49,8 +49,7 @@ std::string request_token(const Request& r) {
     const auto colon = pair.find(':');
     return colon == std::string::npos ? pair : pair.substr(colon + 1);
   }
-  if (auto t = r.param("token")) return *t;
-  return {};
+  return r.query_token;
 }
 
 std::optional<Response> authorize(const Request& r, const db::Store& store, Access need,

@@ -4,6 +4,7 @@
 
 #include "db/store.hpp"
 #include "server/http.hpp"
+#include "server/http_server.hpp"
 #include "server/metrics.hpp"
 #include "server/options.hpp"
 #include "server/workers.hpp"
@@ -36,6 +37,9 @@ Response handle_metrics(Context& c, Request& r);
 Response handle_wfs(Context& c, Request& r, std::string_view rest, std::string& route);
 // Everything: the router (router.cpp).
 Response route_request(Context& c, Request& r, std::string& route);
+// What a request may send, from its headers: its route's body limit and lane, and, when it
+// announces a body, whether its token may send one there (HttpServer's Admit).
+Admission admit_request(Context& c, Request& r, bool has_body);
 
 // The OpenAPI document (generated from api/openapi.yaml at build time).
 extern const char* const kOpenApiJson;

@@ -2,6 +2,7 @@
 #include "server/http.hpp"
 
 #include <cctype>
+#include <vector>
 
 #include "api/json_writer.hpp"
 
@@ -95,6 +96,44 @@ std::string url_encode(std::string_view s) {
     }
   }
   return out;
+}
+
+bool is_token_key(std::string_view key) {
+  static constexpr std::string_view kToken = "token";
+  if (key.size() != kToken.size()) return false;
+  for (std::size_t i = 0; i < key.size(); ++i)
+    if (std::tolower(static_cast<unsigned char>(key[i])) != kToken[i]) return false;
+  return true;
+}
+
+std::string redact_token(std::string_view target) {
+  const auto q = target.find('?');
+  if (q == std::string_view::npos) return std::string(target);
+  std::string out(target.substr(0, q + 1));
+  std::string_view rest = target.substr(q + 1);
+  for (;;) {
+    const auto amp = rest.find('&');
+    const std::string_view part = rest.substr(0, amp);
+    const auto eq = part.find('=');
+    if (is_token_key(url_decode(part.substr(0, eq), true)))
+      out.append(part.substr(0, eq)).append("=REDACTED");
+    else
+      out.append(part);
+    if (amp == std::string_view::npos) break;
+    out += '&';
+    rest.remove_prefix(amp + 1);
+  }
+  return out;
+}
+
+void take_token(std::vector<std::pair<std::string, std::string>>& query, std::string& token) {
+  bool found = false;
+  std::erase_if(query, [&](const auto& kv) {
+    if (!is_token_key(kv.first)) return false;
+    if (!found) token = kv.second;
+    found = true;
+    return true;
+  });
 }
 
 }  // namespace traverse::server

@@ -14,9 +14,12 @@ namespace traverse::server {
 
 struct Request {
   std::string method;  // "GET", "POST", …
-  std::string target;  // as sent: path and query
+  std::string target;  // as sent, but a ?token= value reads "REDACTED": safe for the log
   std::string path;    // percent-decoded path, without the query
-  std::vector<std::pair<std::string, std::string>> query;  // decoded, in order
+  // Decoded, in order, without `token`: every link and cache key is made from it, so no
+  // credential can reach a body, and a kept answer does not depend on who asked.
+  std::vector<std::pair<std::string, std::string>> query;
+  std::string query_token;  // the ?token= credential (Sensor Logger's push URL), for auth only
   std::map<std::string, std::string> headers;              // names lower-case
   std::string body;                                        // decoded (gzip already inflated)
   std::string remote;                                      // peer address, for the log
@@ -54,5 +57,12 @@ Response json_response(int status, std::string body);
 std::string url_decode(std::string_view s, bool plus_is_space);
 std::vector<std::pair<std::string, std::string>> parse_query(std::string_view q);
 std::string url_encode(std::string_view s);
+
+// "token" in any case: the credential's query key, never echoed into a link or a log.
+bool is_token_key(std::string_view key);
+// The request line's target as it may be written to a log: each token= value replaced.
+std::string redact_token(std::string_view target);
+// `query` without its token= entries; the first one's value goes to `token`.
+void take_token(std::vector<std::pair<std::string, std::string>>& query, std::string& token);
 
 }  // namespace traverse::server

@@ -12,6 +12,8 @@
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/http/span_body.hpp>
+#include <algorithm>
+#include <boost/asio/thread_pool.hpp>
 #include <charconv>
 #include <chrono>
 #include <cstring>
@@ -55,45 +57,124 @@ std::uint64_t announced_length(const http::request_header<>& head) {
   return ec == std::errc() && end == field.data() + field.size() ? n : 0;
 }
 
-// Inflates a gzip body; false when it is not gzip or exceeds the limit (then `too_large`).
-bool gunzip(const std::string& in, std::uint64_t limit, std::string& out, bool& too_large) {
+// The bytes of request bodies held at once, all connections together: a body is admitted only
+// while they fit (HttpSettings::body_memory_bytes), so many large announcements cannot add up.
+class BodyBudget {
+ public:
+  explicit BodyBudget(std::uint64_t cap) : cap_(cap) {}
+  bool take(std::uint64_t n) {
+    std::uint64_t used = used_.load();
+    do {
+      if (n > cap_ || used > cap_ - n) return false;
+    } while (!used_.compare_exchange_weak(used, used + n));
+    return true;
+  }
+  void give(std::uint64_t n) { used_ -= n; }
+  std::uint64_t cap() const { return cap_; }
+
+ private:
+  const std::uint64_t cap_;
+  std::atomic<std::uint64_t> used_{0};
+};
+
+// One request's share of the budget, given back when the request is done with.
+class BodyShare {
+ public:
+  explicit BodyShare(BodyBudget& budget) : budget_(budget) {}
+  BodyShare(const BodyShare&) = delete;
+  BodyShare& operator=(const BodyShare&) = delete;
+  ~BodyShare() { budget_.give(held_); }
+  // Holds at least `n` bytes; false when the budget has no room for them.
+  bool hold(std::uint64_t n) {
+    if (n <= held_) return true;
+    if (!budget_.take(n - held_)) return false;
+    held_ = n;
+    return true;
+  }
+
+ private:
+  BodyBudget& budget_;
+  std::uint64_t held_ = 0;
+};
+
+// A body whose length is not announced (chunked, or inflated) is held in steps of this size.
+constexpr std::uint64_t kShareStep = 1u << 20;
+
+enum class Inflated { ok, not_gzip, too_large, no_room };
+
+// Inflates a gzip body as a stream, never past `limit` bytes and only while `share` can hold them.
+Inflated gunzip(const std::string& in, std::uint64_t limit, BodyShare& share, std::string& out) {
   z_stream zs{};
-  if (inflateInit2(&zs, 16 + MAX_WBITS) != Z_OK) return false;
+  if (inflateInit2(&zs, 16 + MAX_WBITS) != Z_OK) return Inflated::not_gzip;
   zs.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(in.data()));
   zs.avail_in = static_cast<uInt>(in.size());
   out.clear();
   char chunk[1 << 16];
   int rc = Z_OK;
+  Inflated result = Inflated::not_gzip;
   while (rc != Z_STREAM_END) {
     zs.next_out = reinterpret_cast<Bytef*>(chunk);
     zs.avail_out = sizeof chunk;
     rc = inflate(&zs, Z_NO_FLUSH);
     if (rc != Z_OK && rc != Z_STREAM_END) break;
-    out.append(chunk, sizeof chunk - zs.avail_out);
-    if (out.size() > limit) {
-      too_large = true;
+    const std::size_t n = sizeof chunk - zs.avail_out;
+    if (out.size() + n > limit) {
+      result = Inflated::too_large;
       break;
     }
+    if (!share.hold(in.size() + out.size() + n + kShareStep)) {
+      result = Inflated::no_room;
+      break;
+    }
+    out.append(chunk, n);
     if (rc == Z_OK && zs.avail_in == 0 && zs.avail_out != 0) break;  // truncated
   }
   inflateEnd(&zs);
-  return rc == Z_STREAM_END && !too_large;
+  if (rc == Z_STREAM_END) result = Inflated::ok;
+  return result;
 }
 
-Request to_request(const http::request_header<>& req, std::string body, const std::string& remote) {
+// RFC 9112 §6.3: a request whose Transfer-Encoding does not end in chunked has a body of unknown
+// length, so the server answers 400 and closes; read as "no body", what follows would be taken
+// for the next request (smuggled past a proxy that reads it otherwise). Only chunked is spoken.
+std::optional<Response> transfer_coding_refusal(const http::request_header<>& head, bool chunked) {
+  const auto field = head[http::field::transfer_encoding];
+  if (field.empty()) return std::nullopt;
+  std::string codings(field);
+  if (!chunked)
+    return problem(400, "Bad Request",
+                   "Transfer-Encoding '" + codings.substr(0, 100) +
+                       "' does not end in chunked, so the body's length is unknown (RFC 9112 "
+                       "6.3); send Content-Length, or chunked as the last coding");
+  for (char& c : codings) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  codings.erase(std::remove_if(codings.begin(), codings.end(),
+                               [](char c) { return c == ' ' || c == '\t'; }),
+                codings.end());
+  if (codings != "chunked")
+    return problem(501, "Not Implemented",
+                   "Transfer-Encoding '" + std::string(field.substr(0, 100)) +
+                       "': this server decodes chunked only (use Content-Encoding: gzip to "
+                       "compress a body)");
+  return std::nullopt;
+}
+
+Request to_request(const http::request_header<>& req, const std::string& remote) {
   Request r;
   r.method = std::string(req.method_string());
-  r.target = std::string(req.target());
-  const auto q = r.target.find('?');
-  r.path = url_decode(std::string_view(r.target).substr(0, q), false);
-  if (q != std::string::npos) r.query = parse_query(std::string_view(r.target).substr(q + 1));
+  const std::string_view target(req.target().data(), req.target().size());
+  const auto q = target.find('?');
+  r.path = url_decode(target.substr(0, q), false);
+  if (q != std::string::npos) {
+    r.query = parse_query(target.substr(q + 1));
+    take_token(r.query, r.query_token);
+  }
+  r.target = redact_token(target);
   for (const auto& f : req) {
     std::string name(f.name_string());
     for (char& c : name) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
     auto [it, fresh] = r.headers.emplace(name, std::string(f.value()));
     if (!fresh) it->second += ", " + std::string(f.value());
   }
-  r.body = std::move(body);
   r.remote = remote;
   return r;
 }
@@ -170,6 +251,7 @@ class ReadDeadline {
 
 struct HttpServer::Impl {
   HttpSettings settings;
+  Admit admit;
   Handler handler;
   RequestLog log;
   ServerLog note;
@@ -182,6 +264,17 @@ struct HttpServer::Impl {
   std::mutex idle_mu;
   std::map<long, std::shared_ptr<beast::tcp_stream>> idle;
   long next_connection = 0;
+  std::unique_ptr<BodyBudget> budget;
+  std::unique_ptr<asio::thread_pool> quick, heavy;  // the lanes (HttpSettings)
+
+  // Runs `work` on a lane's thread and resumes on the connection's strand with its result.
+  template <class Work>
+  asio::awaitable<std::invoke_result_t<Work&>> in_lane(Lane lane, Work work) {
+    auto& pool = lane == Lane::quick ? *quick : *heavy;
+    co_return co_await asio::co_spawn(
+        pool, [&work]() -> asio::awaitable<std::invoke_result_t<Work&>> { co_return work(); },
+        asio::use_awaitable);
+  }
 
   void set_idle(long id, const std::shared_ptr<beast::tcp_stream>& s, bool on) {
     std::lock_guard lock(idle_mu);
@@ -213,7 +306,14 @@ struct HttpServer::Impl {
       if (failing && note) note("accepting connections again");
       failing = false;
       auto executor = socket.get_executor();
-      asio::co_spawn(executor, serve(std::move(socket)), asio::detached);
+      asio::co_spawn(executor, serve(std::move(socket)), [this](std::exception_ptr failed) {
+        if (!failed || !note) return;
+        try {
+          std::rethrow_exception(failed);
+        } catch (const std::exception& e) {
+          note(std::string("a connection failed: ") + e.what());
+        }
+      });
     }
   }
 
@@ -270,7 +370,7 @@ struct HttpServer::Impl {
     for (bool more = !ec; more;) {
       part.clear();
       try {
-        more = resp.stream(part);
+        more = co_await in_lane(Lane::heavy, [&] { return resp.stream(part); });
       } catch (const std::exception& e) {
         request.log_note += (request.log_note.empty() ? "" : "; ") +
                             std::string("body failed after ") + std::to_string(bytes) +
@@ -311,11 +411,119 @@ struct HttpServer::Impl {
                    "the body paused for more than " + seconds(settings.body_timeout_s) + " s");
   }
 
-  Response too_large(std::uint64_t announced) const {
+  Response body_slow(std::uint64_t got, double elapsed_s) const {
+    return problem(408, "Request Timeout",
+                   std::to_string(got) + " bytes of the body arrived in " + seconds(elapsed_s) +
+                       " s; this server needs at least " +
+                       std::to_string(static_cast<long long>(settings.min_body_bytes_per_s)) +
+                       " bytes/s on average");
+  }
+
+  Response too_large(std::uint64_t announced, std::uint64_t limit) const {
+    const bool upload_limit = limit == settings.max_body_bytes;
     return problem(413, "Payload Too Large",
-                   "the body is " + std::to_string(announced) +
-                       " bytes; this server accepts at most " +
-                       std::to_string(settings.max_body_bytes) + " (--max-upload-mb)");
+                   "the body is " + std::to_string(announced) + " bytes; " +
+                       (upload_limit ? "this server accepts at most " + std::to_string(limit) +
+                                           " (--max-upload-mb)"
+                                     : "this resource accepts at most " + std::to_string(limit)));
+  }
+
+  Response no_room() const {
+    Response resp = problem(503, "Service Unavailable",
+                            "the server is receiving as many bodies as its memory budget allows (" +
+                                std::to_string(budget->cap() >> 20) +
+                                " MB, --body-memory-mb); send it again shortly");
+    resp.headers.emplace_back("Retry-After", "5");
+    return resp;
+  }
+
+  // Why a body read stopped early, when it did.
+  enum class BodyEnd { done, paused, slow, too_large, no_room, gone, malformed };
+
+  // How long the next read of a body may take: until it pauses too long, or until its average
+  // rate since the headers falls below the minimum (after the headers' own allowance).
+  double body_wait(std::uint64_t got, Clock::time_point t0, bool& rate_bound) const {
+    const double by_rate = settings.header_timeout_s + got / settings.min_body_bytes_per_s -
+                           elapsed_ms(t0) / 1000;
+    rate_bound = by_rate < settings.body_timeout_s;
+    return std::max(0.001, std::min(settings.body_timeout_s, by_rate));
+  }
+
+  // A body of announced length, grown as its bytes arrive (never reserved from the header alone).
+  asio::awaitable<BodyEnd> read_sized_body(beast::tcp_stream& stream, beast::flat_buffer& buffer,
+                                           ReadDeadline& deadline, std::size_t n,
+                                           Clock::time_point t0, std::string& body) {
+    const std::size_t have = std::min(buffer.size(), n);
+    body.assign(static_cast<const char*>(buffer.data().data()), have);
+    buffer.consume(have);
+    boost::system::error_code ec;
+    bool rate_bound = false;
+    for (std::size_t got = have; got < n;) {
+      // Room for what comes next: at most as much again as has arrived (1 MB at first).
+      if (body.size() == got) body.resize(std::min(n, std::max<std::size_t>(2 * got, 1u << 20)));
+      deadline.arm(body_wait(got, t0, rate_bound));
+      got += co_await stream.async_read_some(asio::buffer(body.data() + got, body.size() - got),
+                                             asio::redirect_error(asio::use_awaitable, ec));
+      deadline.disarm();
+      deadline.classify(ec);
+      if (ec == beast::error::timeout) co_return rate_bound ? BodyEnd::slow : BodyEnd::paused;
+      if (ec) co_return BodyEnd::gone;  // the client went away mid-body
+      if (got == n) body.resize(n);
+    }
+    co_return BodyEnd::done;
+  }
+
+  // A chunked body, through Beast's parser; the budget is held in steps as it grows.
+  asio::awaitable<BodyEnd> read_chunked_body(beast::tcp_stream& stream, beast::flat_buffer& buffer,
+                                             ReadDeadline& deadline,
+                                             http::request_parser<http::empty_body>&& head,
+                                             std::uint64_t limit, BodyShare& share,
+                                             Clock::time_point t0, std::string& body) {
+    http::request_parser<http::string_body> parser(std::move(head));
+    parser.body_limit(limit);
+    boost::system::error_code ec;
+    bool rate_bound = false;
+    while (!ec && !parser.is_done()) {
+      const std::size_t got = parser.get().body().size();
+      if (!share.hold(got + kShareStep)) co_return BodyEnd::no_room;
+      deadline.arm(body_wait(got, t0, rate_bound));
+      co_await http::async_read_some(stream, buffer, parser,
+                                     asio::redirect_error(asio::use_awaitable, ec));
+      deadline.disarm();
+      deadline.classify(ec);
+    }
+    if (ec == http::error::body_limit) co_return BodyEnd::too_large;
+    if (ec == beast::error::timeout) co_return rate_bound ? BodyEnd::slow : BodyEnd::paused;
+    if (ec == http::error::partial_message || ec == http::error::end_of_stream ||
+        ec == asio::error::eof || ec == asio::error::connection_reset)
+      co_return BodyEnd::gone;
+    if (ec) co_return BodyEnd::malformed;
+    body = std::move(parser.get().body());
+    co_return BodyEnd::done;
+  }
+
+  // A gzip body is inflated (in the request's lane, after admission), within the route's limit
+  // and the budget; nullopt when it is ready for the handler.
+  std::optional<Response> decode(Request& request, std::uint64_t limit, BodyShare& share) {
+    const std::string encoding = request.header("content-encoding");
+    if (encoding.empty() || encoding == "identity") return std::nullopt;
+    std::string plain;
+    switch (gunzip(request.body, limit, share, plain)) {
+      case Inflated::ok:
+        request.body = std::move(plain);
+        request.headers.erase("content-encoding");
+        return std::nullopt;
+      case Inflated::too_large:
+        return problem(413, "Payload Too Large",
+                       "the gzip body inflates beyond " + std::to_string(limit) +
+                           " bytes, the most this resource accepts");
+      case Inflated::no_room:
+        return no_room();
+      case Inflated::not_gzip:
+        break;
+    }
+    return problem(400, "Bad Request",
+                   "Content-Encoding: gzip, but the body is not a complete gzip stream");
   }
 
   asio::awaitable<void> serve(tcp::socket socket) {
@@ -344,201 +552,202 @@ struct HttpServer::Impl {
     bool first = true;
     while (!stopping || first) {
       first = false;
-      boost::system::error_code ec;
-      http::request_parser<http::empty_body> head;
-      head.header_limit(64 * 1024);
-      head.body_limit(settings.max_body_bytes);
-      deadline.arm(buffer.size() ? settings.header_timeout_s
-                                 : std::min(settings.idle_timeout_s, settings.header_timeout_s));
-      set_idle(id, shared, buffer.size() == 0);
-      co_await http::async_read_header(stream, buffer, head,
-                                       asio::redirect_error(asio::use_awaitable, ec));
-      deadline.disarm();
-      deadline.classify(ec);
-      set_idle(id, shared, false);
-      const auto t0 = Clock::now();
-      if (ec == http::error::body_limit) {  // the announced Content-Length is too large
-        Request r;
-        r.method = std::string(head.get().method_string());
-        r.target = std::string(head.get().target());
-        r.remote = remote;
-        // The parser stops before the header is done, so its content_length() may not be asked
-        // (Beast asserts); the field itself is there and was validated as it was read.
-        co_await refuse(stream, r, too_large(announced_length(head.get())), 11, t0);
-        break;
-      }
-      if (ec == beast::error::timeout && buffer.size() > 0) {  // headers started, never finished
-        Request r;
-        r.method = "?";
-        r.target = "?";
-        r.remote = remote;
-        co_await refuse(stream, r,
-                        problem(408, "Request Timeout",
-                                "the request headers did not arrive within " +
-                                    seconds(settings.header_timeout_s) + " s"),
-                        11, t0);
-        break;
-      }
-      if (ec) {
-        if (ec == http::error::end_of_stream || ec == beast::error::timeout ||
-            ec == asio::error::operation_aborted || ec == asio::error::connection_reset ||
-            ec == asio::error::eof)
-          break;
-        Request r;
-        r.method = "?";
-        r.target = "?";
-        r.remote = remote;
-        co_await refuse(stream, r,
-                        problem(400, "Bad Request", "malformed HTTP request: " + ec.message()), 11,
-                        t0);
-        break;
-      }
-      const unsigned version = head.get().version();
-      Request r;
-      r.method = std::string(head.get().method_string());
-      r.target = std::string(head.get().target());
-      r.remote = remote;
-      if (head.content_length() && *head.content_length() > settings.max_body_bytes) {
-        co_await refuse(stream, r, too_large(*head.content_length()), version, t0);
-        break;
-      }
-      // A client that waits for "100 Continue" before its body (curl does for large bodies)
-      // gets it now: the headers passed the size check.
-      if (beast::iequals(head.get()[http::field::expect], "100-continue")) {
-        http::response<http::empty_body> go{http::status::continue_, version};
-        stream.expires_after(ms(settings.body_timeout_s));
-        co_await http::async_write(stream, go, asio::redirect_error(asio::use_awaitable, ec));
-        if (ec) break;
-      }
-      std::string body;
-      std::optional<http::request_header<>> head_store;  // when the parser took the header
-      bool keep_alive_req = head.keep_alive();
-      if (head.content_length() && !head.chunked()) {
-        // A body of known length goes straight from the socket into one string: far faster
-        // than the parser's 64 KB steps for uploads of tens of megabytes.
-        const auto n = static_cast<std::size_t>(*head.content_length());
-        body.resize(n);
-        const std::size_t have = std::min(buffer.size(), n);
-        std::memcpy(body.data(), buffer.data().data(), have);
-        buffer.consume(have);
-        // The timeout is on each pause, not on the whole body (as nginx's client_body_timeout):
-        // a large upload over a slow link may take long, a stalled one may not.
-        for (std::size_t got = have; got < n && !ec;) {
-          deadline.arm(settings.body_timeout_s);
-          got += co_await stream.async_read_some(asio::buffer(body.data() + got, n - got),
-                                                 asio::redirect_error(asio::use_awaitable, ec));
-        }
-        deadline.disarm();
-        deadline.classify(ec);
-        if (ec == beast::error::timeout) {
-          co_await refuse(stream, r, body_late(), version, t0);
-          break;
-        }
-        if (ec) {  // the client went away mid-body: nothing to answer, nothing stored
-          if (log) log(r, 400, 0, 0);
-          break;
-        }
-      } else {
-        http::request_parser<http::string_body> parser(std::move(head));
-        parser.body_limit(settings.max_body_bytes);
-        while (!ec && !parser.is_done()) {
-          deadline.arm(settings.body_timeout_s);
-          co_await http::async_read_some(stream, buffer, parser,
-                                         asio::redirect_error(asio::use_awaitable, ec));
-        }
-        deadline.disarm();
-        deadline.classify(ec);
-        if (ec) {
-          if (ec == http::error::body_limit) {
-            co_await refuse(stream, r,
-                            problem(413, "Payload Too Large",
-                                    "the body exceeds " + std::to_string(settings.max_body_bytes) +
-                                        " bytes (--max-upload-mb)"),
-                            version, t0);
-          } else if (ec == beast::error::timeout) {
-            co_await refuse(stream, r, body_late(), version, t0);
-          } else if (ec == http::error::partial_message || ec == http::error::end_of_stream) {
-            if (log) log(r, 400, 0, 0);
-          } else {
-            co_await refuse(stream, r,
-                            problem(400, "Bad Request", "malformed HTTP body: " + ec.message()),
-                            version, t0);
-          }
-          break;
-        }
-        keep_alive_req = parser.get().keep_alive();
-        body = std::move(parser.get().body());
-        head_store.emplace(std::move(parser.get().base()));
-      }
-      const bool keep_alive = keep_alive_req && !stopping;
-      Request request = to_request(head_store ? *head_store : head.get(), std::move(body), remote);
-      request.body_ms = elapsed_ms(t0);
-      Response resp;
-      const std::string encoding = request.header("content-encoding");
-      bool handled = false;
-      if (!encoding.empty() && encoding != "identity") {
-        if (encoding != "gzip" && encoding != "x-gzip") {
-          resp = problem(415, "Unsupported Media Type",
-                         "Content-Encoding '" + encoding + "' is not supported (gzip or identity)");
-          handled = true;
-        } else {
-          std::string plain;
-          bool too_large = false;
-          if (!gunzip(request.body, settings.max_body_bytes, plain, too_large)) {
-            resp = too_large ? problem(413, "Payload Too Large",
-                                       "the gzip body inflates beyond " +
-                                           std::to_string(settings.max_body_bytes) + " bytes")
-                             : problem(400, "Bad Request",
-                                       "Content-Encoding: gzip, but the body is not a complete "
-                                       "gzip stream");
-            handled = true;
-          } else {
-            request.body = std::move(plain);
-            request.headers.erase("content-encoding");
-          }
-        }
-      }
-      if (!handled) {
-        try {
-          resp = handler(request);
-        } catch (const std::exception& e) {
-          resp = problem(500, "Internal Server Error", e.what());
-        }
-      }
-      if (resp.stream) {
-        if (!co_await write_streamed(stream, request, resp, version, keep_alive, t0)) break;
-        if (!keep_alive || version < 11) break;
-        continue;
-      }
-      const std::size_t bytes = resp.body_size();
-      // Logged (and counted) before the write, so that a client's next request already sees it.
-      if (log) log(request, resp.status, bytes, elapsed_ms(t0));
-      stream.expires_after(ms(settings.body_timeout_s));
-      if (request.method == "HEAD") {  // the headers GET would have, and no body (RFC 9110 9.3.2)
-        http::response<http::empty_body> res{static_cast<http::status>(resp.status), version};
-        set_head(res, resp, keep_alive);
-        res.content_length(bytes);
-        co_await http::async_write(stream, res, asio::redirect_error(asio::use_awaitable, ec));
-      } else if (resp.shared_body) {
-        auto res = to_beast_shared(resp, version, keep_alive);
-        co_await http::async_write(stream, res, asio::redirect_error(asio::use_awaitable, ec));
-      } else {
-        auto res = to_beast(resp, version, keep_alive);
-        co_await http::async_write(stream, res, asio::redirect_error(asio::use_awaitable, ec));
-      }
-      if (ec || !keep_alive) break;
+      if (!co_await exchange(stream, buffer, deadline, shared, id, remote)) break;
     }
     set_idle(id, shared, false);
     boost::system::error_code ignored;
     stream.socket().shutdown(tcp::socket::shutdown_send, ignored);
     --connections;
   }
+
+  // One request and its answer; false when the connection is to close.
+  asio::awaitable<bool> exchange(beast::tcp_stream& stream, beast::flat_buffer& buffer,
+                                 ReadDeadline& deadline,
+                                 const std::shared_ptr<beast::tcp_stream>& shared, long id,
+                                 const std::string& remote) {
+    boost::system::error_code ec;
+    http::request_parser<http::empty_body> head;
+    head.header_limit(64 * 1024);
+    head.body_limit(settings.max_body_bytes);
+    deadline.arm(buffer.size() ? settings.header_timeout_s
+                               : std::min(settings.idle_timeout_s, settings.header_timeout_s));
+    set_idle(id, shared, buffer.size() == 0);
+    co_await http::async_read_header(stream, buffer, head,
+                                     asio::redirect_error(asio::use_awaitable, ec));
+    deadline.disarm();
+    deadline.classify(ec);
+    set_idle(id, shared, false);
+    const auto t0 = Clock::now();
+    auto unread = [&](const char* method) {
+      Request r;
+      r.method = method;
+      r.target = "?";
+      r.remote = remote;
+      return r;
+    };
+    if (ec == http::error::body_limit) {  // the announced Content-Length is over any route's
+      Request r = unread("?");
+      r.method = std::string(head.get().method_string());
+      r.target = redact_token(std::string(head.get().target()));
+      // The parser stops before the header is done, so its content_length() may not be asked
+      // (Beast asserts); the field itself is there and was validated as it was read.
+      co_await refuse(stream, r, too_large(announced_length(head.get()), settings.max_body_bytes),
+                      11, t0);
+      co_return false;
+    }
+    if (ec == beast::error::timeout && buffer.size() > 0) {  // headers started, never finished
+      Request r = unread("?");
+      co_await refuse(stream, r,
+                      problem(408, "Request Timeout",
+                              "the request headers did not arrive within " +
+                                  seconds(settings.header_timeout_s) + " s"),
+                      11, t0);
+      co_return false;
+    }
+    if (ec) {
+      if (ec == http::error::end_of_stream || ec == beast::error::timeout ||
+          ec == asio::error::operation_aborted || ec == asio::error::connection_reset ||
+          ec == asio::error::eof)
+        co_return false;
+      Request r = unread("?");
+      co_await refuse(stream, r,
+                      problem(400, "Bad Request", "malformed HTTP request: " + ec.message()), 11,
+                      t0);
+      co_return false;
+    }
+    const unsigned version = head.get().version();
+    Request request = to_request(head.get(), remote);
+    const bool chunked = head.chunked();
+    if (auto refusal = transfer_coding_refusal(head.get(), chunked)) {
+      co_await refuse(stream, request, std::move(*refusal), version, t0);
+      co_return false;
+    }
+    const std::uint64_t announced = head.content_length().value_or(0);
+    const bool has_body = chunked || announced > 0;
+    // Who asks and what the route takes, from the headers alone: a request that may not send a
+    // body, or not one this large, is refused before a byte of it is read.
+    Admission admission;
+    try {
+      // (Statements, not a conditional: GCC 12 mishandles co_await inside ?:.)
+      if (has_body)
+        admission = co_await in_lane(Lane::quick, [&] { return admit(request, true); });
+      else
+        admission = admit(request, false);
+    } catch (const std::exception& e) {
+      admission.refusal = problem(500, "Internal Server Error", e.what());
+    }
+    if (!admission.refusal && has_body && announced > admission.body_limit)
+      admission.refusal = too_large(announced, admission.body_limit);
+    const std::string encoding = request.header("content-encoding");
+    if (!admission.refusal && has_body && !encoding.empty() && encoding != "identity" &&
+        encoding != "gzip" && encoding != "x-gzip")
+      admission.refusal =
+          problem(415, "Unsupported Media Type",
+                  "Content-Encoding '" + encoding.substr(0, 100) +
+                      "' is not supported (gzip or identity)");
+    BodyShare share(*budget);
+    if (!admission.refusal && has_body && !share.hold(chunked ? kShareStep : announced))
+      admission.refusal = no_room();
+    if (admission.refusal && has_body) {  // the body stays unread: the connection must close
+      co_await refuse(stream, request, std::move(*admission.refusal), version, t0);
+      co_return false;
+    }
+    bool keep_alive = head.keep_alive();
+    if (has_body) {
+      // A client that waits for "100 Continue" before its body (curl does for large bodies)
+      // gets it now: it was admitted.
+      if (beast::iequals(head.get()[http::field::expect], "100-continue")) {
+        http::response<http::empty_body> go{http::status::continue_, version};
+        stream.expires_after(ms(settings.body_timeout_s));
+        co_await http::async_write(stream, go, asio::redirect_error(asio::use_awaitable, ec));
+        if (ec) co_return false;
+      }
+      BodyEnd end;
+      if (chunked)
+        end = co_await read_chunked_body(stream, buffer, deadline, std::move(head),
+                                         admission.body_limit, share, t0, request.body);
+      else
+        end = co_await read_sized_body(stream, buffer, deadline,
+                                       static_cast<std::size_t>(announced), t0, request.body);
+      switch (end) {
+        case BodyEnd::done:
+          break;
+        case BodyEnd::gone:  // nothing to answer, nothing stored
+          if (log) log(request, 400, 0, 0);
+          co_return false;
+        case BodyEnd::paused:
+          co_await refuse(stream, request, body_late(), version, t0);
+          co_return false;
+        case BodyEnd::slow:
+          co_await refuse(stream, request, body_slow(request.body.size(), elapsed_ms(t0) / 1000),
+                          version, t0);
+          co_return false;
+        case BodyEnd::too_large:
+          co_await refuse(stream, request,
+                          problem(413, "Payload Too Large",
+                                  "the body exceeds " + std::to_string(admission.body_limit) +
+                                      " bytes, the most this resource accepts"),
+                          version, t0);
+          co_return false;
+        case BodyEnd::no_room:
+          co_await refuse(stream, request, no_room(), version, t0);
+          co_return false;
+        case BodyEnd::malformed:
+          co_await refuse(stream, request,
+                          problem(400, "Bad Request", "malformed chunked body"), version, t0);
+          co_return false;
+      }
+      // The chunked parser may have read the trailer's Connection header: ask the request's own.
+      keep_alive = keep_alive && !beast::iequals(request.header("connection"), "close");
+    }
+    keep_alive = keep_alive && !stopping;
+    request.body_ms = elapsed_ms(t0);
+    Response resp;
+    if (admission.refusal) {
+      resp = std::move(*admission.refusal);
+    } else {
+      resp = co_await in_lane(admission.lane, [&] {
+        if (auto refusal = decode(request, admission.body_limit, share)) return std::move(*refusal);
+        try {
+          return handler(request);
+        } catch (const std::exception& e) {
+          return problem(500, "Internal Server Error", e.what());
+        }
+      });
+    }
+    if (resp.stream) {
+      if (!co_await write_streamed(stream, request, resp, version, keep_alive, t0)) co_return false;
+      co_return keep_alive && version >= 11;
+    }
+    const std::size_t bytes = resp.body_size();
+    // Logged (and counted) before the write, so that a client's next request already sees it.
+    if (log) log(request, resp.status, bytes, elapsed_ms(t0));
+    stream.expires_after(ms(settings.body_timeout_s));
+    if (request.method == "HEAD") {  // the headers GET would have, and no body (RFC 9110 9.3.2)
+      http::response<http::empty_body> res{static_cast<http::status>(resp.status), version};
+      set_head(res, resp, keep_alive);
+      res.content_length(bytes);
+      co_await http::async_write(stream, res, asio::redirect_error(asio::use_awaitable, ec));
+    } else if (resp.shared_body) {
+      auto res = to_beast_shared(resp, version, keep_alive);
+      co_await http::async_write(stream, res, asio::redirect_error(asio::use_awaitable, ec));
+    } else {
+      auto res = to_beast(resp, version, keep_alive);
+      co_await http::async_write(stream, res, asio::redirect_error(asio::use_awaitable, ec));
+    }
+    co_return !ec && keep_alive;
+  }
 };
 
-HttpServer::HttpServer(HttpSettings settings, Handler handler, RequestLog log, ServerLog note)
+HttpServer::HttpServer(HttpSettings settings, Admit admit, Handler handler, RequestLog log,
+                       ServerLog note)
     : impl_(std::make_unique<Impl>()) {
   impl_->settings = std::move(settings);
+  impl_->admit = std::move(admit);
   impl_->handler = std::move(handler);
+  impl_->budget = std::make_unique<BodyBudget>(impl_->settings.body_memory_bytes);
+  impl_->quick = std::make_unique<asio::thread_pool>(std::max(1, impl_->settings.quick_threads));
+  impl_->heavy = std::make_unique<asio::thread_pool>(std::max(1, impl_->settings.heavy_threads));
   impl_->log = std::move(log);
   impl_->note = std::move(note);
 }
@@ -586,6 +795,8 @@ void HttpServer::run() {
   watch();
   im.io.run();
   for (auto& t : threads) t.join();
+  im.quick->join();  // every connection has drained: the lanes have nothing left to run
+  im.heavy->join();
 }
 
 void HttpServer::stop() {

@@ -1,13 +1,30 @@
 #include "server/metrics.hpp"
 
 #include <cstdio>
+#include <string_view>
 
 namespace traverse::server {
 
+namespace {
+
+// Label values come from a fixed set: a method or status a client invents is counted, not kept
+// (every distinct label set is a series held for good, and /metrics lists them all).
+std::string_view method_label(std::string_view method) {
+  for (std::string_view known : {"GET", "HEAD", "POST", "PUT", "DELETE", "OPTIONS", "PATCH"})
+    if (method == known) return known;
+  return "other";
+}
+
+std::string status_label(int status) {
+  return status >= 100 && status <= 599 ? std::to_string(status) : "other";
+}
+
+}  // namespace
+
 void Metrics::request(const std::string& method, const std::string& route, int status, double ms) {
   std::lock_guard lock(mu_);
-  ++requests_["method=\"" + method + "\",route=\"" + route + "\",status=\"" +
-              std::to_string(status) + "\""];
+  ++requests_["method=\"" + std::string(method_label(method)) + "\",route=\"" + route +
+              "\",status=\"" + status_label(status) + "\""];
   std::size_t b = 0;
   while (b < kBucketsMs.size() && ms > kBucketsMs[b]) ++b;
   ++latency_[b];

@@ -31,13 +31,18 @@ options (environment variable in brackets; a config file may set the same names)
                       http://HOST:PORT) [TRAVERSE_PUBLIC_URL]
   --push-idle-s S     a live Sensor Logger push session with no message for S seconds is
                       finished and post-processed (default 120) [TRAVERSE_PUSH_IDLE_S]
-  --http-threads N    threads serving HTTP (default: two per core) [TRAVERSE_HTTP_THREADS]
+  --http-threads N    threads reading and writing HTTP; queries, uploads and files are answered
+                      by worker lanes beside them (default: one per core)
+                      [TRAVERSE_HTTP_THREADS]
+  --body-memory-mb N  request bodies held at once, all clients together (default: twice
+                      --max-upload-mb, at least 512); beyond it, 503 with Retry-After
+                      [TRAVERSE_BODY_MEMORY_MB]
   --response-cache-mb N  memory for WFS / OGC API answers kept until the store next changes
                       (default 64; 0 turns it off) [TRAVERSE_RESPONSE_CACHE_MB]
   --request-timeout-s S  a client that takes longer than S seconds to send its headers, or
-                      pauses for longer than S seconds while sending its body, is answered
-                      408 and dropped (default 60)
-                      [TRAVERSE_REQUEST_TIMEOUT_S]
+                      pauses for longer than S seconds while sending its body, or sends its
+                      body slower than 4 kB/s on average once 15 s have passed, is answered
+                      408 and dropped (default 60) [TRAVERSE_REQUEST_TIMEOUT_S]
   --wfs-crs LIST      the CRSs the WFS offers, comma-separated EPSG codes or UTM (the zone of
                       the data) (default EPSG:4326,EPSG:3857,EPSG:2056,UTM) [TRAVERSE_WFS_CRS]
   --basemap-url URL   the review page's base map: an XYZ tile URL template with {z}, {x}
@@ -47,15 +52,17 @@ options (environment variable in brackets; a config file may set the same names)
                       web-dist beside the executable) [TRAVERSE_WEB_DIR]
   --config FILE       settings file, one "name = value" a line, '#' comments, names as the
                       options without dashes (data, listen, public-read, max-upload-mb,
-                      workers, public-url, push-idle-s, http-threads, response-cache-mb,
-                      request-timeout-s, wfs-crs, basemap-url, web-dir) [TRAVERSE_CONFIG];
+                      workers, public-url, push-idle-s, http-threads, body-memory-mb,
+                      response-cache-mb, request-timeout-s, wfs-crs, basemap-url, web-dir)
+                      [TRAVERSE_CONFIG];
                       default DATA/traverse.conf when it exists
   --demo              on first start, create an admin token and print it, and load one
                       simulated walk (what `make run` does; command line only)
   -h, --help          this text
 Tokens: `traverse token create --data DIR --name NAME --role device|reader|admin`. Reads need
 a reader (or admin) token unless --public-read: "Authorization: Bearer TOKEN", or HTTP Basic
-with any user name and the token as password (QGIS, GDAL), or ?token=TOKEN. Uploads need a
+with any user name and the token as password (QGIS, GDAL), or ?token=TOKEN (never written
+into a link or the log: a script following `next` links adds it again). Uploads need a
 device (or admin) token. SIGTERM or Ctrl-C: in-flight requests and jobs finish, then it exits.
 )";
 
@@ -118,6 +125,8 @@ void apply(ServerOptions& o, const std::string& name, const std::string& value,
     o.response_cache_mb = number(where, value, 0, 1 << 16);
   } else if (name == "request-timeout-s") {
     o.request_timeout_s = number(where, value, 0.1, 3600);
+  } else if (name == "body-memory-mb") {
+    o.body_memory_mb = number(where, value, 1, 1 << 20);
   } else if (name == "http-threads") {
     o.http_threads = static_cast<int>(number(where, value, 1, 256, true));
   } else if (name == "wfs-crs") {
@@ -186,6 +195,7 @@ ServerOptions parse_serve_options(const std::vector<std::string>& args) {
                                 "public-url",
                                 "push-idle-s",
                                 "http-threads",
+                                "body-memory-mb",
                                 "request-timeout-s",
                                 "wfs-crs",
                                 "basemap-url",
@@ -256,6 +266,7 @@ ServerOptions parse_serve_options(const std::vector<std::string>& args) {
       {"public-url", "TRAVERSE_PUBLIC_URL"},
       {"push-idle-s", "TRAVERSE_PUSH_IDLE_S"},
       {"http-threads", "TRAVERSE_HTTP_THREADS"},
+      {"body-memory-mb", "TRAVERSE_BODY_MEMORY_MB"},
       {"request-timeout-s", "TRAVERSE_REQUEST_TIMEOUT_S"},
       {"response-cache-mb", "TRAVERSE_RESPONSE_CACHE_MB"},
       {"wfs-crs", "TRAVERSE_WFS_CRS"},

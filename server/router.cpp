@@ -4,6 +4,7 @@
 #include "server/live_push.hpp"
 #include "server/response_cache.hpp"
 #include "server/static_files.hpp"
+#include "server/wfs_handler.hpp"
 
 namespace traverse::server {
 namespace {
@@ -81,6 +82,58 @@ Response answer_request(Context& c, Request& r, std::string& route) {
 }
 
 }  // namespace
+
+namespace {
+
+// Bodies other than uploads and WFS requests are a few fields of JSON (a subject, a reprocess).
+constexpr std::uint64_t kSmallBody = 64u << 10;
+// A WFS XML request is a filter: QGIS and OWSLib send a few kB; 1 MB is far beyond any real one.
+constexpr std::uint64_t kWfsBody = 1u << 20;
+
+struct RouteBudget {
+  std::optional<Access> access;  // who may send it a body (nullopt: its handler decides)
+  std::uint64_t body_limit = kSmallBody;
+  Lane lane = Lane::heavy;
+};
+
+RouteBudget budget_of(const Context& c, const Request& r) {
+  std::string_view path = r.path;
+  const std::uint64_t upload = static_cast<std::uint64_t>(c.options.max_upload_mb * 1024 * 1024);
+  if (path == "/healthz" || path == "/metrics") return {std::nullopt, kSmallBody, Lane::quick};
+  if (std::string_view p = path; strip(p, "/wfs")) return {Access::read, kWfsBody, Lane::heavy};
+  if (std::string_view p = path; strip(p, "/ogc")) return {Access::read, kSmallBody, Lane::heavy};
+  if (std::string_view p = path; strip(p, "/push")) return {Access::upload, upload, Lane::heavy};
+  if (!strip(path, "/api/v1")) return {std::nullopt, kSmallBody, Lane::quick};  // the page
+  if (strip(path, "/push")) return {Access::upload, upload, Lane::heavy};
+  if (path == "/sessions" || path == "/sessions/") {
+    if (r.method == "POST") return {Access::upload, upload, Lane::heavy};
+    return {Access::read, kSmallBody, Lane::heavy};
+  }
+  if (strip(path, "/sessions") || strip(path, "/subjects")) {
+    const bool writes = r.method != "GET" && r.method != "HEAD";
+    return {writes ? Access::admin : Access::read, kSmallBody, Lane::heavy};
+  }
+  if (path == "/config" || path == "/openapi.json" || path == "/openapi")
+    return {std::nullopt, kSmallBody, Lane::quick};
+  return {std::nullopt, kSmallBody, Lane::heavy};
+}
+
+}  // namespace
+
+Admission admit_request(Context& c, Request& r, bool has_body) {
+  const RouteBudget budget = budget_of(c, r);
+  Admission a;
+  a.body_limit = budget.body_limit;
+  a.lane = budget.lane;
+  if (!has_body || !budget.access) return a;
+  if (auto denied = authorize(r, c.store, *budget.access,
+                              *budget.access == Access::read && c.options.public_read)) {
+    r.route = "refused";
+    std::string_view p = r.path;
+    a.refusal = strip(p, "/wfs") ? wfs_refusal(r, *denied) : std::move(*denied);
+  }
+  return a;
+}
 
 Response route_request(Context& c, Request& r, std::string& route) {
   try {

@@ -337,7 +337,7 @@ std::string wfs_page_url(const std::string& service_url,
   bool have_count = false;
   for (const auto& [k, v] : kvp) {
     const std::string key = lower(k);
-    if (key == "startindex") continue;
+    if (key == "startindex" || is_token_key(key)) continue;  // a form body's TOKEN too
     if (key == "count" || key == "maxfeatures") {
       if (!have_count) add(k, std::to_string(count));
       have_count = true;
@@ -350,24 +350,26 @@ std::string wfs_page_url(const std::string& service_url,
   return url;
 }
 
+Response wfs_refusal(const Request& r, const Response& denied) {
+  Response resp = wfs_exception_response(
+      guess_version(r),
+      WfsException(denied.status == 401 ? "AuthenticationFailed" : "AccessForbidden", "",
+                   denied.status == 401 ? "this service needs a reader token (HTTP Basic with the "
+                                          "token as password, or Authorization: Bearer TOKEN)"
+                                        : "the token's role may not read features",
+                   denied.status));
+  resp.headers = denied.headers;  // WWW-Authenticate: QGIS then asks for credentials
+  return resp;
+}
+
 Response handle_wfs(Context& c, Request& r, std::string_view rest, std::string& route) {
   route = "wfs";
   WfsVersion version = guess_version(r);
   if (!rest.empty() && rest != "/")
     return wfs_exception_response(
         version, WfsException("NotFound", "", "no such resource: /wfs" + std::string(rest), 404));
-  if (auto denied = authorize(r, c.store, Access::read, c.options.public_read)) {
-    Response resp = wfs_exception_response(
-        version,
-        WfsException(denied->status == 401 ? "AuthenticationFailed" : "AccessForbidden", "",
-                     denied->status == 401
-                         ? "this service needs a reader token (HTTP Basic with the "
-                           "token as password, or Authorization: Bearer TOKEN)"
-                         : "the token's role may not read features",
-                     denied->status));
-    resp.headers = denied->headers;  // WWW-Authenticate: QGIS then asks for credentials
-    return resp;
-  }
+  if (auto denied = authorize(r, c.store, Access::read, c.options.public_read))
+    return wfs_refusal(r, *denied);
   try {
     WfsRequest req;
     const std::string type = lower(r.header("content-type"));

@@ -103,7 +103,9 @@ class Refusals(ServerTest):
 
     def test_stalled_clients_time_out(self):
         s = socket.create_connection(("127.0.0.1", self.server.port), timeout=10)
-        s.sendall(b"POST /api/v1/sessions HTTP/1.1\r\nHost: x\r\nContent-Length: 1000\r\n\r\n{\"a\":")
+        # (With a token: one without is refused before its body is waited for.)
+        s.sendall(b"POST /api/v1/sessions HTTP/1.1\r\nHost: x\r\nContent-Length: 1000\r\n"
+                  b"Authorization: Bearer " + self.tokens["device"].encode() + b"\r\n\r\n{\"a\":")
         t0 = time.time()
         answer = s.recv(65536).decode()
         waited = time.time() - t0
