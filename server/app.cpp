@@ -103,6 +103,7 @@ void App::start() {
   // slots as well as compute, so it has more of them than there are cores: a few slow queries
   // (each cut at its deadline) leave threads for the rest.
   http.threads = im.options.http_threads > 0 ? im.options.http_threads : static_cast<int>(cores);
+  http.max_connections = im.options.max_connections;
   http.quick_threads = 2;
   http.heavy_threads = static_cast<int>(std::max(8u, 4 * cores));
   try {

@@ -284,6 +284,30 @@ struct HttpServer::Impl {
       idle.erase(id);
   }
 
+  // Every connection holds a buffer of up to the header limit: past max_connections a new one
+  // is told 503 in one non-blocking write and closed, and the ones already open go on.
+  bool full = false;
+  void turn_away(tcp::socket& socket) {
+    static const std::string answer = [] {
+      const std::string body =
+          R"({"type":"about:blank","title":"Service Unavailable","status":503,)"
+          R"("detail":"the server has as many connections open as it allows; try again shortly"})";
+      return "HTTP/1.1 503 Service Unavailable\r\nServer: traverse\r\n"
+             "Content-Type: application/problem+json\r\nRetry-After: 1\r\nConnection: close\r\n"
+             "Content-Length: " +
+             std::to_string(body.size()) + "\r\n\r\n" + body;
+    }();
+    boost::system::error_code ec;
+    socket.non_blocking(true, ec);
+    if (!ec) socket.write_some(asio::buffer(answer), ec);
+    socket.shutdown(tcp::socket::shutdown_both, ec);
+    socket.close(ec);
+    if (!full && note)
+      note("at the connection limit (" + std::to_string(settings.max_connections) +
+           ", --max-connections): new connections are answered 503 until some close");
+    full = true;
+  }
+
   asio::awaitable<void> accept_loop() {
     bool failing = false;
     for (;;) {
@@ -305,6 +329,13 @@ struct HttpServer::Impl {
       }
       if (failing && note) note("accepting connections again");
       failing = false;
+      if (connections.load() >= settings.max_connections) {
+        turn_away(socket);
+        continue;
+      }
+      if (full && note) note("below the connection limit again");
+      full = false;
+      ++connections;
       auto executor = socket.get_executor();
       asio::co_spawn(executor, serve(std::move(socket)), [this](std::exception_ptr failed) {
         if (!failed || !note) return;
@@ -526,8 +557,8 @@ struct HttpServer::Impl {
                    "Content-Encoding: gzip, but the body is not a complete gzip stream");
   }
 
+  // `socket` was counted in `connections` when it was accepted.
   asio::awaitable<void> serve(tcp::socket socket) {
-    ++connections;
     {
       // A response's last segment must not wait for the client's delayed ACK (Nagle): that
       // would add ~40 ms to pages that end in a short segment.

@@ -27,6 +27,8 @@ struct HttpSettings {
   // is an attack on the body budget, not a client.
   double min_body_bytes_per_s = 4096;
   double idle_timeout_s = 30;  // keep-alive connection with no new request
+  // Open connections at most (each may hold a 64 kB header buffer): past it, 503 and close.
+  int max_connections = 4096;
   int threads = 2;             // I/O threads: they accept, read and write, and wait for nothing
   int quick_threads = 2;       // the quick lane: health, metrics, static files, admission
   int heavy_threads = 4;       // the heavy lane: queries, uploads, everything else

@@ -37,6 +37,8 @@ options (environment variable in brackets; a config file may set the same names)
   --body-memory-mb N  request bodies held at once, all clients together (default: twice
                       --max-upload-mb, at least 512); beyond it, 503 with Retry-After
                       [TRAVERSE_BODY_MEMORY_MB]
+  --max-connections N  connections open at once (default 4096); a new one beyond is answered
+                      503 and closed [TRAVERSE_MAX_CONNECTIONS]
   --response-cache-mb N  memory for WFS / OGC API answers kept until the store next changes
                       (default 64; 0 turns it off) [TRAVERSE_RESPONSE_CACHE_MB]
   --request-timeout-s S  a client that takes longer than S seconds to send its headers, or
@@ -53,8 +55,8 @@ options (environment variable in brackets; a config file may set the same names)
   --config FILE       settings file, one "name = value" a line, '#' comments, names as the
                       options without dashes (data, listen, public-read, max-upload-mb,
                       workers, public-url, push-idle-s, http-threads, body-memory-mb,
-                      response-cache-mb, request-timeout-s, wfs-crs, basemap-url, web-dir)
-                      [TRAVERSE_CONFIG];
+                      max-connections, response-cache-mb, request-timeout-s, wfs-crs,
+                      basemap-url, web-dir) [TRAVERSE_CONFIG];
                       default DATA/traverse.conf when it exists
   --demo              on first start, create an admin token and print it, and load one
                       simulated walk (what `make run` does; command line only)
@@ -125,6 +127,8 @@ void apply(ServerOptions& o, const std::string& name, const std::string& value,
     o.response_cache_mb = number(where, value, 0, 1 << 16);
   } else if (name == "request-timeout-s") {
     o.request_timeout_s = number(where, value, 0.1, 3600);
+  } else if (name == "max-connections") {
+    o.max_connections = static_cast<int>(number(where, value, 1, 1 << 20, true));
   } else if (name == "body-memory-mb") {
     o.body_memory_mb = number(where, value, 1, 1 << 20);
   } else if (name == "http-threads") {
@@ -196,6 +200,7 @@ ServerOptions parse_serve_options(const std::vector<std::string>& args) {
                                 "push-idle-s",
                                 "http-threads",
                                 "body-memory-mb",
+                                "max-connections",
                                 "request-timeout-s",
                                 "wfs-crs",
                                 "basemap-url",
@@ -267,6 +272,7 @@ ServerOptions parse_serve_options(const std::vector<std::string>& args) {
       {"push-idle-s", "TRAVERSE_PUSH_IDLE_S"},
       {"http-threads", "TRAVERSE_HTTP_THREADS"},
       {"body-memory-mb", "TRAVERSE_BODY_MEMORY_MB"},
+      {"max-connections", "TRAVERSE_MAX_CONNECTIONS"},
       {"request-timeout-s", "TRAVERSE_REQUEST_TIMEOUT_S"},
       {"response-cache-mb", "TRAVERSE_RESPONSE_CACHE_MB"},
       {"wfs-crs", "TRAVERSE_WFS_CRS"},

@@ -16,6 +16,7 @@ struct ServerOptions {
   double push_idle_s = 120;       // a live push session with no message for this long is finished
   int http_threads = 0;           // 0: one per core (I/O only; the lanes answer)
   double body_memory_mb = 0;      // bodies in flight, all together; 0: max(2 × upload, 512)
+  int max_connections = 4096;     // open at once; beyond, 503 and close
   double request_timeout_s = 60;  // a client that stalls this long while sending is dropped
   std::string config_file;        // where the settings came from, for the log
   double response_cache_mb = 64;  // WFS / OGC API answers kept until the store changes (0: off)

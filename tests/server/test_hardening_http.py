@@ -219,6 +219,29 @@ class Admission(ServerTest):
         self.assertEqual(self.server.request("GET", "/healthz").status, 200)
 
 
+class Connections(ServerTest):
+    """The same class as finding 2: every open connection may hold a 64 kB header buffer, so
+    their number is bounded too."""
+    server_args = ("--max-connections", "8")
+
+    def test_beyond_the_limit_new_connections_are_turned_away(self):
+        held = []
+        for _ in range(8):
+            s = socket.create_connection(("127.0.0.1", self.server.port), timeout=5)
+            s.sendall(b"GET /healthz HTTP/1.1\r\nHost: x\r\n")  # headers left unfinished
+            held.append(s)
+        time.sleep(0.3)
+        answer = raw_exchange(self.server.port, b"GET /healthz HTTP/1.1\r\nHost: x\r\n\r\n")
+        self.assertTrue(answer.startswith("HTTP/1.1 503"), answer[:200])
+        self.assertIn("Retry-After: 1", answer)
+        for s in held:
+            s.close()
+        time.sleep(0.3)
+        self.assertEqual(self.server.request("GET", "/healthz").status, 200)
+        self.server.stop()
+        self.assertIn("at the connection limit (8", self.server.read_log())
+
+
 class Labels(ServerTest):
     """Finding 3: /metrics kept every method name it had seen."""
 
