@@ -11,6 +11,7 @@
 #include <span>
 
 #include "api/json_errors.hpp"
+#include "api/json_limits.hpp"
 #include "api/native_session.hpp"
 #include "api/utc_time.hpp"
 #include "engine/step_length.hpp"
@@ -586,6 +587,9 @@ ParsedSession parse_native_session(std::string_view bytes) {
   od::parser parser;
   od::document doc;
   if (auto e = parser.iterate(padded).get(doc)) throw stage1_error(bytes, e, "object");
+  // simdjson's On-Demand front end does not bound nesting; its first pass has checked the
+  // strings, so the depth scan sees the structure right.
+  if (auto deep = json_too_deep(bytes)) throw std::move(*deep);
   return Reader(bytes, padded, doc).read();
 }
 

@@ -5,6 +5,7 @@
 #include <map>
 
 #include "api/json_errors.hpp"
+#include "api/json_limits.hpp"
 #include "api/sensorlogger.hpp"
 #include "api/sensorlogger_records.hpp"
 
@@ -196,6 +197,9 @@ ParsedSession parse_sensorlogger_json(std::string_view bytes) {
   od::parser parser;
   od::document doc;
   if (auto e = parser.iterate(padded).get(doc)) throw stage1_error(bytes, e, "array");
+  // simdjson's On-Demand front end does not bound nesting; its first pass has checked the
+  // strings, so the depth scan sees the structure right.
+  if (auto deep = json_too_deep(bytes)) throw std::move(*deep);
   return Reader(bytes, padded, doc).read();
 }
 

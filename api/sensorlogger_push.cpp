@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "api/json_errors.hpp"
+#include "api/json_limits.hpp"
 #include "api/sensorlogger_records.hpp"
 
 namespace traverse::api {
@@ -255,6 +256,9 @@ PushMessage parse_sensorlogger_push(std::string_view body) {
   od::parser parser;
   od::document doc;
   if (auto e = parser.iterate(padded).get(doc)) throw stage1_error(body, e, "message object");
+  // simdjson's On-Demand front end does not bound nesting; its first pass has checked the
+  // strings, so the depth scan sees the structure right.
+  if (auto deep = json_too_deep(body)) throw std::move(*deep);
   return MessageReader(body, padded, doc).read();
 }
 

@@ -5,6 +5,7 @@
 #include <numbers>
 #include <string>
 
+#include "api/json_limits.hpp"
 #include "api/parse_error.hpp"
 
 namespace traverse::api {
@@ -19,7 +20,8 @@ double member(const nlohmann::json& walls, const char* name, double lo, double h
   const auto it = walls.find(name);
   if (it == walls.end() || !it->is_number())
     fail(std::string("calibration.walls.") + name,
-         "expected a number, found " + (it == walls.end() ? std::string("nothing") : it->dump()));
+         "expected a number, found " +
+             (it == walls.end() ? std::string("nothing") : json_excerpt(*it)));
   const double v = it->get<double>();
   if (!(v >= lo && v <= hi))
     fail(std::string("calibration.walls.") + name,
@@ -33,13 +35,14 @@ double member(const nlohmann::json& walls, const char* name, double lo, double h
 std::string type_of(const nlohmann::json& object, const std::string& field) {
   const auto it = object.find("type");
   if (it == object.end()) return {};
-  if (!it->is_string()) fail(field, "expected a string, found " + it->dump());
+  if (!it->is_string()) fail(field, "expected a string, found " + json_excerpt(*it));
   return it->get<std::string>();
 }
 
 }  // namespace
 
 WallEvidence walls_from_json(std::string_view text) {
+  if (auto deep = json_too_deep(text)) throw std::move(*deep);
   const auto doc = nlohmann::json::parse(text, nullptr, false);
   if (doc.is_discarded() || !doc.is_object()) fail("", "expected a JSON object");
   const nlohmann::json* props = &doc;

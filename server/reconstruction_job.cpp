@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "api/geojson.hpp"
+#include "api/json_limits.hpp"
 #include "api/parse_error.hpp"
 #include "api/session_format.hpp"
 #include "engine/engine.hpp"
@@ -46,6 +47,10 @@ bool take_number(const json& j, const char* name, double lo, double hi, std::opt
 std::optional<ReconstructionParams> parse_params(std::string_view text, std::string& error) {
   ReconstructionParams p;
   if (text.empty()) return p;
+  if (const auto deep = api::json_too_deep(text)) {
+    error = std::string("parameters: ") + deep->what();
+    return std::nullopt;
+  }
   const json j = json::parse(text, nullptr, false);
   if (j.is_discarded() || !j.is_object()) {
     error = "parameters: expected a JSON object";
@@ -64,7 +69,7 @@ std::optional<ReconstructionParams> parse_params(std::string_view text, std::str
     bool ok = false;
     for (const char* n : known) ok = ok || k == n;
     if (!ok) {
-      error = "parameters: unknown member '" + k +
+      error = "parameters: unknown member '" + api::text_excerpt(k) +
               "' (expected mode, subject, height_m, leg_length_m, step_model, "
               "declination_deg, grid_azimuth_deg, storey_height_m, learn_walls)";
       return std::nullopt;
@@ -72,14 +77,14 @@ std::optional<ReconstructionParams> parse_params(std::string_view text, std::str
   }
   if (const auto it = j.find("mode"); it != j.end()) {
     if (!it->is_string() || (*it != "post" && *it != "realtime")) {
-      error = "mode: expected \"post\" or \"realtime\", found " + it->dump();
+      error = "mode: expected \"post\" or \"realtime\", found " + api::json_excerpt(*it);
       return std::nullopt;
     }
     p.mode = it->get<std::string>();
   }
   if (const auto it = j.find("learn_walls"); it != j.end() && !it->is_null()) {
     if (!it->is_boolean()) {
-      error = "learn_walls: expected true or false, found " + it->dump();
+      error = "learn_walls: expected true or false, found " + api::json_excerpt(*it);
       return std::nullopt;
     }
     p.learn_walls = it->get<bool>();
@@ -87,7 +92,7 @@ std::optional<ReconstructionParams> parse_params(std::string_view text, std::str
   // "subject" may carry height and leg length, as PUT /subjects does; top-level members win.
   if (j.contains("subject") && !j["subject"].is_object()) {
     error = "subject: expected an object {\"height_m\", \"leg_length_m\"}, found " +
-            j["subject"].dump();
+            api::json_excerpt(j["subject"]);
     return std::nullopt;
   }
   if (j.contains("subject") &&

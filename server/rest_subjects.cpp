@@ -2,6 +2,7 @@
 // with GNSS, used for the next ones).
 #include <nlohmann/json.hpp>
 
+#include "api/json_limits.hpp"
 #include "engine/step_length.hpp"
 #include "server/auth.hpp"
 #include "server/context.hpp"
@@ -35,7 +36,7 @@ bool member(const json& j, const char* name, double lo, double hi, std::optional
   }
   if (!it->is_number() || !(it->get<double>() >= lo && it->get<double>() <= hi)) {
     error = std::string(name) + ": expected a number between " + json(lo).dump() + " and " +
-            json(hi).dump() + " (or null), found " + it->dump();
+            json(hi).dump() + " (or null), found " + api::json_excerpt(*it);
     return false;
   }
   out = it->get<double>();
@@ -57,6 +58,8 @@ Response handle_subjects(Context& c, Request& r, std::string_view rest, std::str
   }
   if (r.method == "PUT") {
     if (auto denied = authorize(r, c.store, Access::admin, false)) return *denied;
+    if (const auto deep = api::json_too_deep(r.body))
+      return problem(400, "Bad Request", deep->what());
     const json j = json::parse(r.body, nullptr, false);
     if (j.is_discarded() || !j.is_object())
       return problem(400, "Bad Request",
@@ -66,11 +69,12 @@ Response handle_subjects(Context& c, Request& r, std::string_view rest, std::str
       if (k != "id" && k != "height_m" && k != "leg_length_m" && k != "step_model" &&
           k != "sessions_learnt" && k != "updated_at")
         return problem(400, "Bad Request",
-                       "unknown member '" + k + "' (expected height_m, leg_length_m, step_model)");
+                       "unknown member '" + api::text_excerpt(k) +
+                           "' (expected height_m, leg_length_m, step_model)");
     if (j.contains("id") && j["id"] != id)
-      return problem(
-          400, "Bad Request",
-          "id: the body's id " + j["id"].dump() + " is not the subject of the URL ('" + id + "')");
+      return problem(400, "Bad Request",
+                     "id: the body's id " + api::json_excerpt(j["id"]) +
+                         " is not the subject of the URL ('" + id + "')");
     const auto existing = c.store.subject(id);
     db::Subject s = existing.value_or(db::Subject{});
     s.id = id;
@@ -89,7 +93,7 @@ Response handle_subjects(Context& c, Request& r, std::string_view rest, std::str
         return problem(400, "Bad Request",
                        "step_model: expected {\"a_m\": …, \"b_m_per_hz\": …} (two numbers) or "
                        "null to clear it, found " +
-                           m.dump());
+                           api::json_excerpt(m));
       } else if (!member(m, "a_m", -2, 2, s.step_a_m, error) ||
                  !member(m, "b_m_per_hz", -1, 1, s.step_b_m_per_hz, error)) {
         return problem(400, "Bad Request", "step_model." + error);
