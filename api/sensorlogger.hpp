@@ -14,6 +14,7 @@
 
 #include "api/parse_error.hpp"
 #include "api/parsed_session.hpp"
+#include "api/zip_reader.hpp"
 
 namespace traverse::api {
 
@@ -27,9 +28,10 @@ struct SensorLoggerFile {
 };
 
 // A zip export: the CSVs at the archive's root or inside one folder. Throws ParseError (a
-// corrupt or truncated archive, a malformed line naming file, line and column, no
-// accelerometer).
-ParsedSession parse_sensorlogger_zip(std::string_view bytes);
+// corrupt or truncated archive, entries sharing bytes, a malformed line naming file, line and
+// column, no accelerometer, the sensor files inflating past `budget`). Only the sensor files
+// and Metadata.csv are inflated; other files are noted with their size.
+ParsedSession parse_sensorlogger_zip(std::string_view bytes, const InflateBudget& budget = {});
 
 // The same from files already extracted (a folder on disk): names as in the archive.
 ParsedSession parse_sensorlogger_files(const std::vector<SensorLoggerFile>& files,

@@ -242,10 +242,11 @@ std::string recording_folder(const std::vector<std::string>& names) {
 }
 
 // Reads the files of one recording; `contents(i)` gives file i's bytes on demand (a zip entry is
-// inflated only when it is read).
-template <class Contents>
+// inflated only when it is read), `unread(i)` what the note says of a file in the recording's
+// folder that is not read ("(1742 rows)", "(276824 bytes)").
+template <class Contents, class Unread>
 ParsedSession parse_files(const std::vector<std::string>& names, Contents&& contents,
-                          std::string_view format) {
+                          Unread&& unread, std::string_view format) {
   Recording rec;
   const std::string folder = recording_folder(names);
   for (std::size_t i = 0; i < names.size(); ++i) {
@@ -265,7 +266,7 @@ ParsedSession parse_files(const std::vector<std::string>& names, Contents&& cont
         read_metadata_csv(name, contents(i), rec);
         continue;
       }
-      rec.unused[name] = "(" + std::to_string(count_rows(contents(i))) + " rows)";
+      rec.unused[name] = unread(i);
       continue;
     }
     rec.unused[name] = "";
@@ -280,11 +281,13 @@ ParsedSession parse_sensorlogger_files(const std::vector<SensorLoggerFile>& file
   std::vector<std::string> names;
   for (const auto& f : files) names.push_back(f.name);
   return parse_files(
-      names, [&](std::size_t i) -> std::string_view { return files[i].contents; }, format);
+      names, [&](std::size_t i) -> std::string_view { return files[i].contents; },
+      [&](std::size_t i) { return "(" + std::to_string(count_rows(files[i].contents)) + " rows)"; },
+      format);
 }
 
-ParsedSession parse_sensorlogger_zip(std::string_view bytes) {
-  const ZipReader zip(bytes);
+ParsedSession parse_sensorlogger_zip(std::string_view bytes, const InflateBudget& budget) {
+  const ZipReader zip(bytes, std::uint64_t{2} << 30, budget);
   std::vector<std::string> names;
   for (const auto& e : zip.entries()) names.push_back(e.name);
   std::string current;  // the entry being read; only one is held at a time
@@ -293,6 +296,10 @@ ParsedSession parse_sensorlogger_zip(std::string_view bytes) {
       [&](std::size_t i) -> std::string_view {
         current = zip.read(zip.entries()[i]);
         return current;
+      },
+      // Not inflated: what the reconstruction does not read costs nothing but its name.
+      [&](std::size_t i) {
+        return "(" + std::to_string(zip.entries()[i].uncompressed_size) + " bytes)";
       },
       kSensorLoggerZipFormat);
 }

@@ -46,16 +46,18 @@ std::string_view described(std::string_view format) {
   return "a Sensor Logger JSON export";
 }
 
-ParsedSession parse_as(std::string_view bytes, const std::string& chosen) {
+ParsedSession parse_as(std::string_view bytes, const std::string& chosen,
+                       const InflateBudget& budget) {
   if (chosen == "native" || chosen == kNativeFormat) {
     std::string_view body = bytes;
     if (body.starts_with("\xef\xbb\xbf")) body.remove_prefix(3);
     return parse_native_session(body);
   }
   if (chosen == "getsensordata") return parse_getsensordata(bytes);
-  if (chosen == kSensorLoggerZipFormat) return parse_sensorlogger_zip(bytes);
+  if (chosen == kSensorLoggerZipFormat) return parse_sensorlogger_zip(bytes, budget);
   if (chosen == kSensorLoggerJsonFormat) return parse_sensorlogger_json(bytes);
-  return looks_like_zip(bytes) ? parse_sensorlogger_zip(bytes) : parse_sensorlogger_json(bytes);
+  return looks_like_zip(bytes) ? parse_sensorlogger_zip(bytes, budget)
+                               : parse_sensorlogger_json(bytes);
 }
 
 }  // namespace
@@ -79,8 +81,9 @@ std::string detect_format(std::string_view bytes) {
                        quote_excerpt(head, 16) + looks_like(head));
 }
 
-ParsedSession parse_session(std::string_view bytes, std::string_view format) {
-  if (format == "auto") return parse_as(bytes, detect_format(bytes));
+ParsedSession parse_session(std::string_view bytes, std::string_view format,
+                            const InflateBudget& budget) {
+  if (format == "auto") return parse_as(bytes, detect_format(bytes), budget);
   const std::string chosen(format);
   if (chosen != "native" && chosen != kNativeFormat && chosen != "getsensordata" &&
       chosen != kSensorLoggerZipFormat && chosen != kSensorLoggerJsonFormat &&
@@ -89,7 +92,7 @@ ParsedSession parse_session(std::string_view bytes, std::string_view format) {
                              "\": expected auto, native, traverse-session/1, getsensordata, "
                              "sensorlogger, sensorlogger-zip or sensorlogger-json");
   try {
-    return parse_as(bytes, chosen);
+    return parse_as(bytes, chosen, budget);
   } catch (const ParseError& e) {
     // A format given by hand that the bytes contradict: say what they look like.
     std::string detected;

@@ -5,6 +5,7 @@
 
 #include "api/parse_error.hpp"
 #include "api/parsed_session.hpp"
+#include "api/zip_reader.hpp"
 
 namespace traverse::api {
 
@@ -15,7 +16,9 @@ namespace traverse::api {
 std::string detect_format(std::string_view bytes);
 
 // format: "auto", "native" (alias "traverse-session/1"), "getsensordata", "sensorlogger-zip",
-// "sensorlogger-json" or "sensorlogger" (either of the two, by content).
-ParsedSession parse_session(std::string_view bytes, std::string_view format = "auto");
+// "sensorlogger-json" or "sensorlogger" (either of the two, by content). `budget`: what a zip
+// export's entries may inflate to, together.
+ParsedSession parse_session(std::string_view bytes, std::string_view format = "auto",
+                            const InflateBudget& budget = {});
 
 }  // namespace traverse::api

@@ -69,14 +69,70 @@ std::string method_name(std::uint16_t m) {
   }
 }
 
+// Where an entry's data starts: after its local header, whose name and extra field lengths may
+// differ from the central directory's. Throws ParseError naming the entry when the header is
+// missing or the data runs past the input.
+std::size_t data_offset(std::string_view bytes, const ZipEntry& e) {
+  if (e.local_header_offset > bytes.size())
+    fail("truncated: the entry's local header lies past the end of the input", std::nullopt,
+         e.name);
+  const auto at_local = static_cast<std::size_t>(e.local_header_offset);
+  const Cursor local(bytes, at_local, kLocalSize, "local file header");
+  if (local.u32(0) != kLocalSig) fail("corrupt: bad local header signature", at_local, e.name);
+  const std::size_t data_at = at_local + kLocalSize + local.u16(26) + local.u16(28);
+  if (data_at > bytes.size() || e.compressed_size > bytes.size() - data_at)
+    fail("truncated: the entry's " + std::to_string(e.compressed_size) +
+             " compressed bytes run past the end of the input",
+         at_local, e.name);
+  return data_at;
+}
+
+// Each entry's bytes (local header through compressed data) must be its own: entries sharing a
+// deflate stream cost one inflation each for a single copy of the bytes (a 258 kB archive of
+// 1,000 entries naming one 200 MB stream took 13 minutes of CPU), and data inside the central
+// directory is not data. Data descriptors lie in the gaps between spans and are not checked.
+void check_disjoint(std::string_view bytes, const std::vector<ZipEntry>& entries,
+                    std::uint64_t cd_offset, std::uint64_t cd_size) {
+  struct Span {
+    std::uint64_t begin, end;
+    const ZipEntry* entry;
+  };
+  std::vector<Span> spans;
+  spans.reserve(entries.size());
+  for (const auto& e : entries)
+    spans.push_back({e.local_header_offset, data_offset(bytes, e) + e.compressed_size, &e});
+  // Stable: entries at one offset are named in the directory's order.
+  std::stable_sort(spans.begin(), spans.end(),
+                   [](const Span& a, const Span& b) { return a.begin < b.begin; });
+  const auto range = [](std::uint64_t b, std::uint64_t e) {
+    return "bytes " + std::to_string(b) + " to " + std::to_string(e);
+  };
+  for (std::size_t k = 0; k < spans.size(); ++k) {
+    const Span& s = spans[k];
+    if (k > 0 && s.begin < spans[k - 1].end) {
+      const Span& p = spans[k - 1];
+      fail("entries \"" + p.entry->name + "\" and \"" + s.entry->name +
+               "\" share bytes: this entry's local header, at byte " + std::to_string(s.begin) +
+               ", lies inside the other's header and data (" + range(p.begin, p.end) +
+               "); expected every entry to have a header and data of its own",
+           static_cast<std::size_t>(s.begin), s.entry->name);
+    }
+    if (s.begin < cd_offset + cd_size && s.end > cd_offset)
+      fail("the entry's header and data (" + range(s.begin, s.end) +
+               ") overlap the central directory (" + range(cd_offset, cd_offset + cd_size) +
+               "); expected them apart from it",
+           static_cast<std::size_t>(s.begin), s.entry->name);
+  }
+}
+
 }  // namespace
 
 bool looks_like_zip(std::string_view bytes) {
   return bytes.starts_with("PK\x03\x04") || bytes.starts_with("PK\x05\x06");
 }
 
-ZipReader::ZipReader(std::string_view bytes, std::uint64_t max_entry_bytes)
-    : bytes_(bytes), max_entry_bytes_(max_entry_bytes) {
+ZipReader::ZipReader(std::string_view bytes, std::uint64_t max_entry_bytes, InflateBudget budget)
+    : bytes_(bytes), max_entry_bytes_(max_entry_bytes), budget_(std::move(budget)) {
   if (bytes.size() < kEndSize)
     fail("truncated: " + std::to_string(bytes.size()) +
          " bytes cannot hold the end-of-central-directory record (22 bytes)");
@@ -158,6 +214,7 @@ ZipReader::ZipReader(std::string_view bytes, std::uint64_t max_entry_bytes)
     at += kCentralSize + name_len + extra_len + comment_len;
     entries_.push_back(std::move(e));
   }
+  check_disjoint(bytes, entries_, cd_offset, cd_size);
 }
 
 std::string ZipReader::read(const ZipEntry& e) const {
@@ -179,16 +236,18 @@ std::string ZipReader::read(const ZipEntry& e) const {
     fail("corrupt: " + std::to_string(e.compressed_size) + " compressed bytes cannot inflate to " +
              std::to_string(e.uncompressed_size),
          at_local, e.name);
-  if (e.local_header_offset > bytes_.size())
-    fail("truncated: the entry's local header lies past the end of the input", std::nullopt,
-         e.name);
-  const Cursor local(bytes_, at_local, kLocalSize, "local file header");
-  if (local.u32(0) != kLocalSig) fail("corrupt: bad local header signature", at_local, e.name);
-  const std::size_t data_at = at_local + kLocalSize + local.u16(26) + local.u16(28);
-  if (data_at > bytes_.size() || e.compressed_size > bytes_.size() - data_at)
-    fail("truncated: the entry's " + std::to_string(e.compressed_size) +
-             " compressed bytes run past the end of the input",
+  const std::size_t data_at = data_offset(bytes_, e);
+  // Charged before inflating: the stream is cut off past the declared size, so the declared
+  // size is what this entry can cost.
+  if (e.uncompressed_size > budget_.bytes - inflated_)
+    fail("the entry inflates to " + std::to_string(e.uncompressed_size) +
+             " bytes, which with the " + std::to_string(inflated_) +
+             " bytes inflated before it passes the archive's budget of " +
+             std::to_string(budget_.bytes) + " inflated bytes" +
+             (budget_.origin.empty() ? "" : " (" + budget_.origin + ")") +
+             "; expected an export whose sensor files inflate to at most that",
          at_local, e.name);
+  inflated_ += e.uncompressed_size;
   const std::string_view data = bytes_.substr(data_at, static_cast<std::size_t>(e.compressed_size));
 
   std::string out;

@@ -3,7 +3,14 @@
 // entries, each is inflated on demand with zlib and checked against its CRC-32. Stored and
 // deflated entries, data descriptors and ZIP64 sizes are understood; encryption, multi-disk
 // archives and other compression methods are refused with a ParseError saying so.
+//
+// The cost of an archive is bounded before anything is inflated: entries whose headers and data
+// share bytes (with each other or with the central directory) are refused when the archive is
+// opened, since one deflate stream named by many entries would be inflated once per entry; and
+// every read() counts the entry's declared size against the archive's budget of inflated bytes,
+// refusing it before inflating when the budget would be passed.
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -22,21 +29,35 @@ struct ZipEntry {
   bool is_directory() const { return !name.empty() && name.back() == '/'; }
 };
 
+// How many bytes all the entries read from one archive may inflate to, together.
+struct InflateBudget {
+  std::uint64_t bytes = std::numeric_limits<std::uint64_t>::max();  // the default: no budget
+  std::string origin;  // what sets it, named in the error ("4 × --max-upload-mb")
+};
+
 class ZipReader {
  public:
-  // Parses the central directory; `bytes` must outlive the reader. Throws ParseError for
-  // anything that is not a readable zip archive (truncated, corrupt, multi-disk, encrypted).
-  explicit ZipReader(std::string_view bytes,
-                     std::uint64_t max_entry_bytes = std::uint64_t{2} << 30);
+  // Parses the central directory and checks every entry's local header; `bytes` must outlive
+  // the reader. Throws ParseError for anything that is not a readable zip archive (truncated,
+  // corrupt, multi-disk, encrypted) and for entries that share or overlap their bytes.
+  explicit ZipReader(std::string_view bytes, std::uint64_t max_entry_bytes = std::uint64_t{2} << 30,
+                     InflateBudget budget = {});
 
   const std::vector<ZipEntry>& entries() const { return entries_; }
 
-  // The entry's contents, inflated and CRC-checked. Throws ParseError naming the entry.
+  // The entry's contents, inflated and CRC-checked. Throws ParseError naming the entry. Its
+  // declared size is charged to the budget first (an entry cannot inflate past that size), so
+  // one reader must not be shared between threads.
   std::string read(const ZipEntry& entry) const;
+
+  // Bytes charged to the budget so far.
+  std::uint64_t inflated() const { return inflated_; }
 
  private:
   std::string_view bytes_;
   std::uint64_t max_entry_bytes_;
+  InflateBudget budget_;
+  mutable std::uint64_t inflated_ = 0;
   std::vector<ZipEntry> entries_;
 };
 

@@ -148,7 +148,7 @@ std::string params_json(const ReconstructionParams& p) {
 }
 
 std::optional<ParsedUpload> parse_upload(std::string_view bytes, std::string_view format,
-                                         InputError& error) {
+                                         InputError& error, const api::InflateBudget& budget) {
   ParsedUpload up;
   try {
     // Stored under one name per format, whatever alias the client used.
@@ -156,7 +156,7 @@ std::optional<ParsedUpload> parse_upload(std::string_view bytes, std::string_vie
                     ? api::detect_format(bytes)
                 : format == "traverse-session/1" ? std::string("native")
                                                  : std::string(format);
-    api::ParsedSession parsed = api::parse_session(bytes, up.format);
+    api::ParsedSession parsed = api::parse_session(bytes, up.format, budget);
     up.session = std::move(parsed.session);
     up.notes = std::move(parsed.notes);
   } catch (const api::ParseError& e) {

@@ -6,6 +6,7 @@
 #include <string>
 #include <string_view>
 
+#include "api/zip_reader.hpp"
 #include "db/store.hpp"
 #include "engine/engine.hpp"
 
@@ -38,8 +39,9 @@ struct ParsedUpload {
   std::vector<std::string> notes;
 };
 // Parses and validates; nullopt with `error` filled for input that cannot be reconstructed.
+// `budget`: what a zip export may inflate to (the upload route ties it to --max-upload-mb).
 std::optional<ParsedUpload> parse_upload(std::string_view bytes, std::string_view format,
-                                         InputError& error);
+                                         InputError& error, const api::InflateBudget& budget = {});
 
 // The whole reconstruction of a parsed session. The subject's learnt step model is used unless
 // the parameters give one; `learnt` receives what this session taught about the subject (GNSS).

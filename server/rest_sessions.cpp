@@ -179,8 +179,14 @@ Response upload(Context& c, Request& r) {
   // 0.2 s to parse, 0.25 s to hash, 0.4 s to reach the disk); a refused upload's file goes again.
   auto stored =
       std::async(std::launch::async, [&c, &body = r.body] { return c.store.put_raw(body); });
+  // A zip export may inflate to 4 times the upload limit: Sensor Logger's CSVs deflate about
+  // 2.3:1 (the shared sample export), so an export at the limit inflates to ~2.3 times it;
+  // 4 leaves room for more repetitive data while bounding what a small archive can cost.
+  const api::InflateBudget budget{
+      4 * static_cast<std::uint64_t>(c.options.max_upload_mb * 1024 * 1024),
+      "4 times --max-upload-mb"};
   InputError error;
-  auto parsed = parse_upload(r.body, format, error);
+  auto parsed = parse_upload(r.body, format, error, budget);
   r.log_note =
       "body " + std::to_string(static_cast<int>(r.body_ms)) + " ms, parse " + since(t_parse);
   const db::RawRef raw = stored.get();

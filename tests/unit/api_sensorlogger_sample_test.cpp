@@ -90,7 +90,8 @@ TEST(SensorLoggerSample, ParsesTheRealExport) {
     return std::any_of(p.notes.begin(), p.notes.end(),
                        [&](const std::string& n) { return n.find(text) != std::string::npos; });
   };
-  EXPECT_TRUE(has("not used: inhand-28-steps-Ido/Orientation.csv (1742 rows)"));
+  // Not inflated: its size from the zip's directory.
+  EXPECT_TRUE(has("not used: inhand-28-steps-Ido/Orientation.csv (276824 bytes)"));
   EXPECT_TRUE(has("platform iOS without"));
   // This app version stamped Location with another clock (~5.7 h after the motion sensors).
   EXPECT_TRUE(has("inhand-28-steps-Ido/Location.csv: its samples"));
