@@ -51,9 +51,20 @@ paths:
         The exact bytes received (after gzip inflation) are stored durably before the answer;
         reconstruction runs afterwards (status `queued`, then `processing`, `done` or `failed`).
 
-        Idempotency: a body whose bytes (SHA-256) equal an earlier upload's answers 200 with that
-        session; so does the same client id (the session's own `id`) from the same device with
-        the same bytes. The same client id from the same device with other bytes is 409.
+        Idempotency is per token for device tokens: a body whose bytes (SHA-256) equal an
+        earlier upload's by the same token answers 200 with that session; so does the same
+        client id (the session's own `id`) from the same device with the same bytes. The same
+        client id from the same device with other bytes is 409. A device token's upload is never
+        compared with another token's sessions: the bytes or client id of another device's
+        session make a new session of this token's own (201), and nothing of the other session
+        (its id, its SHA-256) is answered. An admin token's upload is compared with every
+        session, whoever uploaded it. Readers and admins see every session.
+
+        Limits: a zip export's entries must not share or overlap their bytes, and the sensor
+        files the reconstruction reads (and Metadata.csv) may inflate to 4 times
+        `--max-upload-mb` together; other files are listed in the notes with their size, not
+        inflated. JSON bodies may nest arrays and objects 64 levels deep. Each is a 400 naming
+        the entry or the limit.
       parameters:
         - name: format
           in: query
@@ -99,7 +110,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/UploadResult'
         '200':
-          description: The same upload was already stored (same bytes, or same device and client id with the same bytes); the existing session.
+          description: The same upload was already stored by this token (same bytes, or same device and client id with the same bytes); the existing session. For an admin token, by anyone.
           headers:
             Location:
               $ref: '#/components/headers/Location'
@@ -108,7 +119,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/UploadResult'
         '400':
-          description: Empty body, unknown `format` or `mode`, or a body that does not parse (the detail names the line, field or sample).
+          description: Empty body, unknown `format` or `mode`, a body that does not parse (the detail names the line, field or sample), a zip whose entries share bytes or inflate past the budget (the detail names the entry), or JSON nested deeper than 64 levels.
           content:
             application/problem+json:
               schema:
@@ -120,7 +131,7 @@ paths:
         '408':
           $ref: '#/components/responses/RequestTimeout'
         '409':
-          description: The client id is already held by a session from the same device whose raw bytes differ.
+          description: The client id is already held by a session of this token's (any session's, for an admin token) from the same device whose raw bytes differ.
           content:
             application/problem+json:
               schema:
@@ -429,7 +440,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/SessionDetail'
         '400':
-          description: The body is not a JSON object, has an unknown member, or a value out of range (the detail names it).
+          description: The body is not a JSON object, nests deeper than 64 levels, has an unknown member, or a value out of range (the detail names it, quoting at most its first 100 characters).
           content:
             application/problem+json:
               schema:
@@ -505,7 +516,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Subject'
         '400':
-          description: Not a JSON object, an unknown member, an `id` other than the URL's, or a value out of range (the detail names it).
+          description: Not a JSON object, nested deeper than 64 levels, an unknown member, an `id` other than the URL's, or a value out of range (the detail names it, quoting at most its first 100 characters).
           content:
             application/problem+json:
               schema:
@@ -534,6 +545,9 @@ paths:
         Needs a device or admin token (Sensor Logger's push URL can carry it as `?token=`).
         Messages are appended to the live session keyed by device (`deviceId`, else the
         `device` parameter) and `sessionId`, created by its first message (status `live`).
+        A device token reaches only the push sessions it created: another token's messages
+        naming the same `deviceId` and `sessionId` make a live session of their own, and an
+        admin token's reach the existing one, whoever created it.
         Each message is stored as received; a repeated `messageId` is acknowledged and ignored.
         Samples are ordered by messageId and time and reconstructed incrementally (real-time
         mode); the partial trajectory is readable at /sessions/{id}/trajectory. The session is
@@ -561,7 +575,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/PushAck'
         '400':
-          description: The message does not parse, or has no `sessionId` (the detail names the field and reading).
+          description: The message does not parse, nests deeper than 64 levels, or has no `sessionId` (the detail names the field and reading).
           content:
             application/problem+json:
               schema:
@@ -573,7 +587,7 @@ paths:
         '408':
           $ref: '#/components/responses/RequestTimeout'
         '409':
-          description: This device's recording with this `sessionId` was already finished; start a new recording.
+          description: This device's recording with this `sessionId`, pushed with this token (any token, for an admin), was already finished; start a new recording.
           content:
             application/problem+json:
               schema:
@@ -600,7 +614,7 @@ paths:
       tags: [push]
       operationId: finishSensorLoggerPush
       summary: Close a live push session and post-process it
-      description: Needs a device or admin token. No body. The session goes from `live` to `queued`.
+      description: Needs a device or admin token. No body. The session goes from `live` to `queued`. A device token finishes only the push sessions it created; another token's session is 404, as if it did not exist. An admin token finishes any.
       parameters:
         - $ref: '#/components/parameters/TokenQuery'
       responses:
@@ -615,7 +629,7 @@ paths:
         '403':
           $ref: '#/components/responses/Forbidden'
         '404':
-          description: No push session with this id, and no live session with this Sensor Logger sessionId.
+          description: No push session with this id, and no live session with this Sensor Logger sessionId, among this token's (any token's, for an admin).
           content:
             application/problem+json:
               schema:

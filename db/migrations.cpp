@@ -176,6 +176,13 @@ const std::vector<std::string>& schema_migrations() {
       "CREATE INDEX IF NOT EXISTS steps_time ON steps(time);"
       "CREATE INDEX IF NOT EXISTS gnss_fixes_time ON gnss_fixes(time);"
       "CREATE INDEX IF NOT EXISTS trajectories_start_time ON trajectories(start_time);",
+      // 3: a session remembers the device token that uploaded or pushed it, and the client's
+      // id is unique per token and device: another device's token reusing it (or the same
+      // bytes) makes a session of its own instead of reaching the first one's.
+      "ALTER TABLE sessions ADD COLUMN token_id TEXT NOT NULL DEFAULT '';"
+      "DROP INDEX sessions_client_key;"
+      "CREATE UNIQUE INDEX sessions_client_key ON sessions(token_id, device_id, client_id) "
+      "WHERE client_id <> '';",
   };
   return steps;
 }

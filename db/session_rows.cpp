@@ -5,7 +5,7 @@ namespace traverse::db {
 const char* const kSessionColumns =
     "id, client_id, format, device_id, subject_id, raw_sha256, raw_bytes, status, error, "
     "created_at, updated_at, start_unix, end_unix, distance_m, duration_s, steps, "
-    "min_lon, min_lat, max_lon, max_lat, summary, params";
+    "min_lon, min_lat, max_lon, max_lat, summary, params, token_id";
 
 SessionRecord read_session(const sqlite::Statement& st) {
   SessionRecord s;
@@ -28,6 +28,7 @@ SessionRecord read_session(const sqlite::Statement& st) {
     s.bbox = std::array<double, 4>{st.real(16), st.real(17), st.real(18), st.real(19)};
   s.summary_json = st.text(20);
   s.params_json = st.text(21);
+  s.token_id = st.text(22);
   return s;
 }
 

@@ -113,10 +113,16 @@ CreateResult SqliteStore::create_session(const NewSession& s) {
   if (!raw_.contains(s.raw.sha256))
     throw StoreError("raw upload " + s.raw.sha256 + " is not in the raw store (put_raw first)");
 
+  // A device token's session is compared with its own only: nothing of another token's comes
+  // back to it (not even that the bytes or the id are known).
+  const bool scoped = !s.token_id.empty();
+  const std::string scope = scoped ? " AND token_id = ?" : "";
   if (!s.client_id.empty()) {
     sqlite::Statement st(writer_, std::string("SELECT ") + kSessionColumns +
-                                      " FROM sessions WHERE device_id = ? AND client_id = ?");
+                                      " FROM sessions WHERE device_id = ? AND client_id = ?" +
+                                      scope + " ORDER BY created_at, id LIMIT 1");
     st.bind(s.device_id).bind(s.client_id);
+    if (scoped) st.bind(s.token_id);
     if (st.step()) {
       auto existing = read_session(st);
       const bool same = existing.raw.sha256 == s.raw.sha256;
@@ -126,9 +132,10 @@ CreateResult SqliteStore::create_session(const NewSession& s) {
   if (s.status != SessionStatus::live) {
     // The same bytes uploaded again (a retry without an id, or under another id).
     sqlite::Statement st(writer_, std::string("SELECT ") + kSessionColumns +
-                                      " FROM sessions WHERE raw_sha256 = ? AND status <> 'live'"
-                                      " ORDER BY created_at, id LIMIT 1");
+                                      " FROM sessions WHERE raw_sha256 = ? AND status <> 'live'" +
+                                      scope + " ORDER BY created_at, id LIMIT 1");
     st.bind(s.raw.sha256);
+    if (scoped) st.bind(s.token_id);
     if (st.step()) return {CreateOutcome::existing, read_session(st)};
   }
 
@@ -142,13 +149,14 @@ CreateResult SqliteStore::create_session(const NewSession& s) {
   r.status = s.status;
   r.created_at = r.updated_at = now_iso();
   r.params_json = s.params_json.empty() ? "{}" : s.params_json;
+  r.token_id = s.token_id;
   sqlite::Statement ins(writer_,
                         "INSERT INTO sessions (id, client_id, format, device_id, subject_id, "
-                        "raw_sha256, raw_bytes, status, created_at, updated_at, params) "
-                        "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+                        "raw_sha256, raw_bytes, status, created_at, updated_at, params, token_id) "
+                        "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   ins.bind(r.id).bind(r.client_id).bind(r.format).bind(r.device_id).bind(r.subject_id);
   ins.bind(r.raw.sha256).bind(r.raw.bytes).bind(to_string(r.status)).bind(r.created_at);
-  ins.bind(r.updated_at).bind(r.params_json).run();
+  ins.bind(r.updated_at).bind(r.params_json).bind(r.token_id).run();
   if (s.status != SessionStatus::live) {
     sqlite::Statement job(writer_,
                           "INSERT INTO jobs (session_id, kind, status, created_at) "

@@ -52,7 +52,8 @@ class SqliteStore final : public Store {
   bool add_push_message(const std::string& session_id, const PushMessage& m) override;
   std::vector<PushMessage> push_messages(const std::string& session_id) const override;
   std::optional<SessionRecord> live_session(const std::string& device_id,
-                                            const std::string& client_session_id) const override;
+                                            const std::string& client_session_id,
+                                            const std::string& token_id) const override;
   bool close_push(const std::string& session_id) override;
   std::vector<std::string> idle_live_sessions(double idle_s) const override;
   void store_partial(const std::string& session_id, const SessionResult& partial) override;

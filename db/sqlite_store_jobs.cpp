@@ -178,13 +178,18 @@ std::vector<PushMessage> SqliteStore::push_messages(const std::string& session_i
 }
 
 std::optional<SessionRecord> SqliteStore::live_session(const std::string& device_id,
-                                                       const std::string& client_session_id) const {
+                                                       const std::string& client_session_id,
+                                                       const std::string& token_id) const {
   if (client_session_id.empty()) return std::nullopt;
   auto c = readers_.acquire();
   // Whatever its status now: the caller sees from it whether the push was already closed.
+  // Unscoped, several tokens may have used one (device, sessionId): the live one first.
   sqlite::Statement st(*c, std::string("SELECT ") + kSessionColumns +
-                               " FROM sessions WHERE device_id = ? AND client_id = ?");
+                               " FROM sessions WHERE device_id = ? AND client_id = ?" +
+                               (token_id.empty() ? "" : " AND token_id = ?") +
+                               " ORDER BY status = 'live' DESC, created_at, id LIMIT 1");
   st.bind(device_id).bind(client_session_id);
+  if (!token_id.empty()) st.bind(token_id);
   if (!st.step()) return std::nullopt;
   return read_session(st);
 }

@@ -58,6 +58,10 @@ struct SessionRecord {
   std::optional<std::array<double, 4>> bbox;  // min lon, min lat, max lon, max lat
   std::string summary_json = "{}";  // summary, calibration, quality (a JSON object), when done
   std::string params_json = "{}";   // reconstruction parameters (subject overrides, mode, …)
+  // The id of the device token that uploaded or pushed it; empty for an admin token, the CLI
+  // and sessions stored before schema 3. A device token's uploads and pushes only ever match
+  // its own sessions (NewSession::token_id).
+  std::string token_id;
 };
 
 // What a finished reconstruction stores, written in one transaction (replacing an earlier one).
@@ -120,6 +124,10 @@ struct NewSession {
   RawRef raw;  // already durable (put_raw)
   std::string params_json = "{}";
   SessionStatus status = SessionStatus::queued;  // live for a push session (no job yet)
+  // A device token's id: the session is that token's, and the same bytes or client id match
+  // only that token's sessions (another device's upload of the same bytes is a session of its
+  // own). Empty (an admin token, the CLI): matched against every session, as before schema 3.
+  std::string token_id;
 };
 enum class CreateOutcome { created, existing, conflict };
 struct CreateResult {
@@ -188,7 +196,8 @@ class Store {
 
   // Sessions. create_session inserts the session and (unless live) its queued job in one
   // transaction. The same raw bytes, or the same client_id with the same bytes, give `existing`;
-  // the same client_id with other bytes gives `conflict` and changes nothing.
+  // the same client_id with other bytes gives `conflict` and changes nothing. With a token_id
+  // only that token's sessions are compared.
   virtual CreateResult create_session(const NewSession& s) = 0;
   virtual std::optional<SessionRecord> session(const std::string& id) const = 0;
   virtual SessionPage sessions(const SessionQuery& q) const = 0;
@@ -216,8 +225,11 @@ class Store {
   // this id was already there (a repeat). close_push queues the session's finish job.
   virtual bool add_push_message(const std::string& session_id, const PushMessage& m) = 0;
   virtual std::vector<PushMessage> push_messages(const std::string& session_id) const = 0;
+  // The push session of (device, Sensor Logger sessionId), whatever its status; with a
+  // token_id only that token's, with an empty one anyone's (a live one first).
   virtual std::optional<SessionRecord> live_session(const std::string& device_id,
-                                                    const std::string& client_session_id) const = 0;
+                                                    const std::string& client_session_id,
+                                                    const std::string& token_id) const = 0;
   virtual bool close_push(const std::string& session_id) = 0;
   // Live sessions whose last message is older than this many seconds.
   virtual std::vector<std::string> idle_live_sessions(double idle_s) const = 0;

@@ -29,6 +29,12 @@ std::string quoted(const std::string& s) {
 
 }  // namespace
 
+std::optional<std::string> uploader_scope(const db::Store& store, const Request& r) {
+  const auto token = store.find_token(request_token(r));
+  if (!token) return std::nullopt;
+  return token->role == db::Role::device ? token->id : std::string();
+}
+
 // One live session: its messages so far and a real-time engine fed in time order.
 struct LivePush::Live {
   std::mutex mu;
@@ -88,7 +94,8 @@ int LivePush::live_count() const {
   return static_cast<int>(store_.sessions(q).sessions.size());
 }
 
-Response LivePush::message(const Request& r, const std::string& device_hint) {
+Response LivePush::message(const Request& r, const std::string& device_hint,
+                           const std::string& scope) {
   api::PushMessage msg;
   try {
     msg = api::parse_sensorlogger_push(r.body);
@@ -99,7 +106,7 @@ Response LivePush::message(const Request& r, const std::string& device_hint) {
     return problem(400, "Bad Request",
                    "sessionId: expected the recording's session id, found none");
   const std::string device = !msg.device_id.empty() ? msg.device_id : device_hint;
-  std::optional<db::SessionRecord> session = store_.live_session(device, msg.session_id);
+  std::optional<db::SessionRecord> session = store_.live_session(device, msg.session_id, scope);
   if (session && session->status != db::SessionStatus::live)
     return problem(409, "Conflict",
                    "push session '" + msg.session_id + "' was finished (server session " +
@@ -114,8 +121,9 @@ Response LivePush::message(const Request& r, const std::string& device_hint) {
     ns.raw = raw;
     ns.status = db::SessionStatus::live;
     ns.params_json = params_json(ReconstructionParams{});
+    ns.token_id = scope;
     const db::CreateResult created = store_.create_session(ns);
-    auto again = store_.live_session(device, msg.session_id);
+    auto again = store_.live_session(device, msg.session_id, scope);
     if (created.outcome == db::CreateOutcome::created ||
         created.session.status == db::SessionStatus::live) {
       session = created.session;
@@ -187,15 +195,18 @@ void LivePush::close(const std::string& session_id) {
   if (store_.close_push(session_id) && workers_) workers_->notify();
 }
 
-Response LivePush::finish(const std::string& id) {
+Response LivePush::finish(const std::string& id, const std::string& scope) {
+  const auto in_scope = [&](const db::SessionRecord& r) {
+    return scope.empty() || r.token_id == scope;
+  };
   std::optional<db::SessionRecord> s = store_.session(id);
-  if (!s || s->format != "sensorlogger-push") {
+  if (!s || s->format != "sensorlogger-push" || !in_scope(*s)) {
     s.reset();
     db::SessionQuery q;
     q.status = db::SessionStatus::live;
     q.limit = 1000;
     for (const auto& c : store_.sessions(q).sessions)
-      if (c.client_id == id) s = c;
+      if (c.client_id == id && in_scope(c)) s = c;
   }
   if (!s) return problem(404, "Not Found", "no live push session '" + id + "'");
   if (s->status != db::SessionStatus::live)
@@ -235,11 +246,14 @@ Response handle_push(Context& c, Request& r, std::string_view rest, std::string&
   rest.remove_prefix(13);
   if (r.method != "POST") return problem(405, "Method Not Allowed", "use POST");
   if (auto denied = authorize(r, c.store, Access::upload, false)) return *denied;
-  if (rest.empty() || rest == "/") return c.push->message(r, r.param("device").value_or(""));
+  const auto scope = uploader_scope(c.store, r);
+  if (!scope) return problem(401, "Unauthorized", "the token is not known or was revoked");
+  if (rest.empty() || rest == "/")
+    return c.push->message(r, r.param("device").value_or(""), *scope);
   const std::string_view suffix = "/finish";
   if (rest.size() > suffix.size() + 1 && rest.substr(rest.size() - suffix.size()) == suffix) {
     route = "push-finish";
-    return c.push->finish(std::string(rest.substr(1, rest.size() - suffix.size() - 1)));
+    return c.push->finish(std::string(rest.substr(1, rest.size() - suffix.size() - 1)), *scope);
   }
   return problem(404, "Not Found", "expected /api/v1/push/sensorlogger/{sessionId}/finish");
 }

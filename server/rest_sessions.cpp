@@ -12,6 +12,7 @@
 #include "server/auth.hpp"
 #include "server/context.hpp"
 #include "server/export.hpp"
+#include "server/live_push.hpp"
 #include "server/reconstruction_job.hpp"
 #include "server/trajectory_crs.hpp"
 
@@ -137,6 +138,10 @@ std::string content_type_of(const std::string& format) {
 
 Response upload(Context& c, Request& r) {
   if (auto denied = authorize(r, c.store, Access::upload, false)) return *denied;
+  // A device token's upload is compared with its own sessions only (the same bytes or client
+  // id of another device's make a session of its own); an admin token's with every session.
+  const auto scope = uploader_scope(c.store, r);
+  if (!scope) return problem(401, "Unauthorized", "the token is not known or was revoked");
   if (r.body.empty())
     return problem(400, "Bad Request",
                    "the body is empty: expected a session (native JSON, GetSensorData log, "
@@ -202,6 +207,7 @@ Response upload(Context& c, Request& r) {
   ns.device_id = s.device.id;
   ns.subject_id = s.subject.id;
   ns.params_json = params_json(params);
+  ns.token_id = *scope;
   const auto t_store = Clock::now();
   ns.raw = raw;
   const db::CreateResult created = c.store.create_session(ns);

@@ -157,10 +157,10 @@ TEST_F(JobsTest, PushSessionLiveThenFinished) {
   EXPECT_EQ(messages[1].message_id, 2);
   EXPECT_THROW(store_->add_push_message("missing", {1, m1}), StoreError);
 
-  const auto live = store_->live_session("phone", "sl-1");
+  const auto live = store_->live_session("phone", "sl-1", "");
   ASSERT_TRUE(live);
   EXPECT_EQ(live->id, id);
-  EXPECT_FALSE(store_->live_session("other-phone", "sl-1"));
+  EXPECT_FALSE(store_->live_session("other-phone", "sl-1", ""));
 
   auto partial = sample_result(3);
   partial.trajectory.mode = "realtime";
