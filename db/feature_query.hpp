@@ -5,6 +5,7 @@
 // index. Nothing from a request is ever pasted into SQL: column names are checked against the
 // table's schema, values are bound.
 #include <array>
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -81,6 +82,22 @@ struct SortKey {
   bool descending = false;
 };
 
+// How long a query may take: every query has a deadline, so that no filter, however costly for
+// the data, holds a reader connection and a thread for long. The default is the server's
+// --query-timeout-s default: a full scan of a few hundred thousand rows with a filter of the
+// sizes the services accept takes a few seconds, 20 s leaves room for a loaded machine.
+inline constexpr double kDefaultQueryTimeoutS = 20;
+struct QueryDeadline {
+  std::chrono::steady_clock::time_point at;
+  double limit_s = kDefaultQueryTimeoutS;  // what `at` was set from, for the message
+  static QueryDeadline in(double seconds) {
+    return {std::chrono::steady_clock::now() +
+                std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                    std::chrono::duration<double>(seconds)),
+            seconds};
+  }
+};
+
 struct FeatureQuery {
   FeatureTable table = FeatureTable::steps;
   Filter filter;                 // Kind::all by default
@@ -88,6 +105,9 @@ struct FeatureQuery {
   std::vector<SortKey> sort;     // always completed by fid ascending (deterministic paging)
   std::int64_t start_index = 0;  // rows skipped
   std::int64_t count = -1;       // rows at most, -1 = all
+  // Only time inside the database counts against it (not a slow client's reading of a cursor).
+  // nullopt: kDefaultQueryTimeoutS from when the query starts.
+  std::optional<QueryDeadline> deadline;
 };
 
 struct FeatureRow {
@@ -118,6 +138,14 @@ class FeatureCursor {
 // a reader connection for as long as its client takes, so they may not take them all.
 struct ReaderBusy : std::runtime_error {
   using std::runtime_error::runtime_error;
+};
+
+// Thrown when a query runs into its deadline: SQLite stops it (sqlite3_progress_handler) and
+// nothing of it is answered. A ReaderBusy, answered 503 with Retry-After: the deadline is wall
+// time, which grows with the load, so the server cannot tell a filter too costly for the data
+// from a busy moment; the message says both remedies.
+struct QueryTimeout : ReaderBusy {
+  using ReaderBusy::ReaderBusy;
 };
 
 class FeatureReader {

@@ -69,6 +69,19 @@ void Connection::fail(std::string_view what) const {
       db_, "sqlite: " + sqlite_message(db_, sqlite3_errmsg(db_)) + " (" + std::string(what) + ")");
 }
 
+void Connection::set_deadline(std::optional<std::chrono::steady_clock::time_point> at) {
+  if (!at) {
+    sqlite3_progress_handler(db_, 0, nullptr, nullptr);
+    return;
+  }
+  deadline_ = *at;
+  sqlite3_progress_handler(db_, kProgressSteps, &Connection::on_progress, this);
+}
+
+int Connection::on_progress(void* self) {
+  return std::chrono::steady_clock::now() >= static_cast<Connection*>(self)->deadline_ ? 1 : 0;
+}
+
 void Connection::exec(const std::string& sql) {
   char* err = nullptr;
   if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &err) != SQLITE_OK) {

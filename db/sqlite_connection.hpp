@@ -4,6 +4,7 @@
 // A Connection is not shared between threads without a lock (opened SQLITE_OPEN_NOMUTEX).
 #include <sqlite3.h>
 
+#include <chrono>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -29,8 +30,15 @@ class Connection {
   std::int64_t last_insert_rowid() const { return sqlite3_last_insert_rowid(db_); }
   [[noreturn]] void fail(std::string_view what) const;
 
+  // Until cleared (nullopt), a statement still running at `at` stops with SQLITE_INTERRUPT.
+  // Checked every kProgressSteps virtual machine instructions (tens of microseconds apart).
+  void set_deadline(std::optional<std::chrono::steady_clock::time_point> at);
+
  private:
+  static constexpr int kProgressSteps = 1000;
+  static int on_progress(void* self);
   sqlite3* db_ = nullptr;
+  std::chrono::steady_clock::time_point deadline_{};
 };
 
 class Statement {

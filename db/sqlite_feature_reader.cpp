@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <atomic>
 #include <charconv>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -23,7 +24,9 @@ namespace {
 using Arg = std::variant<std::int64_t, double, std::string>;
 using Type = FeatureColumn::Type;
 
-constexpr int kMaxFilterDepth = 64;     // SQLite's expression depth limit is 1000
+// Each level is a pair of parentheses: SQLite's parser stack (YYSTACKDEPTH 100) overflows near
+// 32 nested ones ("parser stack overflow"), and a term adds two or three of its own.
+constexpr int kMaxFilterDepth = 24;
 constexpr std::size_t kIdsPerIn = 500;  // fid IN (…) lists are split into chunks this long
 const FeatureColumn kFid{"fid", Type::integer, false, {}};
 
@@ -438,10 +441,46 @@ std::string select_list(const FeatureSchema& s) {
 
 // --- running it -----------------------------------------------------------------------------
 
+// What a query may still spend inside SQLite before its deadline. Only the time in
+// sqlite3_step counts, so that a page read at a slow client's pace is not cut for the client's
+// slowness, while the work a filter costs is bounded however the rows are taken.
+class Budget {
+ public:
+  using Clock = std::chrono::steady_clock;
+  explicit Budget(const std::optional<QueryDeadline>& d)
+      : deadline_(d ? *d : QueryDeadline::in(kDefaultQueryTimeoutS)),
+        left_(deadline_.at - Clock::now()) {}
+
+  // One sqlite3_step with the connection's deadline at what is left.
+  int step(sqlite::Connection& c, sqlite3_stmt* st) {
+    if (left_ <= Clock::duration::zero()) throw exceeded();
+    const auto start = Clock::now();
+    c.set_deadline(start + left_);
+    const int rc = sqlite3_step(st);
+    c.set_deadline(std::nullopt);
+    left_ -= Clock::now() - start;
+    if (rc == SQLITE_INTERRUPT) throw exceeded();
+    return rc;
+  }
+
+ private:
+  QueryTimeout exceeded() const {
+    char limit[32];
+    std::snprintf(limit, sizeof limit, "%g", deadline_.limit_s);
+    return QueryTimeout(std::string("the query took longer than ") + limit +
+                        " s and was stopped; narrow the filter (a smaller box, fewer terms, "
+                        "a session), or try again when the server is less busy");
+  }
+  QueryDeadline deadline_;
+  Clock::duration left_;
+};
+
 // A prepared statement with the query's arguments bound; sqlite::Statement has no blob reader.
+// Its steps run within `budget`, which outlives it.
 class Prepared {
  public:
-  Prepared(sqlite::Connection& c, const FeatureSql& q) : conn_(c) {
+  Prepared(sqlite::Connection& c, const FeatureSql& q, Budget* budget = nullptr)
+      : conn_(c), budget_(budget) {
     if (sqlite3_prepare_v3(c.get(), q.sql.data(), static_cast<int>(q.sql.size()), 0, &st_,
                            nullptr) != SQLITE_OK)
       c.fail("preparing: " + q.sql.substr(0, 200));
@@ -465,7 +504,7 @@ class Prepared {
   Prepared& operator=(const Prepared&) = delete;
 
   bool step() {
-    const int rc = sqlite3_step(st_);
+    const int rc = budget_ ? budget_->step(conn_, st_) : sqlite3_step(st_);
     if (rc == SQLITE_ROW) return true;
     if (rc == SQLITE_DONE) return false;
     conn_.fail(std::string("running: ") + std::string(sqlite3_sql(st_)).substr(0, 200));
@@ -474,6 +513,7 @@ class Prepared {
 
  private:
   sqlite::Connection& conn_;
+  Budget* budget_;
   sqlite3_stmt* st_ = nullptr;
 };
 
@@ -572,8 +612,9 @@ std::int64_t SqliteFeatureReader::count_features(const FeatureQuery& q) const {
     const auto it = counts_.find(key);
     if (it != counts_.end() && it->second.first == generation) return it->second.second;
   }
+  Budget budget(q.deadline);
   auto c = pool_.acquire();
-  Prepared st(*c, sql);
+  Prepared st(*c, sql, &budget);
   st.step();
   const std::int64_t n = sqlite3_column_int64(st.get(), 0);
   std::lock_guard lock(count_mu_);
@@ -586,8 +627,9 @@ void SqliteFeatureReader::read_features(const FeatureQuery& q,
                                         const std::function<bool(const FeatureRow&)>& visit) const {
   const auto sql = feature_select_sql(q);
   const auto& schema = feature_schema(q.table);
+  Budget budget(q.deadline);
   auto c = pool_.acquire();
-  Prepared st(*c, sql);
+  Prepared st(*c, sql, &budget);
   FeatureRow row;  // reused: its strings and vectors keep their capacity from row to row
   while (st.step()) {
     read_row(st.get(), schema, row);
@@ -619,16 +661,17 @@ class CursorSlot {
 class SqliteFeatureCursor final : public FeatureCursor {
  public:
   SqliteFeatureCursor(CursorSlot slot, ReadPool::Lease lease, const FeatureSchema& schema,
-                      const FeatureSql& select, const FeatureSql& count_sql)
-      : slot_(std::move(slot)), lease_(std::move(lease)), schema_(schema) {
+                      const FeatureSql& select, const FeatureSql& count_sql,
+                      const std::optional<QueryDeadline>& deadline)
+      : slot_(std::move(slot)), lease_(std::move(lease)), schema_(schema), budget_(deadline) {
     lease_->exec("BEGIN");
     try {
       {
-        Prepared count(*lease_, count_sql);  // the first read fixes the snapshot
+        Prepared count(*lease_, count_sql, &budget_);  // the first read fixes the snapshot
         count.step();
         matched_ = sqlite3_column_int64(count.get(), 0);
       }
-      select_.emplace(*lease_, select);
+      select_.emplace(*lease_, select, &budget_);
     } catch (...) {
       end();
       throw;
@@ -658,6 +701,7 @@ class SqliteFeatureCursor final : public FeatureCursor {
   CursorSlot slot_;
   ReadPool::Lease lease_;
   const FeatureSchema& schema_;
+  Budget budget_;  // the count's and the rows' together; declared before the statement
   std::optional<Prepared> select_;
   std::int64_t matched_ = 0;
   FeatureRow row_;
@@ -674,7 +718,7 @@ std::unique_ptr<FeatureCursor> SqliteFeatureReader::open_features(const FeatureQ
     throw ReaderBusy(std::to_string(allowed) +
                      " large pages are being written to other clients; try again in a moment");
   return std::make_unique<SqliteFeatureCursor>(std::move(slot), pool_.acquire(),
-                                               feature_schema(q.table), select, count);
+                                               feature_schema(q.table), select, count, q.deadline);
 }
 
 std::optional<FeatureRow> SqliteFeatureReader::feature(FeatureTable t, std::int64_t fid) const {

@@ -284,7 +284,8 @@ Response geojson(std::string body, const ServiceCrs& crs) {
 Response items_page(const Context& c, const Request& r, const Collection& col) {
   const auto& schema = db::feature_schema(col.table);
   const ItemsParams p = parse_items_params(r.query, queryable_columns(col.table));
-  const db::FeatureQuery q = items_query(col, p);
+  db::FeatureQuery q = items_query(col, p);
+  q.deadline = db::QueryDeadline::in(c.options.query_timeout_s);
   const db::FeatureReader& reader = c.store.features();
   const std::int64_t matched = reader.count_features(q);
 

@@ -45,6 +45,9 @@ options (environment variable in brackets; a config file may set the same names)
                       pauses for longer than S seconds while sending its body, or sends its
                       body slower than 4 kB/s on average once 15 s have passed, is answered
                       408 and dropped (default 60) [TRAVERSE_REQUEST_TIMEOUT_S]
+  --query-timeout-s S  a WFS or OGC API feature query still running after S seconds is
+                      stopped and answered 503 with Retry-After, naming the limit (default 20)
+                      [TRAVERSE_QUERY_TIMEOUT_S]
   --wfs-crs LIST      the CRSs the WFS offers, comma-separated EPSG codes or UTM (the zone of
                       the data) (default EPSG:4326,EPSG:3857,EPSG:2056,UTM) [TRAVERSE_WFS_CRS]
   --basemap-url URL   the review page's base map: an XYZ tile URL template with {z}, {x}
@@ -55,8 +58,8 @@ options (environment variable in brackets; a config file may set the same names)
   --config FILE       settings file, one "name = value" a line, '#' comments, names as the
                       options without dashes (data, listen, public-read, max-upload-mb,
                       workers, public-url, push-idle-s, http-threads, body-memory-mb,
-                      max-connections, response-cache-mb, request-timeout-s, wfs-crs,
-                      basemap-url, web-dir) [TRAVERSE_CONFIG];
+                      max-connections, response-cache-mb, request-timeout-s,
+                      query-timeout-s, wfs-crs, basemap-url, web-dir) [TRAVERSE_CONFIG];
                       default DATA/traverse.conf when it exists
   --demo              on first start, create an admin token and print it, and load one
                       simulated walk (what `make run` does; command line only)
@@ -131,6 +134,8 @@ void apply(ServerOptions& o, const std::string& name, const std::string& value,
     o.max_connections = static_cast<int>(number(where, value, 1, 1 << 20, true));
   } else if (name == "body-memory-mb") {
     o.body_memory_mb = number(where, value, 1, 1 << 20);
+  } else if (name == "query-timeout-s") {
+    o.query_timeout_s = number(where, value, 0.001, 3600);
   } else if (name == "http-threads") {
     o.http_threads = static_cast<int>(number(where, value, 1, 256, true));
   } else if (name == "wfs-crs") {
@@ -202,6 +207,7 @@ ServerOptions parse_serve_options(const std::vector<std::string>& args) {
                                 "body-memory-mb",
                                 "max-connections",
                                 "request-timeout-s",
+                                "query-timeout-s",
                                 "wfs-crs",
                                 "basemap-url",
                                 "web-dir",
@@ -274,6 +280,7 @@ ServerOptions parse_serve_options(const std::vector<std::string>& args) {
       {"body-memory-mb", "TRAVERSE_BODY_MEMORY_MB"},
       {"max-connections", "TRAVERSE_MAX_CONNECTIONS"},
       {"request-timeout-s", "TRAVERSE_REQUEST_TIMEOUT_S"},
+      {"query-timeout-s", "TRAVERSE_QUERY_TIMEOUT_S"},
       {"response-cache-mb", "TRAVERSE_RESPONSE_CACHE_MB"},
       {"wfs-crs", "TRAVERSE_WFS_CRS"},
       {"basemap-url", "TRAVERSE_BASEMAP_URL"},

@@ -18,6 +18,7 @@ struct ServerOptions {
   double body_memory_mb = 0;      // bodies in flight, all together; 0: max(2 × upload, 512)
   int max_connections = 4096;     // open at once; beyond, 503 and close
   double request_timeout_s = 60;  // a client that stalls this long while sending is dropped
+  double query_timeout_s = 20;    // a feature query stops (503) past this (kDefaultQueryTimeoutS)
   std::string config_file;        // where the settings came from, for the log
   double response_cache_mb = 64;  // WFS / OGC API answers kept until the store changes (0: off)
   // The CRSs the WFS offers (SRSNAME, BBOX): EPSG codes, or "UTM" for the zone of each feature

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <memory>
 #include <optional>
 
@@ -121,6 +122,8 @@ OutputCrs output_crs(const WfsRequest& req, const std::string& srs_name,
 
 Response get_feature(Context& c, const WfsRequest& req) {
   const db::FeatureReader& reader = c.store.features();
+  // One deadline for the whole request: its parts are read one after the other.
+  const auto deadline = db::QueryDeadline::in(c.options.query_timeout_s);
   const bool by_id = !req.stored_query_id.empty();
   std::vector<Part> parts;
   std::string srs_name;
@@ -161,6 +164,7 @@ Response get_feature(Context& c, const WfsRequest& req) {
       if (!q.resource_ids.empty())
         filters.push_back(resource_filter(q.resource_ids, t, by_id ? "ID" : "resourceId"));
       p.query.table = t;
+      p.query.deadline = deadline;
       p.query.filter = all_of(std::move(filters));
       p.query.session_id = req.session_id;
       p.properties = select_properties(*p.schema, q.property_names);
@@ -390,6 +394,13 @@ Response handle_wfs(Context& c, Request& r, std::string_view rest, std::string& 
     return wfs_exception_response(version, e);
   } catch (const db::QueryError& e) {
     return wfs_exception_response(version, WfsException("InvalidParameterValue", "", e.what()));
+  } catch (const db::QueryTimeout& e) {
+    // The same query would run as long again at once: come back when as long has passed.
+    Response busy = wfs_exception_response(
+        version, WfsException("OperationProcessingFailed", "", e.what(), 503));
+    busy.headers.emplace_back(
+        "Retry-After", std::to_string(static_cast<int>(std::ceil(c.options.query_timeout_s))));
+    return busy;
   } catch (const db::ReaderBusy& e) {
     Response busy = wfs_exception_response(
         version, WfsException("OperationProcessingFailed", "", e.what(), 503));
@@ -399,7 +410,12 @@ Response handle_wfs(Context& c, Request& r, std::string_view rest, std::string& 
     return wfs_exception_response(version,
                                   WfsException("OperationProcessingFailed", "", e.what(), 400));
   } catch (const std::exception& e) {
-    return wfs_exception_response(version, WfsException("NoApplicableCode", "", e.what(), 500));
+    // SQLite's and the store's words name tables and SQL: the log has them, the client not.
+    r.log_note += (r.log_note.empty() ? "" : "; ") + std::string("failed: ") + e.what();
+    return wfs_exception_response(
+        version,
+        WfsException("NoApplicableCode", "",
+                     "the request failed inside the server (the server's log says why)", 500));
   }
 }
 
