@@ -338,6 +338,13 @@ Filter like(const XmlElement& e, const FilterContext& c) {
       fail(c, e, std::string(name) + " must be one character, found '" + *a + "'");
     return (*a)[0];
   };
+  // SQLite refuses patterns past 50,000 bytes with an error of its own; the stored texts are
+  // ids and labels of a few dozen characters, which no longer pattern can match anyway.
+  constexpr std::size_t kMaxPattern = 1000;
+  if (literal->text.size() > kMaxPattern)
+    fail(c, *literal,
+         "the pattern has " + std::to_string(literal->text.size()) + " characters; at most " +
+             std::to_string(kMaxPattern) + " are accepted");
   const char wild = one_char("wildCard", '*');
   const char single = one_char("singleChar", '?');
   const char escape =
@@ -459,6 +466,31 @@ bool is_id(const XmlElement& e) {
   return e.name == "ResourceId" || e.name == "FeatureId" || e.name == "GmlObjectId";
 }
 
+bool is_spatial(const XmlElement& e) {
+  static constexpr std::string_view kSpatial[] = {"BBOX",     "Intersects", "Disjoint", "Equals",
+                                                  "Touches",  "Crosses",    "Within",   "Contains",
+                                                  "Overlaps", "DWithin",    "Beyond"};
+  return std::find(std::begin(kSpatial), std::end(kSpatial), e.name) != std::end(kSpatial);
+}
+
+struct FilterSize {
+  int terms = 0, spatial = 0, nesting = 0;
+};
+
+// The terms of the expression under `e`, how many are spatial and how deep its And/Or/Not
+// nest; the operands of a comparison or a geometry are not terms.
+void measure(const XmlElement& e, FilterSize& size, int depth = 1) {
+  ++size.terms;
+  if (is_spatial(e)) ++size.spatial;
+  if (e.name != "And" && e.name != "Or" && e.name != "Not") return;
+  size.nesting = std::max(size.nesting, depth);
+  for (const XmlElement& child : e.children) measure(child, size, depth + 1);
+}
+
+[[noreturn]] void too_large(const FilterContext& c, const std::string& what) {
+  throw WfsException("OperationProcessingFailed", c.locator, c.locator + ": " + what);
+}
+
 Filter ids(const std::vector<const XmlElement*>& elements, const FilterContext& c) {
   std::vector<std::string> list;
   for (const XmlElement* e : elements) {
@@ -555,6 +587,29 @@ db::Filter filter_from_xml(const XmlElement& filter, const FilterContext& c) {
     throw WfsException(
         "InvalidParameterValue", c.locator,
         c.locator + ": expected a <fes:Filter> (or <ogc:Filter>), found <" + filter.qname + ">");
+  FilterSize size;
+  std::size_t top_ids = 0;
+  for (const XmlElement& child : filter.children) {
+    if (is_id(child))
+      ++top_ids;
+    else
+      measure(child, size);
+  }
+  if (size.spatial > kMaxSpatialTerms)
+    too_large(c, "the filter has " + std::to_string(size.spatial) +
+                     " spatial operators (BBOX, Intersects, …); at most " +
+                     std::to_string(kMaxSpatialTerms) +
+                     " are accepted in one filter (use one larger box, or several requests)");
+  if (size.terms > kMaxFilterTerms)
+    too_large(c, "the filter has " + std::to_string(size.terms) +
+                     " terms (operators and conditions); at most " +
+                     std::to_string(kMaxFilterTerms) + " are accepted in one filter");
+  if (size.nesting > kMaxFilterNesting)
+    too_large(c, "And, Or and Not nest " + std::to_string(size.nesting) + " deep; at most " +
+                     std::to_string(kMaxFilterNesting) + " levels are accepted");
+  if (top_ids > kMaxResourceIds)
+    too_large(c, "the filter names " + std::to_string(top_ids) + " ResourceIds; at most " +
+                     std::to_string(kMaxResourceIds) + " are accepted in one filter");
   std::vector<const XmlElement*> id_elements;
   std::vector<Filter> predicates;
   for (const XmlElement& child : filter.children) {
@@ -607,6 +662,10 @@ db::Filter bbox_from_kvp(std::string_view text, const FilterContext& c) {
 
 db::Filter resource_filter(const std::vector<std::string>& ids, db::FeatureTable t,
                            const std::string& locator) {
+  if (ids.size() > kMaxResourceIds)
+    throw WfsException("OperationProcessingFailed", locator,
+                       locator + ": " + std::to_string(ids.size()) + " feature ids; at most " +
+                           std::to_string(kMaxResourceIds) + " are accepted in one request");
   Filter f;
   f.kind = Filter::Kind::resource_id;
   for (const std::string& id : ids) {
@@ -642,7 +701,10 @@ std::vector<db::SortKey> sort_keys(std::string_view text, const db::FeatureSchem
       throw WfsException(
           "InvalidParameterValue", "sortBy",
           "sortBy: unknown property '" + name + "'; expected one of " + column_list(schema));
-    out.push_back(k);
+    // A key repeated changes no order, and SQLite refuses ORDER BY lists past 2,000 terms.
+    if (std::none_of(out.begin(), out.end(),
+                     [&](const db::SortKey& kept) { return kept.column == k.column; }))
+      out.push_back(k);
   }
   return out;
 }

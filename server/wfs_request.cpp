@@ -300,6 +300,16 @@ std::vector<std::vector<std::string>> property_name_lists(std::string_view text,
   return out;
 }
 
+// Adds a query's types to the request's (query, type) pairs; past kMaxQueryParts the request
+// is refused before any of its filters is read.
+void count_parts(std::size_t& parts, const WfsQuery& q, const std::string& locator) {
+  parts += std::max<std::size_t>(1, q.tables.size());
+  if (parts > kMaxQueryParts)
+    throw WfsException("OperationProcessingFailed", locator,
+                       locator + ": more than " + std::to_string(kMaxQueryParts) +
+                           " queries (one per type named) in one GetFeature; ask in several");
+}
+
 }  // namespace
 
 WfsRequest parse_kvp_request(const std::vector<std::pair<std::string, std::string>>& query) {
@@ -389,9 +399,11 @@ WfsRequest parse_kvp_request(const std::vector<std::pair<std::string, std::strin
       const std::vector<std::vector<std::string>> property_lists =
           property_names ? property_name_lists(*property_names, groups.size())
                          : std::vector<std::vector<std::string>>{};
+      std::size_t parts = 0;
       for (std::size_t i = 0; i < groups.size(); ++i) {
         WfsQuery q;
         q.tables = tables_of(groups[i], names_locator);
+        count_parts(parts, q, names_locator);
         q.srs_name = srs;
         if (const std::string* b = get("bbox")) q.bbox = trim(*b);
         if (ids) q.resource_ids = split(*ids, ',');
@@ -399,7 +411,7 @@ WfsRequest parse_kvp_request(const std::vector<std::pair<std::string, std::strin
         if (!property_lists.empty())
           set_property_names(q, property_lists[property_lists.size() == 1 ? 0 : i]);
         if (!filters.empty())
-          q.filter = parse_xml(filters.size() == 1 ? filters[0] : filters[i], "filter");
+          q.filter = parse_request_xml(filters.size() == 1 ? filters[0] : filters[i], "filter");
         r.queries.push_back(std::move(q));
       }
       break;
@@ -409,7 +421,7 @@ WfsRequest parse_kvp_request(const std::vector<std::pair<std::string, std::strin
 }
 
 WfsRequest parse_xml_request(std::string_view body) {
-  const XmlElement root = parse_xml(body);
+  const XmlElement root = parse_request_xml(body);
   WfsRequest r;
   r.from_kvp = false;
   const auto op = operation_of(root.name);
@@ -452,6 +464,7 @@ WfsRequest parse_xml_request(std::string_view body) {
         r.count = non_negative(*c, "maxFeatures");
       if (const std::string* s = root.attribute("startIndex"))
         r.start_index = non_negative(*s, "startIndex");
+      std::size_t parts = 0;
       for (const XmlElement& c : root.children) {
         if (c.name == "StoredQuery") {
           r.stored_query_id = c.attribute("id") ? trim(*c.attribute("id")) : std::string();
@@ -461,6 +474,7 @@ WfsRequest parse_xml_request(std::string_view body) {
           check_stored_query(r);
           WfsQuery q;
           q.resource_ids = {r.feature_id};
+          count_parts(parts, q, "StoredQuery");
           r.queries.push_back(std::move(q));
           continue;
         }
@@ -468,10 +482,12 @@ WfsRequest parse_xml_request(std::string_view body) {
         WfsQuery q;
         const std::string* names = c.attribute("typeNames");
         if (!names) names = c.attribute("typeName");
+        if (!names) names = c.attribute("typenames");  // OWSLib's 2.0 POST writes it so
         if (!names)
           throw WfsException("MissingParameterValue", "typeNames",
                              "Query (line " + std::to_string(c.line) + "): missing typeNames");
         q.tables = tables_of(*names, "typeNames");
+        count_parts(parts, q, "typeNames");
         if (const std::string* s = c.attribute("srsName")) q.srs_name = trim(*s);
         if (const XmlElement* f = c.child("Filter")) q.filter = *f;
         // wfs:PropertyName (2.0, 1.1) or ogc:PropertyName (1.0), one per property.

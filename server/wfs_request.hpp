@@ -19,6 +19,9 @@ inline constexpr const char* kWfsNamespace = "http://traverse.example/ns";
 inline constexpr const char* kWfsPrefix = "traverse";
 inline constexpr const char* kGetFeatureById = "urn:ogc:def:query:OGC-WFS::GetFeatureById";
 inline constexpr std::int64_t kCountDefault = 10000;  // also the largest page
+// The most (query, type) pairs one GetFeature may ask for. Each is counted and read on its own,
+// so they multiply its cost; clients ask for one type at a time, or for the four at once.
+inline constexpr std::size_t kMaxQueryParts = 8;
 
 enum class WfsOperation {
   get_capabilities,
@@ -64,7 +67,8 @@ struct WfsRequest {
   std::vector<std::pair<std::string, std::string>> kvp;  // as sent, for next/previous links
 };
 
-// Throw WfsException with the OWS code and the parameter as locator.
+// Throw WfsException with the OWS code and the parameter as locator; OperationProcessingFailed
+// for more than kMaxQueryParts, or an XML body or filter past parse_request_xml's limits.
 WfsRequest parse_kvp_request(const std::vector<std::pair<std::string, std::string>>& query);
 WfsRequest parse_xml_request(std::string_view body);
 
