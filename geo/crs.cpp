@@ -10,6 +10,7 @@
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
+#include <vector>
 
 #include "geo/proj_context.hpp"
 
@@ -85,7 +86,78 @@ std::string name_of(const PJ* pj) {
   return name ? name : "";
 }
 
+bool starts_with_nocase(std::string_view s, std::string_view prefix) {
+  return s.size() >= prefix.size() && same_name(s.substr(0, prefix.size()), prefix);
+}
+
+// Letters, digits and '_' (an authority: EPSG, OGC, IAU_2015, ESRI), plus '.' and '-' in a code.
+bool is_token(std::string_view s, bool code) {
+  if (s.empty() || s.size() > 32) return false;
+  return std::all_of(s.begin(), s.end(), [&](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' ||
+           (code && (c == '.' || c == '-'));
+  });
+}
+
+std::vector<std::string_view> split(std::string_view s, char sep) {
+  std::vector<std::string_view> out;
+  for (std::size_t at = 0;;) {
+    const auto next = s.find(sep, at);
+    out.push_back(
+        s.substr(at, next == std::string_view::npos ? std::string_view::npos : next - at));
+    if (next == std::string_view::npos) return out;
+    at = next + 1;
+  }
+}
+
 }  // namespace
+
+std::string request_crs(std::string_view text) {
+  while (!text.empty() && std::isspace(static_cast<unsigned char>(text.front())))
+    text.remove_prefix(1);
+  while (!text.empty() && std::isspace(static_cast<unsigned char>(text.back())))
+    text.remove_suffix(1);
+  const std::string shown = "'" + std::string(text.substr(0, 80)) + (text.size() > 80 ? "…'" : "'");
+  const std::string expected =
+      "expected a CRS of PROJ's database as AUTH:CODE (EPSG:2056, OGC:CRS84), its URN "
+      "(urn:ogc:def:crs:EPSG::2056) or URI (http://www.opengis.net/def/crs/EPSG/0/2056), or UTM";
+  if (is_utm_keyword(text)) return "UTM";
+  if (same_name(text, "CRS84") || same_name(text, "CRS:84")) return "OGC:CRS84";
+  // The authority and the code, from whichever form.
+  std::string_view auth, code;
+  if (starts_with_nocase(text, "urn:ogc:def:crs:") ||
+      starts_with_nocase(text, "urn:x-ogc:def:crs:")) {
+    const auto parts = split(text.substr(text.find(":crs:") + 5), ':');  // AUTH[:VERSION]:CODE
+    if (parts.size() == 2 || parts.size() == 3) auth = parts.front(), code = parts.back();
+  } else if (starts_with_nocase(text, "http://www.opengis.net/def/crs/") ||
+             starts_with_nocase(text, "https://www.opengis.net/def/crs/")) {
+    const auto parts = split(text.substr(text.find("/def/crs/") + 9), '/');  // AUTH/VERSION/CODE
+    if (parts.size() == 3) auth = parts.front(), code = parts.back();
+  } else if (const auto parts = split(text, ':'); parts.size() == 2) {
+    auth = parts[0], code = parts[1];
+  }
+  if (!is_token(auth, false) || !is_token(code, true))
+    throw std::invalid_argument(shown + " is not a CRS name this service reads: " + expected +
+                                "; PROJ strings, WKT and file names are not accepted");
+  const std::string name = std::string(auth) + ":" + std::string(code);
+  detail::ProjContext context;
+  PJ_CONTEXT* ctx = context.get();
+  const detail::Pj crs(proj_create_from_database(
+      ctx, std::string(auth).c_str(), std::string(code).c_str(), PJ_CATEGORY_CRS, false, nullptr));
+  if (!crs) throw std::invalid_argument(shown + " is not a CRS in PROJ's database; " + expected);
+  // Another body's CRS has no transformation from WGS84: refused here with a reason.
+  detail::Pj horizontal(proj_get_type(crs.get()) == PJ_TYPE_COMPOUND_CRS
+                            ? proj_crs_get_sub_crs(ctx, crs.get(), 0)
+                            : proj_clone(ctx, crs.get()));
+  if (horizontal) {
+    const detail::Pj ellipsoid(proj_get_ellipsoid(ctx, horizontal.get()));
+    const char* body = ellipsoid ? proj_get_celestial_body_name(ctx, ellipsoid.get()) : nullptr;
+    if (body && std::string_view(body) != "Earth")
+      throw std::invalid_argument(shown + " (\"" + name_of(crs.get()) + "\") is a CRS of " + body +
+                                  "; the features are on the Earth");
+  }
+  return name;
+}
 
 std::string utm_crs_for(double lat_deg, double lon_deg) {
   require_position("utm_crs_for", lat_deg, lon_deg);

@@ -23,6 +23,15 @@ struct LatLon {
 // Throws std::invalid_argument for a latitude outside [-90, 90] or a non-finite longitude.
 std::string utm_crs_for(double lat_deg, double lon_deg);
 
+// A CRS a request names (an HTTP parameter, not the operator's command line), checked before
+// PROJ reads it: only CRSs PROJ resolves from its own database, of the Earth. Accepted: "UTM"
+// (any case), AUTH:CODE ("EPSG:2056", "OGC:CRS84"), its URN ("urn:ogc:def:crs:EPSG::2056") and
+// its URI ("http://www.opengis.net/def/crs/EPSG/0/2056"). PROJ strings, WKT and PROJJSON are
+// refused unread: they can name files for PROJ to open (+init=/etc/passwd, +nadgrids=, a grid in
+// a WKT BOUNDCRS), and PROJ's answer would tell whether the file exists. Returns the CRS as
+// "AUTH:CODE" (or "UTM"); throws std::invalid_argument, in one shape whatever the text names.
+std::string request_crs(std::string_view text);
+
 class CrsTransform {
  public:
   // Throws std::invalid_argument naming the CRS string and what PROJ said when PROJ does not

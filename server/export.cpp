@@ -6,6 +6,7 @@
 #include <chrono>
 #include <filesystem>
 
+#include "geo/crs.hpp"
 #include "server/auth.hpp"
 
 namespace traverse::server {
@@ -85,14 +86,23 @@ Response handle_export(Context& c, Request& r, const std::string& id, std::strin
   q.gpkg_path = (std::filesystem::path(c.options.data_dir) / "traverse.gpkg").string();
   q.session_id = id;
   q.format = *format;
-  q.crs = r.param("crs").value_or("");
+  if (const auto crs = r.param("crs"); crs && !crs->empty()) {
+    try {
+      q.crs = geo::request_crs(*crs);  // before GDAL or PROJ reads anything of it
+    } catch (const std::invalid_argument& e) {
+      return problem(400, "Bad Request", std::string("crs: ") + e.what());
+    }
+  }
   const auto t0 = std::chrono::steady_clock::now();
   ExportedFile file;
   try {
     file = export_session(q);
   } catch (const ExportError& e) {
-    return problem(e.status(), e.status() == 400 ? "Bad Request" : "Internal Server Error",
-                   e.what());
+    if (e.status() == 400) return problem(400, "Bad Request", e.what());
+    // GDAL's words name the server's files: the log has them, the client not.
+    r.log_note = std::string("export failed: ") + e.what();
+    return problem(e.status(), "Internal Server Error",
+                   "the export failed inside the server (the server's log says why)");
   }
   const double ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

@@ -11,6 +11,7 @@ namespace traverse::server {
 
 std::string trajectory_in_crs(std::string_view geojson_4326, const std::string& crs) {
   using json = nlohmann::ordered_json;
+  const std::string name = geo::request_crs(crs);  // before PROJ reads anything of it
   json doc = json::parse(geojson_4326);
   double lat0 = 0, lon0 = 0;
   bool have_ref = false;
@@ -24,7 +25,7 @@ std::string trajectory_in_crs(std::string_view geojson_4326, const std::string& 
     }
   }
   if (!have_ref) throw std::invalid_argument("the trajectory has no georeferenced step to project");
-  const geo::CrsTransform t(crs, lat0, lon0);
+  const geo::CrsTransform t(name, lat0, lon0);
   const bool projected = !t.is_geographic();
   auto project = [&](json& c) {
     const geo::Xy xy = t.forward(c[1].get<double>(), c[0].get<double>());

@@ -7,8 +7,8 @@
 
 namespace traverse::server {
 
-// crs: anything PROJ knows, or "UTM" (the zone of the walk's start). Throws
-// std::invalid_argument naming the CRS when PROJ does not know it.
+// crs: as a request names it (geo::request_crs: a CRS of PROJ's database, or "UTM", the zone of
+// the walk's start). Throws std::invalid_argument naming the CRS when it is not one of those.
 std::string trajectory_in_crs(std::string_view geojson_4326, const std::string& crs);
 
 }  // namespace traverse::server

@@ -56,9 +56,10 @@ bool epsg_northing_first(int epsg) {
   static std::map<int, bool> known;
   const std::lock_guard lock(mutex);
   if (const auto it = known.find(epsg); it != known.end()) return it->second;
-  bool north = false;
+  bool north = false, known_code = false;
   PJ_CONTEXT* ctx = proj_context_create();
   if (PJ* crs = proj_create(ctx, ("EPSG:" + std::to_string(epsg)).c_str())) {
+    known_code = true;
     PJ* horizontal = proj_get_type(crs) == PJ_TYPE_COMPOUND_CRS ? proj_crs_get_sub_crs(ctx, crs, 0)
                                                                 : proj_clone(ctx, crs);
     if (horizontal) {
@@ -75,7 +76,8 @@ bool epsg_northing_first(int epsg) {
     proj_destroy(crs);
   }
   proj_context_destroy(ctx);
-  known[epsg] = north;
+  // Only codes PROJ knows are kept (a few thousand): a request may name any of a billion.
+  if (known_code) known[epsg] = north;
   return north;
 }
 
