@@ -315,9 +315,11 @@ test('without a built page the server says so in JSON; a base map URL from the c
   await new Promise((r) => tileServer.listen(0, '127.0.0.1', r));
   const tileUrl = `http://127.0.0.1:${tileServer.address().port}/{z}/{x}/{y}.png`;
   const other = new Server({ publicRead: true, extraArgs: ['--basemap-url', tileUrl] });
-  const otherAdmin = other.token('admin');
   const bare = new Server({ extraArgs: ['--web-dir', path.join(work, 'no-such-dir')] });
+  // Everything that can fail inside the try: a tile server left listening keeps node (and the
+  // test file) running until ctest's timeout, instead of reporting the failure.
   try {
+    const otherAdmin = other.token('admin');
     await other.start();
     await bare.start();
     const root = await bare.request('GET', '/');
