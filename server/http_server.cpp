@@ -437,6 +437,12 @@ struct HttpServer::Impl {
     co_return !ec;
   }
 
+  // What a client learns of a failure of the server's own: that it happened, not its text.
+  static Response internal_error() {
+    return problem(500, "Internal Server Error",
+                   "the server failed to answer this request; the failure is in its log");
+  }
+
   Response body_late() const {
     return problem(408, "Request Timeout",
                    "the body paused for more than " + seconds(settings.body_timeout_s) + " s");
@@ -665,7 +671,8 @@ struct HttpServer::Impl {
       else
         admission = admit(request, false);
     } catch (const std::exception& e) {
-      admission.refusal = problem(500, "Internal Server Error", e.what());
+      request.log_note = std::string("admission failed: ") + e.what();
+      admission.refusal = internal_error();
     }
     if (!admission.refusal && has_body && announced > admission.body_limit)
       admission.refusal = too_large(announced, admission.body_limit);
@@ -742,7 +749,8 @@ struct HttpServer::Impl {
         try {
           return handler(request);
         } catch (const std::exception& e) {
-          return problem(500, "Internal Server Error", e.what());
+          request.log_note = e.what();  // the operator's to read: it may name SQL or files
+          return internal_error();
         }
       });
     }

@@ -285,7 +285,11 @@ Response list(Context& c, Request& r) {
   try {
     page = c.store.sessions(q);
   } catch (const db::StoreError& e) {
-    return problem(400, "Bad Request", std::string("after: ") + e.what());
+    // A cursor naming no session is the client's; any other failure is the server's own, and
+    // its text (SQL) stays in the log.
+    const std::string what = e.what();
+    if (what.rfind("invalid paging cursor", 0) != 0) throw;
+    return problem(400, "Bad Request", "after: " + what);
   }
   json items = json::array();
   for (const auto& s : page.sessions) items.push_back(session_json(c, s, false));
