@@ -478,10 +478,11 @@ struct HttpServer::Impl {
   enum class BodyEnd { done, paused, slow, too_large, no_room, gone, malformed };
 
   // How long the next read of a body may take: until it pauses too long, or until its average
-  // rate since the headers falls below the minimum (after the headers' own allowance).
-  double body_wait(std::uint64_t got, Clock::time_point t0, bool& rate_bound) const {
-    const double by_rate = settings.header_timeout_s + got / settings.min_body_bytes_per_s -
-                           elapsed_ms(t0) / 1000;
+  // rate since it began falls below the minimum, once a pause's allowance has passed (so that a
+  // pause is always told as one).
+  double body_wait(std::uint64_t got, Clock::time_point began, bool& rate_bound) const {
+    const double by_rate = settings.body_timeout_s + got / settings.min_body_bytes_per_s -
+                           elapsed_ms(began) / 1000;
     rate_bound = by_rate < settings.body_timeout_s;
     return std::max(0.001, std::min(settings.body_timeout_s, by_rate));
   }
@@ -489,7 +490,8 @@ struct HttpServer::Impl {
   // A body of announced length, grown as its bytes arrive (never reserved from the header alone).
   asio::awaitable<BodyEnd> read_sized_body(beast::tcp_stream& stream, beast::flat_buffer& buffer,
                                            ReadDeadline& deadline, std::size_t n,
-                                           Clock::time_point t0, std::string& body) {
+                                           std::string& body) {
+    const auto began = Clock::now();
     const std::size_t have = std::min(buffer.size(), n);
     body.assign(static_cast<const char*>(buffer.data().data()), have);
     buffer.consume(have);
@@ -498,11 +500,12 @@ struct HttpServer::Impl {
     for (std::size_t got = have; got < n;) {
       // Room for what comes next: at most as much again as has arrived (1 MB at first).
       if (body.size() == got) body.resize(std::min(n, std::max<std::size_t>(2 * got, 1u << 20)));
-      deadline.arm(body_wait(got, t0, rate_bound));
+      deadline.arm(body_wait(got, began, rate_bound));
       got += co_await stream.async_read_some(asio::buffer(body.data() + got, body.size() - got),
                                              asio::redirect_error(asio::use_awaitable, ec));
       deadline.disarm();
       deadline.classify(ec);
+      if (ec) body.resize(got);  // what arrived, for the answer's words
       if (ec == beast::error::timeout) co_return rate_bound ? BodyEnd::slow : BodyEnd::paused;
       if (ec) co_return BodyEnd::gone;  // the client went away mid-body
       if (got == n) body.resize(n);
@@ -515,7 +518,8 @@ struct HttpServer::Impl {
                                              ReadDeadline& deadline,
                                              http::request_parser<http::empty_body>&& head,
                                              std::uint64_t limit, BodyShare& share,
-                                             Clock::time_point t0, std::string& body) {
+                                             std::string& body) {
+    const auto began = Clock::now();
     http::request_parser<http::string_body> parser(std::move(head));
     parser.body_limit(limit);
     boost::system::error_code ec;
@@ -523,7 +527,7 @@ struct HttpServer::Impl {
     while (!ec && !parser.is_done()) {
       const std::size_t got = parser.get().body().size();
       if (!share.hold(got + kShareStep)) co_return BodyEnd::no_room;
-      deadline.arm(body_wait(got, t0, rate_bound));
+      deadline.arm(body_wait(got, began, rate_bound));
       co_await http::async_read_some(stream, buffer, parser,
                                      asio::redirect_error(asio::use_awaitable, ec));
       deadline.disarm();
@@ -703,10 +707,10 @@ struct HttpServer::Impl {
       BodyEnd end;
       if (chunked)
         end = co_await read_chunked_body(stream, buffer, deadline, std::move(head),
-                                         admission.body_limit, share, t0, request.body);
+                                         admission.body_limit, share, request.body);
       else
         end = co_await read_sized_body(stream, buffer, deadline,
-                                       static_cast<std::size_t>(announced), t0, request.body);
+                                       static_cast<std::size_t>(announced), request.body);
       switch (end) {
         case BodyEnd::done:
           break;

@@ -22,7 +22,7 @@ struct HttpSettings {
   std::uint64_t body_memory_bytes = 512ull << 20;
   double header_timeout_s = 15;  // a client that does not finish its headers in time
   double body_timeout_s = 120;   // … or pauses this long within its body (a stalled upload)
-  // … or sends it slower than this on average once header_timeout_s have passed: 4 kB/s is
+  // … or sends it slower than this on average once body_timeout_s have passed: 4 kB/s is
   // about a GPRS uplink, the slowest link a field device uploads over; a byte every few seconds
   // is an attack on the body budget, not a client.
   double min_body_bytes_per_s = 4096;

@@ -43,7 +43,7 @@ options (environment variable in brackets; a config file may set the same names)
                       (default 64; 0 turns it off) [TRAVERSE_RESPONSE_CACHE_MB]
   --request-timeout-s S  a client that takes longer than S seconds to send its headers, or
                       pauses for longer than S seconds while sending its body, or sends its
-                      body slower than 4 kB/s on average once 15 s have passed, is answered
+                      body slower than 4 kB/s on average once S seconds have passed, is answered
                       408 and dropped (default 60) [TRAVERSE_REQUEST_TIMEOUT_S]
   --query-timeout-s S  a WFS or OGC API feature query still running after S seconds is
                       stopped and answered 503 with Retry-After, naming the limit (default 20)

@@ -76,6 +76,22 @@ def exchange(port, data, read_timeout=30, pace=None):
 
 # --- the attacks: each runs in its own process until `until` and returns a Counter ------------
 
+def post_loop(name, port, until, path, ctype, body, pause, token=None, encoding=None, timeout=120,
+              out=None):
+    """POSTs `body` again and again (one connection each), `pause` s apart, counting answers."""
+    head = f"POST {path} HTTP/1.1\r\nHost: x\r\nContent-Type: {ctype}\r\n"
+    if token:
+        head += f"Authorization: Bearer {token}\r\n"
+    if encoding:
+        head += f"Content-Encoding: {encoding}\r\n"
+    request = (head + f"Content-Length: {len(body)}\r\nConnection: close\r\n\r\n").encode() + body
+    seen = collections.Counter()
+    while time.time() < until:
+        seen[status_of(exchange(port, request, timeout))] += 1
+        time.sleep(pause)
+    out.put((name, seen))
+
+
 def announce(port, until, path, out):
     """One connection announcing 256 MB, then a byte every 5 s, reconnecting when cut."""
     seen = collections.Counter()
@@ -149,14 +165,9 @@ def filters(port, until, reader, out):
     rng = random.Random(os.getpid())
     body = box_filter([(2538000 + rng.uniform(-800, 800), 1152000 + rng.uniform(-800, 800))
                        for _ in range(900)])
-    seen = collections.Counter()
-    while time.time() < until:
-        answer = exchange(port, b"POST /wfs HTTP/1.1\r\nHost: x\r\nContent-Type: text/xml\r\n"
-                          b"Authorization: Bearer " + reader.encode() +
-                          b"\r\nContent-Length: %d\r\nConnection: close\r\n\r\n" % len(body) + body, 120)
-        seen[status_of(answer)] += 1
-        time.sleep(0.5)  # four at a time, as found; not a flood of refusals
-    out.put((f"4 x WFS filter of 900 BBOX in EPSG:2056 ({len(body) // 1024} kB)", seen))
+    # Four at a time, as found; a pause after each answer, not a flood of refusals.
+    post_loop(f"4 x WFS filter of 900 BBOX in EPSG:2056 ({len(body) // 1024} kB)", port, until,
+              "/wfs", "text/xml", body, 0.5, token=reader, out=out)
 
 
 def big_xml(port, until, reader, out):
@@ -181,14 +192,8 @@ def big_xml(port, until, reader, out):
 
 
 def bombs(port, until, bomb, out):
-    seen = collections.Counter()
-    while time.time() < until:
-        answer = exchange(port, b"POST /api/v1/sessions HTTP/1.1\r\nHost: x\r\nContent-Encoding: gzip\r\n"
-                          b"Content-Type: application/json\r\nContent-Length: %d\r\n"
-                          b"Connection: close\r\n\r\n" % len(bomb) + bomb)
-        seen[status_of(answer)] += 1
-        time.sleep(1)  # sixteen bombs a second
-    out.put(("16 x gzip bomb, no token", seen))
+    post_loop("16 x gzip bomb, no token", port, until, "/api/v1/sessions", "application/json",
+              bomb, 1.0, encoding="gzip", timeout=30, out=out)  # sixteen bombs a second
 
 
 def overlapping_zip(entries=1000, inflated=200 * MB):
@@ -214,14 +219,8 @@ def overlapping_zip(entries=1000, inflated=200 * MB):
 
 
 def zips(port, until, device, archive, out):
-    seen = collections.Counter()
-    while time.time() < until:
-        answer = exchange(port, b"POST /api/v1/sessions HTTP/1.1\r\nHost: x\r\nContent-Type: application/zip\r\n"
-                          b"Authorization: Bearer " + device.encode() +
-                          b"\r\nContent-Length: %d\r\nConnection: close\r\n\r\n" % len(archive) + archive, 900)
-        seen[status_of(answer)] += 1
-        time.sleep(1)
-    out.put((f"2 x overlapping-entry zip ({len(archive) // 1024} kB, 1,000 entries)", seen))
+    post_loop(f"2 x overlapping-entry zip ({len(archive) // 1024} kB, 1,000 entries)", port, until,
+              "/api/v1/sessions", "application/zip", archive, 1.0, token=device, timeout=900, out=out)
 
 
 def rss_kb(pid, field="VmRSS"):
