@@ -5,7 +5,8 @@ at the strength they were found with, for --seconds (default 60), on 127.0.0.1 o
   - 16 connections announcing 256 MB bodies, a byte every 5 s (POST /healthz, and uploads
     without a token), each reconnecting a second after it is cut;
   - invented 60 kB HTTP methods, pipelined, at 2,000 requests/s or more;
-  - four concurrent WFS filters of 900 BBOX terms in EPSG:2056 over ~60,000 steps;
+  - four concurrent WFS filters of 900 BBOX terms in EPSG:2056 over ~60,000 steps, and four
+    of 16 (the most a filter may have), which are run;
   - a 40 MB XML POST to /wfs, again and again;
   - 16 gzip bombs (260 kB inflating to 255 MB) without a token, sixteen a second;
   - two zips of 1,000 entries sharing one 200 MB deflate stream, with a device token.
@@ -161,12 +162,12 @@ def box_filter(boxes):
             f"<fes:Filter><fes:Or>{terms}</fes:Or></fes:Filter></wfs:Query></wfs:GetFeature>").encode()
 
 
-def filters(port, until, reader, out):
+def filters(port, until, reader, boxes, out):
     rng = random.Random(os.getpid())
     body = box_filter([(2538000 + rng.uniform(-800, 800), 1152000 + rng.uniform(-800, 800))
-                       for _ in range(900)])
+                       for _ in range(boxes)])
     # Four at a time, as found; a pause after each answer, not a flood of refusals.
-    post_loop(f"4 x WFS filter of 900 BBOX in EPSG:2056 ({len(body) // 1024} kB)", port, until,
+    post_loop(f"4 x WFS filter of {boxes} BBOX in EPSG:2056 ({len(body) // 1024} kB)", port, until,
               "/wfs", "text/xml", body, 0.5, token=reader, out=out)
 
 
@@ -273,7 +274,9 @@ def main():
         until = time.time() + a.seconds
         jobs = ([(announce, (port, until, "/healthz" if i % 2 else "/api/v1/sessions", out)) for i in range(16)] +
                 [(methods, (port, until, out)) for _ in range(4)] +
-                [(filters, (port, until, tok["reader"], out)) for _ in range(4)] +
+                [(filters, (port, until, tok["reader"], 900, out)) for _ in range(4)] +
+                # and the costliest filter admitted (16 spatial operators), four at a time
+                [(filters, (port, until, tok["reader"], 16, out)) for _ in range(4)] +
                 [(big_xml, (port, until, tok["reader"], out))] +
                 [(bombs, (port, until, bomb, out)) for _ in range(16)] +
                 [(zips, (port, until, tok["device"], archive, out)) for _ in range(2)])
