@@ -138,6 +138,8 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '413':
           $ref: '#/components/responses/PayloadTooLarge'
+        '503':
+          $ref: '#/components/responses/ServiceBusy'
         '507':
           $ref: '#/components/responses/InsufficientStorage'
         '415':
@@ -529,6 +531,8 @@ paths:
           $ref: '#/components/responses/RequestTimeout'
         '413':
           $ref: '#/components/responses/PayloadTooLarge'
+        '503':
+          $ref: '#/components/responses/ServiceBusy'
         '507':
           $ref: '#/components/responses/InsufficientStorage'
 
@@ -594,6 +598,8 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '413':
           $ref: '#/components/responses/PayloadTooLarge'
+        '503':
+          $ref: '#/components/responses/ServiceBusy'
         '507':
           $ref: '#/components/responses/InsufficientStorage'
         '415':
@@ -798,13 +804,23 @@ components:
           schema:
             $ref: '#/components/schemas/Problem'
     PayloadTooLarge:
-      description: The body (or its gzip inflation) exceeds `--max-upload-mb`.
+      description: The body (or its gzip inflation) exceeds what the resource takes (`--max-upload-mb` for uploads and pushes, 1 MB for `/wfs`, 64 kB elsewhere). Refused from the headers, before the body is read; the connection is closed.
+    ServiceBusy:
+      description: The bodies the server is receiving fill its memory budget (`--body-memory-mb`), or its connections are at `--max-connections`; nothing was read or stored. Send it again after `Retry-After` seconds.
+      headers:
+        Retry-After:
+          schema:
+            type: integer
+      content:
+        application/problem+json:
+          schema:
+            $ref: '#/components/schemas/Problem'
       content:
         application/problem+json:
           schema:
             $ref: '#/components/schemas/Problem'
     RequestTimeout:
-      description: The body did not arrive within `--request-timeout-s`; the connection is closed.
+      description: The body paused for longer than `--request-timeout-s`, or arrived slower than 4 kB/s on average once as long had passed; the connection is closed.
       content:
         application/problem+json:
           schema:
