@@ -37,6 +37,7 @@ std::optional<std::string> uploader_scope(const db::Store& store, const Request&
 
 // One live session: its messages so far and a real-time engine fed in time order.
 struct LivePush::Live {
+  std::string scope;  // the token whose session it is (uploader_scope), for the caps below
   std::mutex mu;
   api::PushAssembler assembler;
   std::unique_ptr<Engine> engine;
@@ -112,6 +113,9 @@ Response LivePush::message(const Request& r, const std::string& device_hint,
                    "push session '" + msg.session_id + "' was finished (server session " +
                        session->id + ", status " + std::string(db::to_string(session->status)) +
                        "); start a new recording");
+  if (!session) {
+    if (auto refusal = over_live_limits(scope)) return *refusal;
+  }
   const db::RawRef raw = store_.put_raw(r.body);
   if (!session) {
     db::NewSession ns;
@@ -155,6 +159,7 @@ Response LivePush::message(const Request& r, const std::string& device_hint,
     auto& slot = live_[id];
     if (!slot) {
       slot = std::make_shared<Live>();
+      slot->scope = scope;
       fresh = true;
     }
     live = slot;
@@ -185,6 +190,31 @@ Response LivePush::message(const Request& r, const std::string& device_hint,
     log_("push session " + id + ": " + e.what());
   }
   return json_response(200, "{\"session_id\":" + quoted(id) + "}");
+}
+
+std::optional<Response> LivePush::over_live_limits(const std::string& scope) const {
+  std::size_t mine = 0, all = 0;
+  {
+    std::lock_guard lock(mu_);
+    all = live_.size();
+    if (!scope.empty())
+      for (const auto& [id, live] : live_) mine += live->scope == scope;
+  }
+  Response busy;
+  if (!scope.empty() && mine >= kMaxLivePerToken) {
+    busy = problem(429, "Too Many Requests",
+                   "this token has " + std::to_string(mine) +
+                       " live push sessions open, the most one device may; finish one "
+                       "(POST …/push/sensorlogger/{sessionId}/finish) or let it go idle");
+  } else if (all >= kMaxLive) {
+    busy = problem(503, "Service Unavailable",
+                   "the server follows " + std::to_string(all) +
+                       " live push sessions, the most it may at once; try again shortly");
+  } else {
+    return std::nullopt;
+  }
+  busy.headers.emplace_back("Retry-After", "10");
+  return busy;
 }
 
 void LivePush::close(const std::string& session_id) {

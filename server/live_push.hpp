@@ -46,6 +46,12 @@ class LivePush {
  private:
   struct Live;
   void close(const std::string& session_id);
+  // Every live session holds a real-time engine in memory, so their number is bounded: a
+  // device token may have a few open (a phone records one walk at a time; the others are
+  // recordings not yet idle), and all tokens together kMaxLive. nullopt when one more fits.
+  static constexpr std::size_t kMaxLivePerToken = 4;
+  static constexpr std::size_t kMaxLive = 512;
+  std::optional<Response> over_live_limits(const std::string& scope) const;
 
   db::Store& store_;
   std::function<void(const std::string&)> log_;

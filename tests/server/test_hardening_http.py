@@ -242,6 +242,37 @@ class Connections(ServerTest):
         self.assertIn("at the connection limit (8", self.server.read_log())
 
 
+class LiveSessions(ServerTest):
+    """The same class again: every live push session holds a real-time engine in memory, so a
+    device token may not open them without end."""
+
+    def test_a_device_token_has_a_few_live_sessions_at_most(self):
+        out = os.path.join(self.tmp, "push.jsonl")
+        run("simulate", "straight", "-o", out, "--as", "sensorlogger-push")
+        with open(out, "rb") as f:
+            first = json.loads(f.readline())
+        answers = []
+        for i in range(5):
+            first["sessionId"] = f"recording-{i}"
+            answers.append(self.server.request(
+                "POST", "/api/v1/push/sensorlogger", json.dumps(first),
+                {"Content-Type": "application/json"}, token=self.tokens["device"]))
+        self.assertEqual([r.status for r in answers[:4]], [200] * 4, answers)
+        self.assertEqual(answers[4].status, 429, answers[4])
+        self.assertIn("4 live push sessions open", answers[4].json()["detail"])
+        self.assertEqual(answers[4].headers.get("retry-after"), "10")
+        # Finishing one makes room; an admin is not held to one device's share.
+        sid = answers[0].json()["session_id"]
+        f = self.server.request("POST", "/api/v1/push/sensorlogger/recording-0/finish", b"",
+                                token=self.tokens["device"])
+        self.assertIn(f.status, (200, 202), f)
+        first["sessionId"] = "recording-5"
+        r = self.server.request("POST", "/api/v1/push/sensorlogger", json.dumps(first),
+                                {"Content-Type": "application/json"}, token=self.tokens["device"])
+        self.assertEqual(r.status, 200, r)
+        self.assertNotEqual(r.json()["session_id"], sid)
+
+
 class Labels(ServerTest):
     """Finding 3: /metrics kept every method name it had seen."""
 
