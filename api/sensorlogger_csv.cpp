@@ -287,7 +287,7 @@ ParsedSession parse_sensorlogger_files(const std::vector<SensorLoggerFile>& file
 }
 
 ParsedSession parse_sensorlogger_zip(std::string_view bytes, const InflateBudget& budget) {
-  const ZipReader zip(bytes, std::uint64_t{2} << 30, budget);
+  const ZipReader zip(bytes, ZipReader::kMaxEntryBytes, budget);
   std::vector<std::string> names;
   for (const auto& e : zip.entries()) names.push_back(e.name);
   std::string current;  // the entry being read; only one is held at a time

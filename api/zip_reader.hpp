@@ -40,7 +40,8 @@ class ZipReader {
   // Parses the central directory and checks every entry's local header; `bytes` must outlive
   // the reader. Throws ParseError for anything that is not a readable zip archive (truncated,
   // corrupt, multi-disk, encrypted) and for entries that share or overlap their bytes.
-  explicit ZipReader(std::string_view bytes, std::uint64_t max_entry_bytes = std::uint64_t{2} << 30,
+  static constexpr std::uint64_t kMaxEntryBytes = std::uint64_t{2} << 30;
+  explicit ZipReader(std::string_view bytes, std::uint64_t max_entry_bytes = kMaxEntryBytes,
                      InflateBudget budget = {});
 
   const std::vector<ZipEntry>& entries() const { return entries_; }

@@ -70,12 +70,15 @@ void Connection::fail(std::string_view what) const {
 }
 
 void Connection::set_deadline(std::optional<std::chrono::steady_clock::time_point> at) {
-  if (!at) {
+  if (at) deadline_ = *at;
+  // The handler is installed or removed only when that changes: moving the deadline of a
+  // statement that steps row by row is then one store, not two calls into SQLite per row.
+  if (at.has_value() == deadline_on_) return;
+  deadline_on_ = at.has_value();
+  if (deadline_on_)
+    sqlite3_progress_handler(db_, kProgressSteps, &Connection::on_progress, this);
+  else
     sqlite3_progress_handler(db_, 0, nullptr, nullptr);
-    return;
-  }
-  deadline_ = *at;
-  sqlite3_progress_handler(db_, kProgressSteps, &Connection::on_progress, this);
 }
 
 int Connection::on_progress(void* self) {

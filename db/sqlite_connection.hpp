@@ -39,6 +39,7 @@ class Connection {
   static int on_progress(void* self);
   sqlite3* db_ = nullptr;
   std::chrono::steady_clock::time_point deadline_{};
+  bool deadline_on_ = false;
 };
 
 class Statement {

@@ -455,9 +455,8 @@ class Budget {
   int step(sqlite::Connection& c, sqlite3_stmt* st) {
     if (left_ <= Clock::duration::zero()) throw exceeded();
     const auto start = Clock::now();
-    c.set_deadline(start + left_);
+    c.set_deadline(start + left_);  // cleared when the statement is done (~Prepared)
     const int rc = sqlite3_step(st);
-    c.set_deadline(std::nullopt);
     left_ -= Clock::now() - start;
     if (rc == SQLITE_INTERRUPT) throw exceeded();
     return rc;
@@ -499,7 +498,10 @@ class Prepared {
       ++i;
     }
   }
-  ~Prepared() { sqlite3_finalize(st_); }
+  ~Prepared() {
+    sqlite3_finalize(st_);
+    if (budget_) conn_.set_deadline(std::nullopt);  // the connection goes on without it
+  }
   Prepared(const Prepared&) = delete;
   Prepared& operator=(const Prepared&) = delete;
 

@@ -53,7 +53,7 @@ std::string request_token(const Request& r) {
 }
 
 std::optional<Response> authorize(const Request& r, const db::Store& store, Access need,
-                                  bool public_read) {
+                                  bool public_read, db::TokenRecord* who) {
   if (need == Access::read && public_read) return std::nullopt;
   const std::string token = request_token(r);
   auto unauthorized = [](std::string detail) {
@@ -71,13 +71,20 @@ std::optional<Response> authorize(const Request& r, const db::Store& store, Acce
   const db::Role role = record->role;
   const bool ok = role == db::Role::admin || (need == Access::read && role == db::Role::reader) ||
                   (need == Access::upload && role == db::Role::device);
-  if (ok) return std::nullopt;
+  if (ok) {
+    if (who) *who = *record;
+    return std::nullopt;
+  }
   const char* needed = need == Access::read     ? "a reader or admin"
                        : need == Access::upload ? "a device or admin"
                                                 : "an admin";
   return problem(403, "Forbidden",
                  "token '" + record->name + "' has the role " + std::string(to_string(role)) +
                      "; this request needs " + needed + " token");
+}
+
+std::string upload_scope(const db::TokenRecord& uploader) {
+  return uploader.role == db::Role::device ? uploader.id : std::string();
 }
 
 std::string new_token() {

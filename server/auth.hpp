@@ -15,8 +15,14 @@ std::string request_token(const Request& r);
 enum class Access { read, upload, admin };
 
 // nullopt when allowed; else the 401 (no or unknown token) or 403 (wrong role) to answer.
+// When allowed by a token, `who` (if given) receives its record: one look-up serves both.
 std::optional<Response> authorize(const Request& r, const db::Store& store, Access need,
-                                  bool public_read);
+                                  bool public_read, db::TokenRecord* who = nullptr);
+
+// Whose sessions an upload or push by `uploader` may reach: a device token's id (only the
+// sessions it made), or empty for an admin token (every session, as before tokens were told
+// apart).
+std::string upload_scope(const db::TokenRecord& uploader);
 
 // A new random token: "trv_" and 43 characters of base64url (256 bits).
 std::string new_token();

@@ -20,10 +20,10 @@ struct Request {
   // credential can reach a body, and a kept answer does not depend on who asked.
   std::vector<std::pair<std::string, std::string>> query;
   std::string query_token;  // the ?token= credential (Sensor Logger's push URL), for auth only
-  std::map<std::string, std::string> headers;              // names lower-case
-  std::string body;                                        // decoded (gzip already inflated)
-  std::string remote;                                      // peer address, for the log
-  std::string route;     // set by the router: the label of the metrics
+  std::map<std::string, std::string> headers;  // names lower-case
+  std::string body;                            // decoded (gzip already inflated)
+  std::string remote;                          // peer address, for the log
+  std::string route;                           // set by the router: the label of the metrics
   std::string log_note;  // set by a handler: appended to the request's log line
   double body_ms = 0;    // how long the body took to arrive
 

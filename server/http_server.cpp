@@ -3,17 +3,17 @@
 
 #include <zlib.h>
 
+#include <algorithm>
 #include <atomic>
 #include <boost/asio.hpp>
 #include <boost/asio/co_spawn.hpp>
 #include <boost/asio/detached.hpp>
 #include <boost/asio/redirect_error.hpp>
+#include <boost/asio/thread_pool.hpp>
 #include <boost/asio/use_awaitable.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/http/span_body.hpp>
-#include <algorithm>
-#include <boost/asio/thread_pool.hpp>
 #include <charconv>
 #include <chrono>
 #include <cstring>
@@ -91,14 +91,15 @@ class BodyShare {
     held_ = n;
     return true;
   }
+  // The same for a body whose length is not known ahead (chunked, inflated): held in steps of
+  // kStep, so the shared budget is asked once a megabyte, not at every read.
+  bool cover(std::uint64_t n) { return n <= held_ || hold(n + kStep); }
+  static constexpr std::uint64_t kStep = 1u << 20;
 
  private:
   BodyBudget& budget_;
   std::uint64_t held_ = 0;
 };
-
-// A body whose length is not announced (chunked, or inflated) is held in steps of this size.
-constexpr std::uint64_t kShareStep = 1u << 20;
 
 enum class Inflated { ok, not_gzip, too_large, no_room };
 
@@ -122,7 +123,7 @@ Inflated gunzip(const std::string& in, std::uint64_t limit, BodyShare& share, st
       result = Inflated::too_large;
       break;
     }
-    if (!share.hold(in.size() + out.size() + n + kShareStep)) {
+    if (!share.cover(in.size() + out.size() + n)) {
       result = Inflated::no_room;
       break;
     }
@@ -147,9 +148,9 @@ std::optional<Response> transfer_coding_refusal(const http::request_header<>& he
                        "' does not end in chunked, so the body's length is unknown (RFC 9112 "
                        "6.3); send Content-Length, or chunked as the last coding");
   for (char& c : codings) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  codings.erase(std::remove_if(codings.begin(), codings.end(),
-                               [](char c) { return c == ' ' || c == '\t'; }),
-                codings.end());
+  codings.erase(
+      std::remove_if(codings.begin(), codings.end(), [](char c) { return c == ' ' || c == '\t'; }),
+      codings.end());
   if (codings != "chunked")
     return problem(501, "Not Implemented",
                    "Transfer-Encoding '" + std::string(field.substr(0, 100)) +
@@ -481,8 +482,8 @@ struct HttpServer::Impl {
   // rate since it began falls below the minimum, once a pause's allowance has passed (so that a
   // pause is always told as one).
   double body_wait(std::uint64_t got, Clock::time_point began, bool& rate_bound) const {
-    const double by_rate = settings.body_timeout_s + got / settings.min_body_bytes_per_s -
-                           elapsed_ms(began) / 1000;
+    const double by_rate =
+        settings.body_timeout_s + got / settings.min_body_bytes_per_s - elapsed_ms(began) / 1000;
     rate_bound = by_rate < settings.body_timeout_s;
     return std::max(0.001, std::min(settings.body_timeout_s, by_rate));
   }
@@ -526,7 +527,7 @@ struct HttpServer::Impl {
     bool rate_bound = false;
     while (!ec && !parser.is_done()) {
       const std::size_t got = parser.get().body().size();
-      if (!share.hold(got + kShareStep)) co_return BodyEnd::no_room;
+      if (!share.cover(got)) co_return BodyEnd::no_room;
       deadline.arm(body_wait(got, began, rate_bound));
       co_await http::async_read_some(stream, buffer, parser,
                                      asio::redirect_error(asio::use_awaitable, ec));
@@ -619,15 +620,15 @@ struct HttpServer::Impl {
     deadline.classify(ec);
     set_idle(id, shared, false);
     const auto t0 = Clock::now();
-    auto unread = [&](const char* method) {
+    auto unread = [&] {  // the request of a refusal whose headers could not be read
       Request r;
-      r.method = method;
+      r.method = "?";
       r.target = "?";
       r.remote = remote;
       return r;
     };
     if (ec == http::error::body_limit) {  // the announced Content-Length is over any route's
-      Request r = unread("?");
+      Request r = unread();
       r.method = std::string(head.get().method_string());
       r.target = redact_token(std::string(head.get().target()));
       // The parser stops before the header is done, so its content_length() may not be asked
@@ -637,7 +638,7 @@ struct HttpServer::Impl {
       co_return false;
     }
     if (ec == beast::error::timeout && buffer.size() > 0) {  // headers started, never finished
-      Request r = unread("?");
+      Request r = unread();
       co_await refuse(stream, r,
                       problem(408, "Request Timeout",
                               "the request headers did not arrive within " +
@@ -650,7 +651,7 @@ struct HttpServer::Impl {
           ec == asio::error::operation_aborted || ec == asio::error::connection_reset ||
           ec == asio::error::eof)
         co_return false;
-      Request r = unread("?");
+      Request r = unread();
       co_await refuse(stream, r,
                       problem(400, "Bad Request", "malformed HTTP request: " + ec.message()), 11,
                       t0);
@@ -683,12 +684,11 @@ struct HttpServer::Impl {
     const std::string encoding = request.header("content-encoding");
     if (!admission.refusal && has_body && !encoding.empty() && encoding != "identity" &&
         encoding != "gzip" && encoding != "x-gzip")
-      admission.refusal =
-          problem(415, "Unsupported Media Type",
-                  "Content-Encoding '" + encoding.substr(0, 100) +
-                      "' is not supported (gzip or identity)");
+      admission.refusal = problem(
+          415, "Unsupported Media Type",
+          "Content-Encoding '" + encoding.substr(0, 100) + "' is not supported (gzip or identity)");
     BodyShare share(*budget);
-    if (!admission.refusal && has_body && !share.hold(chunked ? kShareStep : announced))
+    if (!admission.refusal && has_body && !(chunked ? share.cover(0) : share.hold(announced)))
       admission.refusal = no_room();
     if (admission.refusal && has_body) {  // the body stays unread: the connection must close
       co_await refuse(stream, request, std::move(*admission.refusal), version, t0);
@@ -735,12 +735,10 @@ struct HttpServer::Impl {
           co_await refuse(stream, request, no_room(), version, t0);
           co_return false;
         case BodyEnd::malformed:
-          co_await refuse(stream, request,
-                          problem(400, "Bad Request", "malformed chunked body"), version, t0);
+          co_await refuse(stream, request, problem(400, "Bad Request", "malformed chunked body"),
+                          version, t0);
           co_return false;
       }
-      // The chunked parser may have read the trailer's Connection header: ask the request's own.
-      keep_alive = keep_alive && !beast::iequals(request.header("connection"), "close");
     }
     keep_alive = keep_alive && !stopping;
     request.body_ms = elapsed_ms(t0);
@@ -760,7 +758,7 @@ struct HttpServer::Impl {
     }
     if (resp.stream) {
       if (!co_await write_streamed(stream, request, resp, version, keep_alive, t0)) co_return false;
-      co_return keep_alive && version >= 11;
+      co_return keep_alive&& version >= 11;
     }
     const std::size_t bytes = resp.body_size();
     // Logged (and counted) before the write, so that a client's next request already sees it.

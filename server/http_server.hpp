@@ -16,7 +16,7 @@ namespace traverse::server {
 
 struct HttpSettings {
   std::string host = "127.0.0.1";
-  unsigned short port = 8080;  // 0: an ephemeral port (see HttpServer::port)
+  unsigned short port = 8080;                   // 0: an ephemeral port (see HttpServer::port)
   std::uint64_t max_body_bytes = 256ull << 20;  // no route takes more (its own limit may be less)
   // Bodies being received or decoded, all connections together: beyond, 503 with Retry-After.
   std::uint64_t body_memory_bytes = 512ull << 20;
@@ -29,9 +29,9 @@ struct HttpSettings {
   double idle_timeout_s = 30;  // keep-alive connection with no new request
   // Open connections at most (each may hold a 64 kB header buffer): past it, 503 and close.
   int max_connections = 4096;
-  int threads = 2;             // I/O threads: they accept, read and write, and wait for nothing
-  int quick_threads = 2;       // the quick lane: health, metrics, static files, admission
-  int heavy_threads = 4;       // the heavy lane: queries, uploads, everything else
+  int threads = 2;        // I/O threads: they accept, read and write, and wait for nothing
+  int quick_threads = 2;  // the quick lane: health, metrics, static files, admission
+  int heavy_threads = 4;  // the heavy lane: queries, uploads, everything else
 };
 
 // Which worker threads answer a request. The quick lane is never behind a slow query, so

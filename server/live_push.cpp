@@ -29,15 +29,9 @@ std::string quoted(const std::string& s) {
 
 }  // namespace
 
-std::optional<std::string> uploader_scope(const db::Store& store, const Request& r) {
-  const auto token = store.find_token(request_token(r));
-  if (!token) return std::nullopt;
-  return token->role == db::Role::device ? token->id : std::string();
-}
-
 // One live session: its messages so far and a real-time engine fed in time order.
 struct LivePush::Live {
-  std::string scope;  // the token whose session it is (uploader_scope), for the caps below
+  std::string scope;  // the token whose session it is (upload_scope), for the caps below
   std::mutex mu;
   api::PushAssembler assembler;
   std::unique_ptr<Engine> engine;
@@ -275,15 +269,14 @@ Response handle_push(Context& c, Request& r, std::string_view rest, std::string&
     return problem(404, "Not Found", "expected /api/v1/push/sensorlogger");
   rest.remove_prefix(13);
   if (r.method != "POST") return problem(405, "Method Not Allowed", "use POST");
-  if (auto denied = authorize(r, c.store, Access::upload, false)) return *denied;
-  const auto scope = uploader_scope(c.store, r);
-  if (!scope) return problem(401, "Unauthorized", "the token is not known or was revoked");
-  if (rest.empty() || rest == "/")
-    return c.push->message(r, r.param("device").value_or(""), *scope);
+  db::TokenRecord who;
+  if (auto denied = authorize(r, c.store, Access::upload, false, &who)) return *denied;
+  const std::string scope = upload_scope(who);
+  if (rest.empty() || rest == "/") return c.push->message(r, r.param("device").value_or(""), scope);
   const std::string_view suffix = "/finish";
   if (rest.size() > suffix.size() + 1 && rest.substr(rest.size() - suffix.size()) == suffix) {
     route = "push-finish";
-    return c.push->finish(std::string(rest.substr(1, rest.size() - suffix.size() - 1)), *scope);
+    return c.push->finish(std::string(rest.substr(1, rest.size() - suffix.size() - 1)), scope);
   }
   return problem(404, "Not Found", "expected /api/v1/push/sensorlogger/{sessionId}/finish");
 }

@@ -19,12 +19,6 @@ namespace traverse::server {
 
 class WorkerPool;
 
-// Whose sessions an upload or push may reach, for a request authorize() let through as a
-// device or admin: a device token's id (only the sessions it made), or empty for an admin
-// token (every session, as before tokens were told apart). nullopt when the token is no longer
-// known (revoked since it was authorized): the caller answers 401, never acting unscoped.
-std::optional<std::string> uploader_scope(const db::Store& store, const Request& r);
-
 class LivePush {
  public:
   LivePush(db::Store& store, std::function<void(const std::string&)> log);
@@ -32,7 +26,7 @@ class LivePush {
   void set_workers(WorkerPool* workers) { workers_ = workers; }
 
   // One push message (the request body), to the live session of the message's device and
-  // sessionId among the scope's (uploader_scope). Answers {"session_id": …}.
+  // sessionId among the scope's (upload_scope). Answers {"session_id": …}.
   Response message(const Request& r, const std::string& device_hint, const std::string& scope);
   // Closes a live session by its client session id (Sensor Logger's sessionId) or server id,
   // among the scope's sessions: another device's is 404, as if it did not exist.

@@ -196,23 +196,12 @@ void split_listen(const std::string& listen, std::string& host, unsigned short& 
 ServerOptions parse_serve_options(const std::vector<std::string>& args) {
   std::map<std::string, std::string> cli;
   std::string config;
-  static const char* names[] = {"data",
-                                "listen",
-                                "public-read",
-                                "max-upload-mb",
-                                "workers",
-                                "public-url",
-                                "push-idle-s",
-                                "http-threads",
-                                "body-memory-mb",
-                                "max-connections",
-                                "request-timeout-s",
-                                "query-timeout-s",
-                                "wfs-crs",
-                                "basemap-url",
-                                "web-dir",
-                                "response-cache-mb",
-                                "config"};
+  static const char* names[] = {
+      "data",           "listen",          "public-read",       "max-upload-mb",
+      "workers",        "public-url",      "push-idle-s",       "http-threads",
+      "body-memory-mb", "max-connections", "request-timeout-s", "query-timeout-s",
+      "wfs-crs",        "basemap-url",     "web-dir",           "response-cache-mb",
+      "config"};
   for (std::size_t i = 0; i < args.size(); ++i) {
     std::string a = args[i];
     if (a.rfind("--", 0) != 0) throw std::invalid_argument("unexpected argument '" + a + "'");

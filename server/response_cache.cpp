@@ -2,10 +2,11 @@
 
 namespace traverse::server {
 
+// The query holds no credential (the HTTP front took ?token= out), so the key, like the answer
+// kept under it, is the same whoever asked.
 std::string ResponseCache::key_of(const Request& r) {
   std::string key = r.method + ' ' + r.path + '?';
   for (const auto& [k, v] : r.query) {
-    if (k == "token") continue;
     key += k;
     key += '=';
     key += v;

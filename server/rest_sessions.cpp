@@ -12,7 +12,6 @@
 #include "server/auth.hpp"
 #include "server/context.hpp"
 #include "server/export.hpp"
-#include "server/live_push.hpp"
 #include "server/reconstruction_job.hpp"
 #include "server/trajectory_crs.hpp"
 
@@ -137,11 +136,11 @@ std::string content_type_of(const std::string& format) {
 }
 
 Response upload(Context& c, Request& r) {
-  if (auto denied = authorize(r, c.store, Access::upload, false)) return *denied;
+  db::TokenRecord who;
+  if (auto denied = authorize(r, c.store, Access::upload, false, &who)) return *denied;
   // A device token's upload is compared with its own sessions only (the same bytes or client
   // id of another device's make a session of its own); an admin token's with every session.
-  const auto scope = uploader_scope(c.store, r);
-  if (!scope) return problem(401, "Unauthorized", "the token is not known or was revoked");
+  const std::string scope = upload_scope(who);
   if (r.body.empty())
     return problem(400, "Bad Request",
                    "the body is empty: expected a session (native JSON, GetSensorData log, "
@@ -207,7 +206,7 @@ Response upload(Context& c, Request& r) {
   ns.device_id = s.device.id;
   ns.subject_id = s.subject.id;
   ns.params_json = params_json(params);
-  ns.token_id = *scope;
+  ns.token_id = scope;
   const auto t_store = Clock::now();
   ns.raw = raw;
   const db::CreateResult created = c.store.create_session(ns);
@@ -297,7 +296,7 @@ Response list(Context& c, Request& r) {
   if (!page.next.empty()) {
     std::string url = c.base_url + "/api/v1/sessions?";
     for (const auto& [k, v] : r.query)
-      if (k != "after" && k != "token") url += url_encode(k) + "=" + url_encode(v) + "&";
+      if (k != "after") url += url_encode(k) + "=" + url_encode(v) + "&";  // (no token: http.hpp)
     next = url + "after=" + url_encode(page.next);
   }
   return json_of(200, {{"sessions", items}, {"next", next}});

@@ -126,8 +126,7 @@ Admission admit_request(Context& c, Request& r, bool has_body) {
   a.body_limit = budget.body_limit;
   a.lane = budget.lane;
   if (!has_body || !budget.access) return a;
-  if (auto denied = authorize(r, c.store, *budget.access,
-                              *budget.access == Access::read && c.options.public_read)) {
+  if (auto denied = authorize(r, c.store, *budget.access, c.options.public_read)) {
     r.route = "refused";
     std::string_view p = r.path;
     a.refusal = strip(p, "/wfs") ? wfs_refusal(r, *denied) : std::move(*denied);

@@ -341,7 +341,7 @@ std::string wfs_page_url(const std::string& service_url,
   bool have_count = false;
   for (const auto& [k, v] : kvp) {
     const std::string key = lower(k);
-    if (key == "startindex" || is_token_key(key)) continue;  // a form body's TOKEN too
+    if (key == "startindex") continue;
     if (key == "count" || key == "maxfeatures") {
       if (!have_count) add(k, std::to_string(count));
       have_count = true;
@@ -380,7 +380,11 @@ Response handle_wfs(Context& c, Request& r, std::string_view rest, std::string& 
     if (r.method == "POST" && type.find("x-www-form-urlencoded") == std::string::npos) {
       req = parse_xml_request(r.body);
     } else if (r.method == "POST") {
-      req = parse_kvp_request(parse_query(r.body));
+      // A form body's KVP, like the URL's query, never holds a credential: links are made of it.
+      auto kvp = parse_query(r.body);
+      std::string not_a_credential;  // only the URL's ?token= authenticates
+      take_token(kvp, not_a_credential);
+      req = parse_kvp_request(kvp);
     } else if (r.method == "GET" || r.method == "HEAD") {
       req = parse_kvp_request(r.query);
     } else {

@@ -77,6 +77,13 @@ class Credentials(ServerTest):
                                 "TYPENAMES=steps&COUNT=2&TOKEN=" + admin, token=reader)
         self.assertEqual(r.status, 200, r)
         self.assertNotIn(admin, r.body.decode())
+        # Nor one in a form-encoded POST body, whose KVP the links are made of as well.
+        r = self.server.request("POST", "/wfs", "SERVICE=WFS&VERSION=2.0.0&REQUEST=GetFeature&"
+                                "TYPENAMES=steps&COUNT=2&TOKEN=" + admin,
+                                {"Content-Type": "application/x-www-form-urlencoded"}, token=reader)
+        self.assertEqual(r.status, 200, r)
+        self.assertIn("STARTINDEX=2", r.body.decode())  # it has a next link
+        self.assertNotIn(admin, r.body.decode())
         # The admin token that was handed out before could then write: check it never leaves in
         # the REST lists either.
         r = self.server.request("GET", "/api/v1/sessions?limit=1&token=" + admin)
