@@ -69,8 +69,9 @@ void summary_properties(JsonWriter& w, const TrajectoryInfo& in) {
   w.field("disturbed_steps", s.disturbed_steps);
   w.key("steps_by_azimuth_source");
   w.open('{');
-  for (int i = 0; i < 4; ++i)
-    w.field(to_string(static_cast<AzimuthSource>(i)), s.steps_by_source[i]);
+  for (const AzimuthSource a :
+       {AzimuthSource::compass, AzimuthSource::gyro, AzimuthSource::fused, AzimuthSource::held})
+    w.field(to_string(a), s.steps_by_source[a]);
   w.close('}');
   w.field("georeferenced", in.placement->georeferenced);
   w.field("crs", in.placement->crs);

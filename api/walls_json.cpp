@@ -7,6 +7,7 @@
 
 #include "api/json_limits.hpp"
 #include "api/parse_error.hpp"
+#include "engine/angle.hpp"
 
 namespace traverse::api {
 
@@ -70,7 +71,6 @@ WallEvidence walls_from_json(std::string_view text) {
   const double g = member(*walls, "azimuth_deg", 0, 90);
   const double r = member(*walls, "concentration", 0, 1);
   const double m = member(*walls, "straight_m", 0, 1e7);
-  constexpr double kDeg = std::numbers::pi / 180.0;
   WallEvidence ev;
   ev.c = r * m * std::cos(4 * g * kDeg);
   ev.s = r * m * std::sin(4 * g * kDeg);

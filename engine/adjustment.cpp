@@ -9,17 +9,13 @@
 #include <stdexcept>
 #include <string>
 
+#include "engine/angle.hpp"
+
 namespace traverse {
 namespace {
 
 using Mat2 = Eigen::Matrix2d;
 using Vec2 = Eigen::Vector2d;  // (east, north)
-
-constexpr double kDeg = std::numbers::pi / 180.0;
-
-double wrap_pi(double a) {
-  return std::remainder(a, 2 * std::numbers::pi);
-}
 
 // Normal equations of a chain of summits: observations of single summits (known points) and of
 // differences of neighbours (steps). The matrix is block tridiagonal: D_j on the diagonal and

@@ -3,12 +3,12 @@
 #include <cmath>
 #include <numbers>
 
+#include "engine/angle.hpp"
 #include "engine/heading_filter.hpp"
 
 namespace traverse {
 
 namespace {
-constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr double kQuarter = std::numbers::pi / 2;
 }  // namespace
 

@@ -10,7 +10,7 @@
 // The grid is given by whoever knows the building (a floor plan, a GIS layer). Learning it from
 // the walk itself was tried: the learnt azimuth is the compass's mean over the walk, so it
 // carries the compass's bias in a disturbed building, and it made the IPIN 2023 recordings worse
-// (pooled 75th percentile 6.1 m against 5.1 m without a grid).
+// (docs/tuning.md).
 //
 // The settings are tuned on those recordings with the museum's wall azimuth (69.5°) given: a
 // wide capture angle, because the compass there is often 10–20° off, and a strict straightness

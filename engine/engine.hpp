@@ -14,6 +14,7 @@
 
 #include "engine/heading_smoother.hpp"
 #include "engine/mag_calibration.hpp"
+#include "engine/sensor.hpp"
 #include "engine/session.hpp"
 #include "engine/step.hpp"
 #include "engine/step_length.hpp"
@@ -77,7 +78,7 @@ struct EngineSummary {
   double t_first = kNaN, t_last = kNaN;  // first step's start, last step's time
   double duration_s = 0;
   int disturbed_steps = 0;
-  int steps_by_source[4] = {0, 0, 0, 0};  // indexed by AzimuthSource
+  EnumArray<int, AzimuthSource, kAzimuthSources> steps_by_source;
 
   Vec3 gyro_bias_rad_s{};
   std::string gyro_bias_source = "none";  // "still period", "stored", "removed by the OS", "none"
@@ -125,8 +126,7 @@ struct EngineSummary {
   int heading_offset_updates = 0,
       step_model_updates = 0;  // after the start, in real time (post: all, in the adjustment)
   std::vector<ValidationIssue> issues;
-  std::size_t samples[4] = {0, 0, 0,
-                            0};  // accepted: accelerometer, gyroscope, magnetometer, barometer
+  EnumArray<std::size_t, Sensor, kSensors> samples;  // accepted, of each stream
 };
 
 class Engine {

@@ -4,13 +4,13 @@
 #include <cmath>
 #include <numbers>
 
+#include "engine/angle.hpp"
 #include "engine/heading_filter.hpp"
 
 namespace traverse {
 
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr std::size_t kKnots = 32;       // ≈ 16 s of walking to place a late fix in
 constexpr std::size_t kMaxPending = 16;  // fixes waiting for DR; more means standing still
 

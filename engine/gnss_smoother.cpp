@@ -1,5 +1,6 @@
 #include "engine/gnss_smoother.hpp"
 
+#include "engine/angle.hpp"
 #include "engine/gnss_correlation.hpp"
 
 #include <Eigen/Dense>
@@ -15,8 +16,6 @@ namespace {
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 using Mat6 = Eigen::Matrix<double, 6, 6>;
 enum : int { kOe = 0, kOn = 1, kScale = 2, kHeading = 3, kBe = 4, kBn = 5 };
-
-constexpr double kDeg = std::numbers::pi / 180.0;
 
 // A time at which the state is estimated: a step's end or a measurement's time, with DR there.
 struct Node {

@@ -4,10 +4,11 @@
 #include <cmath>
 #include <numbers>
 
+#include "engine/angle.hpp"
+
 namespace traverse {
 
 namespace {
-constexpr double kDeg = std::numbers::pi / 180.0;
 
 using Mat3 = Eigen::Matrix3d;
 using Vec3d = Eigen::Vector3d;
@@ -41,18 +42,6 @@ void scalar_update(HeadingFilter& f, const Vec3d& h, double v, double r) {
   set_covariance(f, a * p * a.transpose() + r * k * k.transpose());
 }
 }  // namespace
-
-double wrap_pi(double a) {
-  a = std::fmod(a + std::numbers::pi, 2 * std::numbers::pi);
-  if (a <= 0) a += 2 * std::numbers::pi;
-  return a - std::numbers::pi;
-}
-
-double wrap_2pi(double a) {
-  a = std::fmod(a, 2 * std::numbers::pi);
-  if (a < 0) a += 2 * std::numbers::pi;
-  return a >= 2 * std::numbers::pi ? 0.0 : a;  // −1e−17 + 2π rounds to 2π
-}
 
 void HeadingFilter::initialise(double offset_rad, double sigma_rad, bool bias_known) {
   o = offset_rad;

@@ -16,6 +16,8 @@
 // GNSS updates and the smoother weigh the traverse accordingly. σ_c = 0 is the two-state filter;
 // the engine adds c once the fitted field's strength shows the building bends it.
 
+#include "engine/angle.hpp"
+
 namespace traverse {
 
 struct HeadingFilterSettings {
@@ -59,8 +61,5 @@ struct HeadingFilter {
   // The state and covariance as the smoother's records keep them: p = (oo, ob, bb, oc, bc, cc).
   void save(double& o_out, double& b_out, double& c_out, double (&p)[6]) const;
 };
-
-double wrap_pi(double a);   // (−π, π]
-double wrap_2pi(double a);  // [0, 2π)
 
 }  // namespace traverse

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "engine/angle.hpp"
 #include "engine/heading_filter.hpp"
 #include "engine/traverse.hpp"
 
@@ -24,7 +25,6 @@ Mat3 unpack(const double (&p)[6]) {
 void smooth_headings(std::vector<Step>& steps, const std::vector<HeadingRecord>& r) {
   const std::size_t n = std::min(steps.size(), r.size());
   if (n == 0) return;
-  constexpr double kDeg = std::numbers::pi / 180.0;
   // Backward pass: x_s(k) = x(k) + C (x_s(k+1) − x_pred(k+1)), C = P(k) Fᵀ P_pred(k+1)⁻¹,
   // with F = [[1, −dt, 0], [0, 1, 0], [0, 0, φ]] the filter's transition between the two steps.
   std::vector<double> o_s(n), p_s(n);

@@ -8,11 +8,12 @@
 #include <string>
 #include <vector>
 
+#include "engine/angle.hpp"
+
 namespace traverse {
 
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr double kMaxYawGapS = 0.1;  // a longer gyroscope gap is not integrated across
 
 }  // namespace

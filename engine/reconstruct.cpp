@@ -133,9 +133,8 @@ Start adjust_between_known_points(std::vector<Step>& steps, const EngineSummary&
   // Fixes whose errors the walk cannot average (gnss_smoother.hpp: a receiver indoors, its
   // error one slow wander for the whole walk) are known points of the adjustment, σ their
   // reported accuracy. That radius holds 68 % of the fixes, so as a σ per axis it is about 1.5
-  // times too large, which stands for the correlation of a receiver's errors over seconds. (On
-  // the IPIN 2023 recordings fewer fixes or larger σ did worse when tried: one in 5 s at 2× the
-  // accuracy gave a pooled 75th percentile of 5.1 m, every fix at 1× 4.4 m.)
+  // times too large, which stands for the correlation of a receiver's errors over seconds (fewer
+  // fixes or a larger σ did worse: docs/tuning.md).
   for (const auto& f : fixes) {
     if (!f.accepted || f.fix.t < a.t) continue;
     const int after = last_step_at_or_before(steps, f.fix.t);

@@ -1,6 +1,7 @@
 #pragma once
 // What the engine decides, one record per step.
 #include <array>
+#include <cstddef>
 #include <limits>
 #include <optional>
 #include <string_view>
@@ -11,6 +12,7 @@
 namespace traverse {
 
 enum class AzimuthSource { compass, gyro, fused, held };
+inline constexpr std::size_t kAzimuthSources = 4;
 std::string_view to_string(AzimuthSource s);
 
 struct Step {

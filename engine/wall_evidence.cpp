@@ -3,13 +3,10 @@
 #include <cmath>
 #include <numbers>
 
+#include "engine/angle.hpp"
 #include "engine/heading_filter.hpp"
 
 namespace traverse {
-
-namespace {
-constexpr double kDeg = std::numbers::pi / 180.0;
-}  // namespace
 
 void WallEvidence::add(double azimuth_rad, double length_m) {
   c += length_m * std::cos(4 * azimuth_rad);

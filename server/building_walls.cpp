@@ -6,11 +6,11 @@
 
 #include "api/parse_error.hpp"
 #include "api/walls_json.hpp"
+#include "engine/angle.hpp"
 
 namespace traverse::server {
 
 namespace {
-constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr double kMetresPerDegree = 111'320.0;  // of latitude; of longitude times cos φ
 }  // namespace
 
