@@ -602,13 +602,69 @@ struct HttpServer::Impl {
     --connections;
   }
 
-  // One request and its answer; false when the connection is to close.
+  // How reading a part of a request ended: read; the connection closes with nothing to answer
+  // (the client left, or idled out between requests); or refused, with the answer owed.
+  struct Outcome {
+    enum Kind { read, closed, refused } kind = read;
+    Response answer;
+  };
+  static Outcome closed() { return {Outcome::closed, {}}; }
+  static Outcome refused(Response answer) { return {Outcome::refused, std::move(answer)}; }
+
+  // One request and its answer, in the order the protocol takes them: the headers, the
+  // admission (from the headers alone), the body, the handler's answer, its write. False when
+  // the connection is to close.
   asio::awaitable<bool> exchange(beast::tcp_stream& stream, beast::flat_buffer& buffer,
                                  ReadDeadline& deadline,
                                  const std::shared_ptr<beast::tcp_stream>& shared, long id,
                                  const std::string& remote) {
-    boost::system::error_code ec;
     http::request_parser<http::empty_body> head;
+    Request request;
+    Outcome got = co_await read_head(stream, buffer, deadline, shared, id, remote, head, request);
+    const auto t0 = Clock::now();
+    if (got.kind == Outcome::refused)
+      co_await refuse(stream, request, std::move(got.answer), 11, t0);
+    if (got.kind != Outcome::read) co_return false;
+    const unsigned version = head.get().version();
+    const bool asks_keep_alive = head.keep_alive();  // asked before a chunked body takes head
+    const bool chunked = head.chunked();
+    if (auto refusal = transfer_coding_refusal(head.get(), chunked)) {
+      co_await refuse(stream, request, std::move(*refusal), version, t0);
+      co_return false;
+    }
+    const std::uint64_t announced = head.content_length().value_or(0);
+    const bool has_body = chunked || announced > 0;
+    BodyShare share(*budget);
+    Admission admission = co_await admit_head(request, has_body, chunked, announced, share);
+    if (admission.refusal && has_body) {  // the body stays unread: the connection must close
+      co_await refuse(stream, request, std::move(*admission.refusal), version, t0);
+      co_return false;
+    }
+    if (has_body) {
+      got = co_await read_body(stream, buffer, deadline, head, chunked, announced, admission, share,
+                               request, t0);
+      if (got.kind == Outcome::refused)
+        co_await refuse(stream, request, std::move(got.answer), version, t0);
+      if (got.kind != Outcome::read) co_return false;
+    }
+    const bool keep_alive = asks_keep_alive && !stopping;
+    request.body_ms = elapsed_ms(t0);
+    Response resp;
+    if (admission.refusal)
+      resp = std::move(*admission.refusal);
+    else
+      resp = co_await in_lane(admission.lane, [&] { return answer(request, admission, share); });
+    co_return co_await write_response(stream, request, resp, version, keep_alive, t0);
+  }
+
+  // The request line and headers into `head` and `request`.
+  asio::awaitable<Outcome> read_head(beast::tcp_stream& stream, beast::flat_buffer& buffer,
+                                     ReadDeadline& deadline,
+                                     const std::shared_ptr<beast::tcp_stream>& shared, long id,
+                                     const std::string& remote,
+                                     http::request_parser<http::empty_body>& head,
+                                     Request& request) {
+    boost::system::error_code ec;
     head.header_limit(64 * 1024);
     head.body_limit(settings.max_body_bytes);
     deadline.arm(buffer.size() ? settings.header_timeout_s
@@ -619,55 +675,36 @@ struct HttpServer::Impl {
     deadline.disarm();
     deadline.classify(ec);
     set_idle(id, shared, false);
-    const auto t0 = Clock::now();
-    auto unread = [&] {  // the request of a refusal whose headers could not be read
-      Request r;
-      r.method = "?";
-      r.target = "?";
-      r.remote = remote;
-      return r;
-    };
+    if (!ec) {
+      request = to_request(head.get(), remote);
+      co_return Outcome{};
+    }
+    if (ec == http::error::end_of_stream || ec == asio::error::operation_aborted ||
+        ec == asio::error::connection_reset || ec == asio::error::eof ||
+        (ec == beast::error::timeout && buffer.size() == 0))
+      co_return closed();
+    // A refusal's request, for the log: what could be read of it.
+    request.method = "?";
+    request.target = "?";
+    request.remote = remote;
     if (ec == http::error::body_limit) {  // the announced Content-Length is over any route's
-      Request r = unread();
-      r.method = std::string(head.get().method_string());
-      r.target = redact_token(std::string(head.get().target()));
+      request.method = std::string(head.get().method_string());
+      request.target = redact_token(std::string(head.get().target()));
       // The parser stops before the header is done, so its content_length() may not be asked
       // (Beast asserts); the field itself is there and was validated as it was read.
-      co_await refuse(stream, r, too_large(announced_length(head.get()), settings.max_body_bytes),
-                      11, t0);
-      co_return false;
+      co_return refused(too_large(announced_length(head.get()), settings.max_body_bytes));
     }
-    if (ec == beast::error::timeout && buffer.size() > 0) {  // headers started, never finished
-      Request r = unread();
-      co_await refuse(stream, r,
-                      problem(408, "Request Timeout",
-                              "the request headers did not arrive within " +
-                                  seconds(settings.header_timeout_s) + " s"),
-                      11, t0);
-      co_return false;
-    }
-    if (ec) {
-      if (ec == http::error::end_of_stream || ec == beast::error::timeout ||
-          ec == asio::error::operation_aborted || ec == asio::error::connection_reset ||
-          ec == asio::error::eof)
-        co_return false;
-      Request r = unread();
-      co_await refuse(stream, r,
-                      problem(400, "Bad Request", "malformed HTTP request: " + ec.message()), 11,
-                      t0);
-      co_return false;
-    }
-    const unsigned version = head.get().version();
-    Request request = to_request(head.get(), remote);
-    const bool chunked = head.chunked();
-    if (auto refusal = transfer_coding_refusal(head.get(), chunked)) {
-      co_await refuse(stream, request, std::move(*refusal), version, t0);
-      co_return false;
-    }
-    const std::uint64_t announced = head.content_length().value_or(0);
-    const bool has_body = chunked || announced > 0;
-    // Who asks and what the route takes, from the headers alone: a request that may not send a
-    // body, or not one this large, is refused before a byte of it is read.
+    if (ec == beast::error::timeout)  // headers started, never finished
+      co_return refused(problem(408, "Request Timeout",
+                                "the request headers did not arrive within " +
+                                    seconds(settings.header_timeout_s) + " s"));
+    co_return refused(problem(400, "Bad Request", "malformed HTTP request: " + ec.message()));
+  }
+
+  // Who asks and what the route takes, from the headers alone: a request that may not send a
+  // body, or not one this large, is refused before a byte of it is read.
+  asio::awaitable<Admission> admit_head(Request& request, bool has_body, bool chunked,
+                                        std::uint64_t announced, BodyShare& share) {
     Admission admission;
     try {
       // (Statements, not a conditional: GCC 12 mishandles co_await inside ?:.)
@@ -687,75 +724,70 @@ struct HttpServer::Impl {
       admission.refusal = problem(
           415, "Unsupported Media Type",
           "Content-Encoding '" + encoding.substr(0, 100) + "' is not supported (gzip or identity)");
-    BodyShare share(*budget);
     if (!admission.refusal && has_body && !(chunked ? share.cover(0) : share.hold(announced)))
       admission.refusal = no_room();
-    if (admission.refusal && has_body) {  // the body stays unread: the connection must close
-      co_await refuse(stream, request, std::move(*admission.refusal), version, t0);
-      co_return false;
+    co_return admission;
+  }
+
+  // The admitted body into request.body (a chunked one takes `head` over); a body cut short
+  // is not stored. t0: when the headers had arrived.
+  asio::awaitable<Outcome> read_body(beast::tcp_stream& stream, beast::flat_buffer& buffer,
+                                     ReadDeadline& deadline,
+                                     http::request_parser<http::empty_body>& head, bool chunked,
+                                     std::uint64_t announced, const Admission& admission,
+                                     BodyShare& share, Request& request, Clock::time_point t0) {
+    // A client that waits for "100 Continue" before its body (curl does for large bodies)
+    // gets it now: it was admitted.
+    if (beast::iequals(head.get()[http::field::expect], "100-continue")) {
+      http::response<http::empty_body> go{http::status::continue_, head.get().version()};
+      stream.expires_after(ms(settings.body_timeout_s));
+      boost::system::error_code ec;
+      co_await http::async_write(stream, go, asio::redirect_error(asio::use_awaitable, ec));
+      if (ec) co_return closed();
     }
-    bool keep_alive = head.keep_alive();
-    if (has_body) {
-      // A client that waits for "100 Continue" before its body (curl does for large bodies)
-      // gets it now: it was admitted.
-      if (beast::iequals(head.get()[http::field::expect], "100-continue")) {
-        http::response<http::empty_body> go{http::status::continue_, version};
-        stream.expires_after(ms(settings.body_timeout_s));
-        co_await http::async_write(stream, go, asio::redirect_error(asio::use_awaitable, ec));
-        if (ec) co_return false;
-      }
-      BodyEnd end;
-      if (chunked)
-        end = co_await read_chunked_body(stream, buffer, deadline, std::move(head),
-                                         admission.body_limit, share, request.body);
-      else
-        end = co_await read_sized_body(stream, buffer, deadline,
-                                       static_cast<std::size_t>(announced), request.body);
-      switch (end) {
-        case BodyEnd::done:
-          break;
-        case BodyEnd::gone:  // nothing to answer, nothing stored
-          if (log) log(request, 400, 0, 0);
-          co_return false;
-        case BodyEnd::paused:
-          co_await refuse(stream, request, body_late(), version, t0);
-          co_return false;
-        case BodyEnd::slow:
-          co_await refuse(stream, request, body_slow(request.body.size(), elapsed_ms(t0) / 1000),
-                          version, t0);
-          co_return false;
-        case BodyEnd::too_large:
-          co_await refuse(stream, request,
-                          problem(413, "Payload Too Large",
+    BodyEnd end;
+    if (chunked)
+      end = co_await read_chunked_body(stream, buffer, deadline, std::move(head),
+                                       admission.body_limit, share, request.body);
+    else
+      end = co_await read_sized_body(stream, buffer, deadline, static_cast<std::size_t>(announced),
+                                     request.body);
+    switch (end) {
+      case BodyEnd::done:
+        break;
+      case BodyEnd::gone:  // nothing to answer
+        if (log) log(request, 400, 0, 0);
+        co_return closed();
+      case BodyEnd::paused:
+        co_return refused(body_late());
+      case BodyEnd::slow:
+        co_return refused(body_slow(request.body.size(), elapsed_ms(t0) / 1000));
+      case BodyEnd::too_large:
+        co_return refused(problem(413, "Payload Too Large",
                                   "the body exceeds " + std::to_string(admission.body_limit) +
-                                      " bytes, the most this resource accepts"),
-                          version, t0);
-          co_return false;
-        case BodyEnd::no_room:
-          co_await refuse(stream, request, no_room(), version, t0);
-          co_return false;
-        case BodyEnd::malformed:
-          co_await refuse(stream, request, problem(400, "Bad Request", "malformed chunked body"),
-                          version, t0);
-          co_return false;
-      }
+                                      " bytes, the most this resource accepts"));
+      case BodyEnd::no_room:
+        co_return refused(no_room());
+      case BodyEnd::malformed:
+        co_return refused(problem(400, "Bad Request", "malformed chunked body"));
     }
-    keep_alive = keep_alive && !stopping;
-    request.body_ms = elapsed_ms(t0);
-    Response resp;
-    if (admission.refusal) {
-      resp = std::move(*admission.refusal);
-    } else {
-      resp = co_await in_lane(admission.lane, [&] {
-        if (auto refusal = decode(request, admission.body_limit, share)) return std::move(*refusal);
-        try {
-          return handler(request);
-        } catch (const std::exception& e) {
-          request.log_note = e.what();  // the operator's to read: it may name SQL or files
-          return internal_error();
-        }
-      });
+    co_return Outcome{};
+  }
+
+  // The handler's answer, on the admitted lane's thread, the body decoded first.
+  Response answer(Request& request, const Admission& admission, BodyShare& share) {
+    if (auto refusal = decode(request, admission.body_limit, share)) return std::move(*refusal);
+    try {
+      return handler(request);
+    } catch (const std::exception& e) {
+      request.log_note = e.what();  // the operator's to read: it may name SQL or files
+      return internal_error();
     }
+  }
+
+  // Writes the answer; false when the connection is to close.
+  asio::awaitable<bool> write_response(beast::tcp_stream& stream, Request& request, Response& resp,
+                                       unsigned version, bool keep_alive, Clock::time_point t0) {
     if (resp.stream) {
       if (!co_await write_streamed(stream, request, resp, version, keep_alive, t0)) co_return false;
       co_return keep_alive&& version >= 11;
@@ -764,6 +796,7 @@ struct HttpServer::Impl {
     // Logged (and counted) before the write, so that a client's next request already sees it.
     if (log) log(request, resp.status, bytes, elapsed_ms(t0));
     stream.expires_after(ms(settings.body_timeout_s));
+    boost::system::error_code ec;
     if (request.method == "HEAD") {  // the headers GET would have, and no body (RFC 9110 9.3.2)
       http::response<http::empty_body> res{static_cast<http::status>(resp.status), version};
       set_head(res, resp, keep_alive);
