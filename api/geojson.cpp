@@ -54,7 +54,7 @@ void summary_properties(JsonWriter& w, const TrajectoryInfo& in) {
   if (!ses.device.id.empty()) w.field("device_id", ses.device.id);
   if (!ses.subject.id.empty()) w.field("subject_id", ses.subject.id);
   w.field("format", ses.format);
-  w.field("mode", in.mode);
+  w.field("mode", to_string(in.mode));
   w.field("steps", s.steps);
   // Swings of the device turned over in the hand, which the accelerometer took for steps.
   w.field("steps_while_handled", s.steps_while_handled);
@@ -300,6 +300,14 @@ std::string write_trajectory_geojson(const TrajectoryInfo& in) {
   w.close(']');
   w.close('}');
   w.out() += '\n';
+  return w.take();
+}
+
+std::string write_trajectory_summary(const TrajectoryInfo& in) {
+  JsonWriter w;
+  w.open('{');
+  summary_properties(w, in);
+  w.close('}');
   return w.take();
 }
 

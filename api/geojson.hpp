@@ -16,12 +16,15 @@ struct TrajectoryInfo {
   const EngineSummary* summary = nullptr;
   const std::vector<Step>* steps = nullptr;
   const geo::Placement* placement = nullptr;
-  std::string mode = "post";
+  Mode mode = Mode::post;
   // Every GNSS fix with its verdict (seed §5: rejected fixes are reported, not dropped), in the
   // LineString's properties: the only Points of the collection are the steps.
   const std::vector<ScreenedFix>* fixes = nullptr;
 };
 
 std::string write_trajectory_geojson(const TrajectoryInfo& info);
+// The LineString's properties alone, as one JSON object: the summary a store keeps beside the
+// document without reading it back. The fixes are in it only when `info.fixes` is given.
+std::string write_trajectory_summary(const TrajectoryInfo& info);
 
 }  // namespace traverse::api

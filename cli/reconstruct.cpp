@@ -16,7 +16,7 @@
 #include "engine/engine.hpp"
 #include "engine/step_length.hpp"
 #include "engine/validation.hpp"
-#include "geo/georeference.hpp"
+#include "geo/reconstruct_walk.hpp"
 
 namespace traverse::cli {
 
@@ -111,11 +111,9 @@ std::invalid_argument out_of_range(const char* option, double lo, double hi,
 }  // namespace
 
 int reconstruct_main(const Args& args) {
-  std::string file, format = "auto", crs, output = "-", value;
-  std::optional<double> declination, height, leg, grid, storey;
-  std::optional<StepModel> step_model;
+  std::string file, format = "auto", output = "-", value;
+  geo::WalkOptions options;  // what the walk is reconstructed with
   std::vector<std::string> walls_from;
-  Mode mode = Mode::post;
   bool quiet = false;
   try {
     for (std::size_t i = 0; i < args.size(); ++i) {
@@ -134,51 +132,53 @@ int reconstruct_main(const Args& args) {
               value + "'");
         format = value;
       } else if (take_option(args, i, "--mode", value)) {
-        if (value != "post" && value != "realtime")
+        const auto m = mode_from_string(value);
+        if (!m)
           throw std::invalid_argument("--mode: expected post or realtime, found '" + value + "'");
-        mode = value == "post" ? Mode::post : Mode::realtime;
+        options.mode = *m;
       } else if (take_option(args, i, "--step-model", value)) {
         const auto comma = value.find(',');
         if (comma == std::string::npos)
           throw std::invalid_argument(
               "--step-model: expected A,B (metres, metres per Hz), found '" + value + "'");
-        StepModel m = seed_step_model(kNaN, kNaN);  // keeps the seeded scatter
-        m.a_m = parse_number("--step-model A", value.substr(0, comma));
-        m.b_m_per_hz = parse_number("--step-model B", value.substr(comma + 1));
-        if (!(m.a_m + 1.8 * m.b_m_per_hz > 0.2 && m.a_m + 1.8 * m.b_m_per_hz < 1.5))
+        const double a_m = parse_number("--step-model A", value.substr(0, comma));
+        const double b_m_per_hz = parse_number("--step-model B", value.substr(comma + 1));
+        if (!(a_m + 1.8 * b_m_per_hz > 0.2 && a_m + 1.8 * b_m_per_hz < 1.5))
           throw std::invalid_argument(
               "--step-model: A + 1.8 B (the step at 1.8 Hz) must be between "
               "0.2 and 1.5 m, found " +
               value);
-        step_model = m;
+        options.step_model = geo::walker_step_model(a_m, b_m_per_hz);
       } else if (take_option(args, i, "--crs", value)) {
-        crs = value;
+        options.crs = value;
       } else if (take_option(args, i, "-o", value) || take_option(args, i, "--output", value)) {
         output = value;
       } else if (take_option(args, i, "--declination", value)) {
-        declination = parse_number("--declination", value);
-        if (!(*declination >= -180 && *declination <= 180))
+        const double deg = parse_number("--declination", value);
+        if (!(deg >= -180 && deg <= 180))
           throw std::invalid_argument(
               "--declination: expected degrees between -180 and 180 (east positive), found " +
               value);
+        options.declination_deg = deg;
       } else if (take_option(args, i, "--grid-azimuth", value)) {
-        grid = parse_number("--grid-azimuth", value);
-        if (!(*grid >= -360 && *grid <= 360))
+        const double deg = parse_number("--grid-azimuth", value);
+        if (!(deg >= -360 && deg <= 360))
           throw std::invalid_argument(
               "--grid-azimuth: expected degrees between -360 and 360, found " + value);
+        options.grid_azimuth_deg = deg;
       } else if (take_option(args, i, "--walls-from", value)) {
         walls_from.push_back(value);
       } else if (take_option(args, i, "--storey-height", value)) {
-        storey = parse_number("--storey-height", value);
-        if (!(*storey >= 1.5 && *storey <= 10))
+        options.storey_height_m = parse_number("--storey-height", value);
+        if (!(*options.storey_height_m >= 1.5 && *options.storey_height_m <= 10))
           throw out_of_range("--storey-height", 1.5, 10, value);
       } else if (take_option(args, i, "--height", value)) {
-        height = parse_number("--height", value);
-        if (!(*height >= kMinHeightM && *height <= kMaxHeightM))
+        options.height_m = parse_number("--height", value);
+        if (!(*options.height_m >= kMinHeightM && *options.height_m <= kMaxHeightM))
           throw out_of_range("--height", kMinHeightM, kMaxHeightM, value);
       } else if (take_option(args, i, "--leg-length", value)) {
-        leg = parse_number("--leg-length", value);
-        if (!(*leg >= kMinLegLengthM && *leg <= kMaxLegLengthM))
+        options.leg_length_m = parse_number("--leg-length", value);
+        if (!(*options.leg_length_m >= kMinLegLengthM && *options.leg_length_m <= kMaxLegLengthM))
           throw out_of_range("--leg-length", kMinLegLengthM, kMaxLegLengthM, value);
       } else if (!a.empty() && a[0] == '-' && a != "-") {
         throw std::invalid_argument("unknown option " + a + " (see traverse reconstruct --help)");
@@ -189,7 +189,7 @@ int reconstruct_main(const Args& args) {
       }
     }
     if (file.empty()) throw std::invalid_argument("missing FILE (see traverse reconstruct --help)");
-    if (grid && !walls_from.empty())
+    if (options.grid_azimuth_deg && !walls_from.empty())
       throw std::invalid_argument("--grid-azimuth and --walls-from: give one or the other");
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "traverse reconstruct: %s\n", e.what());
@@ -239,39 +239,25 @@ int reconstruct_main(const Args& args) {
     return kExitBadInput;
   }
 
-  if (declination) session.calibration.declination_deg = *declination;
-  if (height) session.subject.height_m = *height;
-  if (leg) session.subject.leg_length_m = *leg;
-  EngineConfig config = config_for(session);
-  config.step_model = step_model;
-  config.grid_azimuth_deg = grid;
-  if (!walls_from.empty()) {
-    config.grid_azimuth_deg = learnt_grid_azimuth_deg(walls);
-    if (config.grid_azimuth_deg) {
-      config.grid_learnt_sessions = walls.sessions;
-    } else if (!quiet) {
-      const WallEvidenceSettings need;
-      std::fprintf(stderr,
-                   "note: --walls-from: %d walks, %.0f m straight, concentration %.2f: too weak "
-                   "for a grid (%d walks, %.0f m, %.2f needed); none used\n",
-                   walls.sessions, walls.straight_m, walls.concentration(), need.min_sessions,
-                   need.min_straight_m, need.min_concentration);
-    }
+  if (!walls_from.empty() && !learnt_grid_azimuth_deg(walls) && !quiet) {
+    const WallEvidenceSettings need;
+    std::fprintf(stderr,
+                 "note: --walls-from: %d walks, %.0f m straight, concentration %.2f: too weak "
+                 "for a grid (%d walks, %.0f m, %.2f needed); none used\n",
+                 walls.sessions, walls.straight_m, walls.concentration(), need.min_sessions,
+                 need.min_straight_m, need.min_concentration);
   }
-  config.storey_height_m = storey;
-  const std::string field_note = geo::resolve_earth_field(session, config);
-
-  const Reconstruction r = reconstruct(session, config, mode);
-  geo::Placement placement;
+  if (!walls_from.empty()) options.walls = &walls;
+  geo::PlacedWalk walk;
   try {
-    placement = geo::place(r.steps, r.summary.anchor, crs);
-  } catch (const std::invalid_argument& e) {
+    walk = geo::reconstruct_walk(session, options);
+  } catch (const geo::UnknownCrs& e) {
     std::fprintf(stderr, "traverse reconstruct: --crs: %s\n", e.what());
     return kExitBadInput;
   }
-  api::TrajectoryInfo info{
-      &session, &r.summary, &r.steps, &placement, mode == Mode::post ? "post" : "realtime",
-      &r.fixes};
+  const Reconstruction& r = walk.reconstruction;
+  const std::string& field_note = walk.field_note;
+  api::TrajectoryInfo info{&session, &r.summary, &r.steps, &walk.placement, options.mode, &r.fixes};
   write_file(output, api::write_trajectory_geojson(info));
 
   if (!quiet) {

@@ -10,6 +10,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "engine/heading_smoother.hpp"
@@ -177,6 +178,15 @@ struct Reconstruction {
 // the headings smoothed with the whole walk (heading_smoother.hpp), the traverse adjusted
 // between its known points and the whole walk's altitude in one datum (altitude_datum.hpp).
 enum class Mode { realtime, post };
+// The names the command line, the REST parameters and the stored trajectories use.
+constexpr std::string_view to_string(Mode m) {
+  return m == Mode::post ? "post" : "realtime";
+}
+constexpr std::optional<Mode> mode_from_string(std::string_view s) {
+  if (s == "post") return Mode::post;
+  if (s == "realtime") return Mode::realtime;
+  return std::nullopt;
+}
 
 // A whole session through the incremental core, samples merged in time order; with
 // `records`, the heading filter's state at every step as the real-time pass left it.

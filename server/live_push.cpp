@@ -177,7 +177,9 @@ Response LivePush::message(const Request& r, const std::string& device_hint,
     // The live trajectory is stored at most twice a second: each store rewrites the rows.
     const auto now = std::chrono::steady_clock::now();
     if (live->engine && now - live->stored > std::chrono::milliseconds(500)) {
-      store_.store_partial(id, result_rows(live->meta, live->so_far, "realtime", ""));
+      const Reconstruction& so_far = live->so_far;
+      const geo::Placement placement = geo::place(so_far.steps, so_far.summary.anchor, "");
+      store_.store_partial(id, result_rows(live->meta, so_far, placement, Mode::realtime, ""));
       live->stored = now;
     }
   } catch (const std::exception& e) {

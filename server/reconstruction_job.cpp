@@ -12,7 +12,7 @@
 #include "engine/engine.hpp"
 #include "engine/step_length.hpp"
 #include "engine/validation.hpp"
-#include "geo/georeference.hpp"
+#include "geo/reconstruct_walk.hpp"
 
 namespace traverse::server {
 namespace {
@@ -76,11 +76,12 @@ std::optional<ReconstructionParams> parse_params(std::string_view text, std::str
     }
   }
   if (const auto it = j.find("mode"); it != j.end()) {
-    if (!it->is_string() || (*it != "post" && *it != "realtime")) {
+    const auto mode = it->is_string() ? mode_from_string(it->get<std::string>()) : std::nullopt;
+    if (!mode) {
       error = "mode: expected \"post\" or \"realtime\", found " + api::json_excerpt(*it);
       return std::nullopt;
     }
-    p.mode = it->get<std::string>();
+    p.mode = *mode;
   }
   if (const auto it = j.find("learn_walls"); it != j.end() && !it->is_null()) {
     if (!it->is_boolean()) {
@@ -132,7 +133,7 @@ std::optional<ReconstructionParams> parse_params(std::string_view text, std::str
 
 std::string params_json(const ReconstructionParams& p) {
   json j = json::object();
-  j["mode"] = p.mode;
+  j["mode"] = to_string(p.mode);
   auto put = [&](const char* k, const std::optional<double>& v) {
     if (v) j[k] = *v;
   };
@@ -184,31 +185,23 @@ db::SessionResult reconstruct_session(Session session, const ReconstructionParam
     if (subject->leg_length_m && !std::isfinite(session.subject.leg_length_m))
       session.subject.leg_length_m = *subject->leg_length_m;
   }
-  if (params.height_m) session.subject.height_m = *params.height_m;
-  if (params.leg_length_m) session.subject.leg_length_m = *params.leg_length_m;
-  if (params.declination_deg) session.calibration.declination_deg = *params.declination_deg;
-
-  EngineConfig config = config_for(session);
-  auto model_from = [](double a, double b) {
-    StepModel m = seed_step_model(kNaN, kNaN);  // keeps the seeded scatter
-    m.a_m = a;
-    m.b_m_per_hz = b;
-    return m;
-  };
+  geo::WalkOptions options;
+  options.mode = params.mode;
+  options.height_m = params.height_m;
+  options.leg_length_m = params.leg_length_m;
+  options.declination_deg = params.declination_deg;
+  // The parameters' step model, else the one the subject's earlier walks taught.
   if (params.step_a_m && params.step_b_m_per_hz)
-    config.step_model = model_from(*params.step_a_m, *params.step_b_m_per_hz);
+    options.step_model = geo::walker_step_model(*params.step_a_m, *params.step_b_m_per_hz);
   else if (subject && subject->step_a_m && subject->step_b_m_per_hz)
-    config.step_model = model_from(*subject->step_a_m, *subject->step_b_m_per_hz);
-  config.grid_azimuth_deg = params.grid_azimuth_deg;
-  if (!config.grid_azimuth_deg && params.learn_walls) {
-    config.grid_azimuth_deg = learnt_grid_azimuth_deg(building_walls);
-    if (config.grid_azimuth_deg) config.grid_learnt_sessions = building_walls.sessions;
-  }
-  config.storey_height_m = params.storey_height_m;
-  const std::string field_note = geo::resolve_earth_field(session, config);
-  const Mode mode = params.mode == "realtime" ? Mode::realtime : Mode::post;
-  const Reconstruction r = reconstruct(session, config, mode);
-  db::SessionResult out = result_rows(session, r, params.mode, field_note);
+    options.step_model = geo::walker_step_model(*subject->step_a_m, *subject->step_b_m_per_hz);
+  options.grid_azimuth_deg = params.grid_azimuth_deg;
+  if (params.learn_walls) options.walls = &building_walls;
+  options.storey_height_m = params.storey_height_m;
+
+  const geo::PlacedWalk walk = geo::reconstruct_walk(session, options);
+  const Reconstruction& r = walk.reconstruction;
+  db::SessionResult out = result_rows(session, r, walk.placement, params.mode, walk.field_note);
   if (learnt && r.summary.step_model_adapted) {
     db::Subject s = subject.value_or(db::Subject{});
     s.id = session.subject.id;
@@ -221,9 +214,8 @@ db::SessionResult reconstruct_session(Session session, const ReconstructionParam
 }
 
 db::SessionResult result_rows(const Session& session, const Reconstruction& r,
-                              const std::string& mode, const std::string& field_note) {
-  const geo::Placement placement = geo::place(r.steps, r.summary.anchor, "");
-
+                              const geo::Placement& placement, Mode mode,
+                              const std::string& field_note) {
   db::SessionResult out;
   api::TrajectoryInfo info{&session, &r.summary, &r.steps, &placement, mode, &r.fixes};
   out.geojson = api::write_trajectory_geojson(info);
@@ -271,7 +263,7 @@ db::SessionResult result_rows(const Session& session, const Reconstruction& r,
   tr.duration_s = r.summary.duration_s;
   tr.start_unix = std::isfinite(r.summary.t_first) ? unix_at(r.summary.t_first) : std::nullopt;
   tr.end_unix = std::isfinite(r.summary.t_last) ? unix_at(r.summary.t_last) : std::nullopt;
-  tr.mode = mode;
+  tr.mode = std::string(to_string(mode));
 
   for (const ScreenedFix& f : r.fixes) {
     db::FixRow row;
@@ -299,12 +291,8 @@ db::SessionResult result_rows(const Session& session, const Reconstruction& r,
   }
 
   // The session summary is the trajectory's own properties (the fixes live in gnss_fixes).
-  json doc = json::parse(out.geojson);
-  json summary = json::object();
-  for (const auto& f : doc["features"])
-    if (f["geometry"]["type"] == "LineString") summary = f["properties"];
-  if (summary.contains("calibration") && summary["calibration"].contains("gnss"))
-    summary["calibration"]["gnss"].erase("fixes");
+  info.fixes = nullptr;
+  json summary = json::parse(api::write_trajectory_summary(info));
   json notes = json::array();
   if (!field_note.empty()) notes.push_back(field_note);
   json issues = json::array();

@@ -9,6 +9,7 @@
 #include "api/zip_reader.hpp"
 #include "db/store.hpp"
 #include "engine/engine.hpp"
+#include "geo/georeference.hpp"
 
 namespace traverse::server {
 
@@ -22,7 +23,7 @@ struct InputError {
 
 // Reconstruction parameters (sessions.params): subject overrides and engine options.
 struct ReconstructionParams {
-  std::string mode = "post";  // post | realtime
+  Mode mode = Mode::post;
   std::optional<double> height_m, leg_length_m, step_a_m, step_b_m_per_hz;
   std::optional<double> declination_deg, grid_azimuth_deg, storey_height_m;
   // Without a grid azimuth, learn the building's walls from the sessions stored there
@@ -53,8 +54,9 @@ db::SessionResult reconstruct_session(Session session, const ReconstructionParam
                                       const WallEvidence& building_walls = {});
 
 // The rows of a reconstruction (also of a live session's steps so far): `session` gives the
-// metadata and t0, `r` the steps, fixes and summary.
+// metadata and t0, `r` the steps, fixes and summary, `placement` where its steps are.
 db::SessionResult result_rows(const Session& session, const traverse::Reconstruction& r,
-                              const std::string& mode, const std::string& field_note);
+                              const geo::Placement& placement, Mode mode,
+                              const std::string& field_note);
 
 }  // namespace traverse::server

@@ -158,9 +158,10 @@ Response upload(Context& c, Request& r) {
                        format + "'");
   ReconstructionParams params;
   if (auto m = r.param("mode")) {
-    if (*m != "post" && *m != "realtime")
+    const auto mode = mode_from_string(*m);
+    if (!mode)
       return problem(400, "Bad Request", "mode: expected post or realtime, found '" + *m + "'");
-    params.mode = *m;
+    params.mode = *mode;
   }
   using Clock = std::chrono::steady_clock;
   auto since = [](Clock::time_point t) {

@@ -10,7 +10,7 @@
 #include "api/session_format.hpp"
 #include "engine/engine.hpp"
 #include "engine/validation.hpp"
-#include "geo/georeference.hpp"
+#include "geo/reconstruct_walk.hpp"
 
 using namespace traverse;
 
@@ -28,13 +28,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (s.accelerometer.size() > 4000 || s.accelerometer.empty() ||
       s.accelerometer.t.back() - s.accelerometer.t.front() > 600)
     return 0;
-  EngineConfig config = config_for(s);
-  geo::resolve_earth_field(s, config);
   for (const Mode mode : {Mode::realtime, Mode::post}) {
-    const Reconstruction r = reconstruct(s, config, mode);
-    const geo::Placement placement = geo::place(r.steps, r.summary.anchor, "");
-    api::TrajectoryInfo info{
-        &s, &r.summary, &r.steps, &placement, mode == Mode::post ? "post" : "realtime", &r.fixes};
+    geo::WalkOptions options;
+    options.mode = mode;
+    const geo::PlacedWalk walk = geo::reconstruct_walk(s, options);
+    const Reconstruction& r = walk.reconstruction;
+    api::TrajectoryInfo info{&s, &r.summary, &r.steps, &walk.placement, mode, &r.fixes};
     (void)api::write_trajectory_geojson(info);
   }
   return 0;
