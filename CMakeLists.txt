@@ -46,19 +46,23 @@ function(traverse_library name dir)
   target_link_libraries(${name} PRIVATE traverse_warnings)
 endfunction()
 
+# The ground floor: ASCII text, number and UTC-time parsing that every layer but the engine uses.
+traverse_library(traverse_base base)
+
 traverse_library(traverse_engine engine)
 target_link_libraries(traverse_engine PUBLIC Eigen3::Eigen)
 
 include(geo/wmm/wmm.cmake)
 traverse_library(traverse_geo geo ${TRAVERSE_WMM_SOURCE})
-target_link_libraries(traverse_geo PUBLIC traverse_engine PRIVATE PROJ::proj)
+target_link_libraries(traverse_geo PUBLIC traverse_engine PRIVATE traverse_base PROJ::proj)
 
 traverse_library(traverse_api api)
-target_link_libraries(traverse_api PUBLIC traverse_engine traverse_geo PRIVATE nlohmann_json::nlohmann_json simdjson::simdjson
+target_link_libraries(traverse_api PUBLIC traverse_engine traverse_geo PRIVATE traverse_base
+                      nlohmann_json::nlohmann_json simdjson::simdjson
                       PkgConfig::MINIZIP ZLIB::ZLIB)
 
 traverse_library(traverse_db db)
-target_link_libraries(traverse_db PRIVATE SQLite::SQLite3 OpenSSL::Crypto Threads::Threads)
+target_link_libraries(traverse_db PRIVATE traverse_base SQLite::SQLite3 OpenSSL::Crypto Threads::Threads)
 
 traverse_library(traverse_sim sim)
 target_link_libraries(traverse_sim PUBLIC traverse_engine PRIVATE traverse_api)
@@ -75,13 +79,13 @@ traverse_library(traverse_server server ${TRAVERSE_OPENAPI_CPP})
 # is allocated and freed by the same awaitable_frame_base operators) when sanitizers are on.
 set_source_files_properties(server/http_server.cpp PROPERTIES COMPILE_OPTIONS -Wno-mismatched-new-delete)
 target_link_libraries(traverse_server PUBLIC traverse_db traverse_api traverse_geo traverse_engine
-                      PRIVATE traverse_sim nlohmann_json::nlohmann_json Boost::headers ZLIB::ZLIB
+                      PRIVATE traverse_base traverse_sim nlohmann_json::nlohmann_json Boost::headers ZLIB::ZLIB
                       Threads::Threads GDAL::GDAL EXPAT::EXPAT PROJ::proj)
 
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(traverse ${cli_srcs})
 target_link_libraries(traverse PRIVATE traverse_server traverse_db traverse_engine traverse_geo
-                      traverse_api traverse_sim traverse_warnings)
+                      traverse_api traverse_sim traverse_base traverse_warnings)
 include(web/web.cmake)  # the review page, built with npm and served by traverse serve
 
 if(TRAVERSE_TESTS)

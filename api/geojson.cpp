@@ -6,7 +6,7 @@
 #include <string>
 
 #include "api/json_writer.hpp"
-#include "api/utc_time.hpp"
+#include "base/utc_time.hpp"
 
 namespace traverse::api {
 
@@ -63,8 +63,8 @@ void summary_properties(JsonWriter& w, const TrajectoryInfo& in) {
   w.field("t_start", s.t_first);
   w.field("t_end", s.t_last);
   if (ses.t0_unix && std::isfinite(s.t_first)) {
-    w.field("start_time", format_iso8601_utc(*ses.t0_unix + s.t_first));
-    w.field("end_time", format_iso8601_utc(*ses.t0_unix + s.t_last));
+    w.field("start_time", base::format_iso8601_utc(*ses.t0_unix + s.t_first));
+    w.field("end_time", base::format_iso8601_utc(*ses.t0_unix + s.t_last));
   }
   w.field("disturbed_steps", s.disturbed_steps);
   w.key("steps_by_azimuth_source");
@@ -251,7 +251,7 @@ std::string write_trajectory_geojson(const TrajectoryInfo& in) {
     w.open('{');
     w.field("index", s.index);
     w.field("t", s.t);
-    if (in.session->t0_unix) w.field("time", format_iso8601_utc(*in.session->t0_unix + s.t));
+    if (in.session->t0_unix) w.field("time", base::format_iso8601_utc(*in.session->t0_unix + s.t));
     w.field("length_m", s.length_m);
     w.field("frequency_hz", s.frequency_hz);
     w.field("azimuth_deg", p.azimuth_deg);

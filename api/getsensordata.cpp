@@ -13,7 +13,8 @@
 #include <string>
 #include <vector>
 
-#include "api/utc_time.hpp"
+#include "base/ascii.hpp"
+#include "base/utc_time.hpp"
 
 namespace traverse::api {
 namespace {
@@ -89,9 +90,7 @@ class Record {
 
   // Surrounding blanks are tolerated; anything else is an error naming the text.
   double slow_number(std::string_view text, int i) const {
-    std::string_view t = text;
-    while (!t.empty() && (t.front() == ' ' || t.front() == '\t')) t.remove_prefix(1);
-    while (!t.empty() && (t.back() == ' ' || t.back() == '\t')) t.remove_suffix(1);
+    std::string_view t = base::trim(text, base::kSpaceTab);
     if (!t.empty() && t.front() == '+') t.remove_prefix(1);
     double d;
     const auto r = std::from_chars(t.data(), t.data() + t.size(), d);
@@ -159,17 +158,11 @@ std::optional<double> creation_date(std::string_view text, std::string& why) {
   std::string text_iso = iso;
   if (zone.empty()) text_iso += 'Z';
   try {
-    return parse_iso8601_utc(text_iso);
+    return base::parse_iso8601_utc(text_iso);
   } catch (const std::invalid_argument& e) {
     why = std::string(e.what()) + " in " + quote_excerpt(text, 60);
     return std::nullopt;
   }
-}
-
-std::string_view trim(std::string_view s) {
-  const std::size_t a = s.find_first_not_of(" \t\r");
-  if (a == std::string_view::npos) return {};
-  return s.substr(a, s.find_last_not_of(" \t\r") - a + 1);
 }
 
 bool is_tag(std::string_view tag) {
@@ -224,9 +217,11 @@ ParsedSession parse_getsensordata(std::string_view text) {
       if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
       if (line.empty()) continue;
       if (line[0] == '%') {
-        const std::string_view body = trim(line.substr(1));
-        if (body.starts_with("Model:")) s.device.model = std::string(trim(body.substr(6)));
-        if (body.starts_with("Date of creation:")) creation = trim(body.substr(17));
+        const std::string_view body = base::trim(line.substr(1), base::kLineSpace);
+        if (body.starts_with("Model:"))
+          s.device.model = std::string(base::trim(body.substr(6), base::kLineSpace));
+        if (body.starts_with("Date of creation:"))
+          creation = base::trim(body.substr(17), base::kLineSpace);
         continue;
       }
 
@@ -256,12 +251,12 @@ ParsedSession parse_getsensordata(std::string_view text) {
         const double lat = r.number(3, 8);
         if (lat < -90 || lat > 90)
           r.fail(3, "expected a latitude in degrees between -90 and 90, found " +
-                        quote_excerpt(trim(lat_text)));
+                        quote_excerpt(base::trim(lat_text, base::kLineSpace)));
         const std::string_view lon_text = r.field(4, 8);
         const double lon = r.number(4, 8);
         if (lon < -180 || lon > 180)
           r.fail(4, "expected a longitude in degrees between -180 and 180, found " +
-                        quote_excerpt(trim(lon_text)));
+                        quote_excerpt(base::trim(lon_text, base::kLineSpace)));
         const double alt = r.optional_number(5, 8);
         const double bearing = r.optional_number(6, 8);
         const double accuracy = r.optional_number(7, 8);
@@ -285,7 +280,7 @@ ParsedSession parse_getsensordata(std::string_view text) {
         Record r(line, line_no, offset, kPosi);
         ControlPoint cp;
         cp.t = r.number(1, 5);
-        const std::string_view counter = trim(r.field(2, 5));
+        const std::string_view counter = base::trim(r.field(2, 5), base::kLineSpace);
         int n = 0;
         const auto c = std::from_chars(counter.data(), counter.data() + counter.size(), n);
         if (counter.empty() || c.ec != std::errc() || c.ptr != counter.data() + counter.size())
@@ -294,13 +289,13 @@ ParsedSession parse_getsensordata(std::string_view text) {
         cp.lat = r.number(3, 5);
         if (cp.lat < -90 || cp.lat > 90)
           r.fail(3, "expected a latitude in degrees between -90 and 90, found " +
-                        quote_excerpt(trim(lat_text)));
+                        quote_excerpt(base::trim(lat_text, base::kLineSpace)));
         const std::string_view lon_text = r.field(4, 5);
         cp.lon = r.number(4, 5);
         if (cp.lon < -180 || cp.lon > 180)
           r.fail(4, "expected a longitude in degrees between -180 and 180, found " +
-                        quote_excerpt(trim(lon_text)));
-        const std::string_view floor = trim(r.field(5, 5));
+                        quote_excerpt(base::trim(lon_text, base::kLineSpace)));
+        const std::string_view floor = base::trim(r.field(5, 5), base::kLineSpace);
         int f = 0;
         const auto fr = std::from_chars(floor.data(), floor.data() + floor.size(), f);
         if (floor.empty() || fr.ec != std::errc() || fr.ptr != floor.data() + floor.size() ||
@@ -351,12 +346,12 @@ ParsedSession parse_getsensordata(std::string_view text) {
   std::string why;
   if (!s.gnss.empty() && first_fix_utc > 1e8 && first_fix_utc < 1e10) {
     s.t0_unix = first_fix_utc - first_fix_t;
-    parsed.notes.push_back("t0 from the first GNSS fix: " + format_iso8601_utc(*s.t0_unix));
+    parsed.notes.push_back("t0 from the first GNSS fix: " + base::format_iso8601_utc(*s.t0_unix));
   } else if (!creation.empty()) {
     s.t0_unix = creation_date(creation, why);
     if (s.t0_unix)
       parsed.notes.push_back("t0 from the header's creation date: " +
-                             format_iso8601_utc(*s.t0_unix));
+                             base::format_iso8601_utc(*s.t0_unix));
     else
       parsed.notes.push_back("t0 unknown: the header's creation date is not readable: " + why);
   } else {

@@ -13,7 +13,8 @@
 #include "api/json_errors.hpp"
 #include "api/json_limits.hpp"
 #include "api/native_session.hpp"
-#include "api/utc_time.hpp"
+#include "base/ascii.hpp"
+#include "base/utc_time.hpp"
 #include "engine/step_length.hpp"
 
 namespace traverse::api {
@@ -83,9 +84,7 @@ class Reader {
   static std::string found(od::value& v) {
     od::json_type t;
     if (v.type().get(t) != simdjson::SUCCESS) return "malformed JSON";
-    std::string_view token = v.raw_json_token();
-    while (!token.empty() && std::isspace(static_cast<unsigned char>(token.back())))
-      token.remove_suffix(1);
+    const std::string_view token = base::trim_back(v.raw_json_token(), base::kCSpace);
     switch (t) {
       case od::json_type::array:
         return "an array";
@@ -545,7 +544,7 @@ ParsedSession Reader::read() {
       const char* at = v.raw_json_token().data();
       const std::string text = string_of(v, "t0");
       try {
-        s.t0_unix = parse_iso8601_utc(text);
+        s.t0_unix = base::parse_iso8601_utc(text);
       } catch (const std::invalid_argument& e) {
         fail(at, "t0",
              "expected an ISO 8601 UTC time like 2026-11-20T09:30:00Z, found \"" + text +

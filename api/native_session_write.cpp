@@ -8,7 +8,7 @@
 
 #include "api/json_writer.hpp"
 #include "api/native_session.hpp"
-#include "api/utc_time.hpp"
+#include "base/utc_time.hpp"
 
 namespace traverse::api {
 namespace {
@@ -133,7 +133,7 @@ std::string write_native_session(const Session& s) {
   if (s.t0_unix) {
     w.raw(",\n");
     w.member("t0");
-    w.string(format_iso8601_utc(*s.t0_unix));
+    w.string(base::format_iso8601_utc(*s.t0_unix));
   }
   w.raw(",\n");
   w.member("device");

@@ -7,12 +7,14 @@
 #include "api/sensorlogger.hpp"
 #include "api/sensorlogger_records.hpp"
 #include "api/zip_reader.hpp"
+#include "base/ascii.hpp"
 
 namespace traverse::api {
 namespace {
 
 using sensorlogger::Recording;
 using sensorlogger::StreamInfo;
+using sensorlogger::trim_field;
 
 // Splits one line on commas; a field in double quotes may hold commas (its quotes are removed,
 // "" inside is left as is: no numeric field needs it).
@@ -40,13 +42,6 @@ void split(std::string_view line, std::vector<std::string_view>& fields) {
   }
 }
 
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r'))
-    s.remove_suffix(1);
-  return s;
-}
-
 std::string base_name(std::string_view path) {
   const std::size_t slash = path.rfind('/');
   return std::string(slash == std::string_view::npos ? path : path.substr(slash + 1));
@@ -58,10 +53,7 @@ std::string folder_of(std::string_view path) {
 }
 
 bool ends_with_csv(std::string_view name) {
-  if (name.size() < 4) return false;
-  std::string ext(name.substr(name.size() - 4));
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return ext == ".csv";
+  return name.size() >= 4 && base::iequals(name.substr(name.size() - 4), ".csv");
 }
 
 // The lines of a text, without '\r', skipping blank ones; calls f(line, line_number, offset).
@@ -77,7 +69,7 @@ void for_each_line(std::string_view text, F&& f) {
     const std::size_t offset = pos;
     pos = end + 1;
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    if (trim(line).empty()) continue;
+    if (trim_field(line).empty()) continue;
     if (!f(line, line_no, offset)) return;
   }
 }
@@ -123,7 +115,7 @@ void read_sensor_csv(const std::string& file, std::string_view text, const Strea
     split(line, fields);
     if (!have_header) {
       have_header = true;
-      for (auto f : fields) header.emplace_back(trim(f));
+      for (auto f : fields) header.emplace_back(trim_field(f));
       auto find = [&](std::string_view name) -> std::ptrdiff_t {
         for (std::size_t i = 0; i < header.size(); ++i)
           if (header[i] == name) return static_cast<std::ptrdiff_t>(i);
@@ -173,13 +165,14 @@ void read_sensor_csv(const std::string& file, std::string_view text, const Strea
       }
       const auto col = static_cast<std::size_t>(value_col[k]);
       if (sensorlogger::parse_number(fields[col], values[k])) continue;
-      if (!info.columns[k].required && trim(fields[col]).empty()) {
+      if (!info.columns[k].required && trim_field(fields[col]).empty()) {
         values[k] = kNaN;  // the app leaves a field empty when it has no value
         continue;
       }
       fail(file, line_no, column_label(col, header[col]),
-           trim(fields[col]).empty() ? std::string("expected a number, found an empty field")
-                                     : "expected a number, found " + quote_excerpt(fields[col]),
+           trim_field(fields[col]).empty()
+               ? std::string("expected a number, found an empty field")
+               : "expected a number, found " + quote_excerpt(fields[col]),
            at(col));
     }
     std::size_t bad = 0;
@@ -187,7 +180,7 @@ void read_sensor_csv(const std::string& file, std::string_view text, const Strea
         !why.empty()) {
       const auto col = static_cast<std::size_t>(value_col[bad]);
       fail(file, line_no, column_label(col, header[col]),
-           why + ", found " + quote_excerpt(trim(fields[col])), at(col));
+           why + ", found " + quote_excerpt(trim_field(fields[col])), at(col));
     }
     out.time.push_back(t);
     out.values.insert(out.values.end(), values, values + width);
@@ -225,11 +218,10 @@ std::string recording_folder(const std::vector<std::string>& names) {
   std::set<std::string> folders;
   for (const auto& n : names) {
     if (is_junk(n) || !ends_with_csv(n)) continue;
-    const std::string base = base_name(n);
-    const std::string stem = base.substr(0, base.size() - 4);
-    std::string lower = stem;
-    for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    if (sensorlogger::stream_for_file(stem) || lower == "metadata") folders.insert(folder_of(n));
+    const std::string file = base_name(n);
+    const std::string stem = file.substr(0, file.size() - 4);
+    if (sensorlogger::stream_for_file(stem) || base::iequals(stem, "metadata"))
+      folders.insert(folder_of(n));
   }
   if (folders.size() > 1) {
     std::string list;
@@ -253,16 +245,14 @@ ParsedSession parse_files(const std::vector<std::string>& names, Contents&& cont
     const std::string& name = names[i];
     if (name.empty() || name.back() == '/' || is_junk(name)) continue;
     const bool in_folder = folder_of(name) == folder;
-    const std::string base = base_name(name);
     if (in_folder && ends_with_csv(name)) {
-      const std::string stem = base.substr(0, base.size() - 4);
+      const std::string file = base_name(name);
+      const std::string stem = file.substr(0, file.size() - 4);
       if (const StreamInfo* info = sensorlogger::stream_for_file(stem)) {
         read_sensor_csv(name, contents(i), *info, rec);
         continue;
       }
-      std::string lower = stem;
-      for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-      if (lower == "metadata") {
+      if (base::iequals(stem, "metadata")) {
         read_metadata_csv(name, contents(i), rec);
         continue;
       }

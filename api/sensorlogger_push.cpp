@@ -10,6 +10,7 @@
 #include "api/json_errors.hpp"
 #include "api/json_limits.hpp"
 #include "api/sensorlogger_records.hpp"
+#include "base/ascii.hpp"
 
 namespace traverse::api {
 namespace {
@@ -87,9 +88,7 @@ class MessageReader {
   }
 
   std::string found(od::value& v) const {
-    std::string_view token = v.raw_json_token();
-    while (!token.empty() && std::isspace(static_cast<unsigned char>(token.back())))
-      token.remove_suffix(1);
+    const std::string_view token = base::trim_back(v.raw_json_token(), base::kCSpace);
     return quote_excerpt(token, 24);
   }
 

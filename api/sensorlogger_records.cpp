@@ -11,15 +11,15 @@
 //  - Location: altitude is WGS84 ellipsoidal; a negative accuracy, speed or bearing is invalid.
 #include "api/sensorlogger_records.hpp"
 
-#include <cctype>
-
 #include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <numeric>
 
 #include "api/parse_error.hpp"
-#include "api/utc_time.hpp"
+#include "base/ascii.hpp"
+#include "base/number.hpp"
+#include "base/utc_time.hpp"
 #include "engine/validation.hpp"
 
 namespace traverse::api::sensorlogger {
@@ -48,26 +48,6 @@ constexpr StreamInfo kInfo[kStreams] = {
 };
 
 constexpr double kStandardGravity = 9.80665;  // the app's g
-
-bool iequals(std::string_view a, std::string_view b) {
-  return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char p, char q) {
-           return std::tolower(static_cast<unsigned char>(p)) ==
-                  std::tolower(static_cast<unsigned char>(q));
-         });
-}
-
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r'))
-    s.remove_suffix(1);
-  return s;
-}
-
-std::string lower(std::string_view s) {
-  std::string out(s);
-  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return out;
-}
 
 std::string seconds_text(double s) {
   char buf[32];
@@ -173,34 +153,36 @@ const StreamInfo& info(Stream s) {
   return kInfo[static_cast<std::size_t>(s)];
 }
 
-const StreamInfo* stream_for_file(std::string_view base) {
+const StreamInfo* stream_for_file(std::string_view stem) {
   for (const auto& i : kInfo)
-    if (iequals(i.file, base)) return &i;
+    if (base::iequals(i.file, stem)) return &i;
   return nullptr;
 }
 
 const StreamInfo* stream_for_push(std::string_view name) {
   for (const auto& i : kInfo)
-    if (iequals(i.push, name)) return &i;
+    if (base::iequals(i.push, name)) return &i;
   return nullptr;
 }
 
+std::string_view trim_field(std::string_view field) {
+  return base::trim_back(base::trim_front(field, base::kSpaceTab), base::kLineSpace);
+}
+
 std::string_view number_token_text(std::string_view raw_token) {
-  while (!raw_token.empty() && std::isspace(static_cast<unsigned char>(raw_token.back())))
-    raw_token.remove_suffix(1);
-  return raw_token;
+  return base::trim_back(raw_token, base::kCSpace);
 }
 
 bool parse_number(std::string_view text, double& out) {
-  std::string_view t = trim(text);
+  std::string_view t = trim_field(text);
   if (!t.empty() && t.front() == '+') t.remove_prefix(1);
-  if (t.empty()) return false;
-  const auto r = std::from_chars(t.data(), t.data() + t.size(), out);
-  return r.ec == std::errc() && r.ptr == t.data() + t.size();
+  const auto v = base::parse_double(t);
+  if (v) out = *v;
+  return v.has_value();
 }
 
 bool parse_time_ns(std::string_view text, std::int64_t& out) {
-  std::string_view t = trim(text);
+  std::string_view t = trim_field(text);
   if (const auto dot = t.find('.'); dot != std::string_view::npos) {
     // "1610458369552987400.0": an integer a spreadsheet wrote as a float.
     if (t.find_first_not_of('0', dot + 1) != std::string_view::npos) return false;
@@ -234,17 +216,17 @@ std::string check_record(Stream s, std::span<const double> v, std::size_t& colum
 void apply_metadata(std::span<const std::string_view> names,
                     std::span<const std::string_view> values, Recording& rec) {
   for (std::size_t i = 0; i < names.size() && i < values.size(); ++i) {
-    const std::string key = lower(trim(names[i]));
-    const std::string_view value = trim(values[i]);
+    const std::string key = base::lower(trim_field(names[i]));
+    const std::string_view value = trim_field(values[i]);
     if (key == "platform") {
-      rec.platform = lower(value);
+      rec.platform = base::lower(value);
     } else if (key == "device name" || key == "devicename" || key == "model") {
       rec.device_model = std::string(value);
     } else if (key == "device id" || key == "deviceid") {
       rec.device_id = std::string(value);
     } else if (key.find("standardis") != std::string::npos ||
                key.find("standardiz") != std::string::npos) {
-      const std::string v = lower(value);
+      const std::string v = base::lower(value);
       if (v == "true" || v == "1" || v == "yes" || v == "on") rec.standardised = true;
       if (v == "false" || v == "0" || v == "no" || v == "off") rec.standardised = false;
     }
@@ -312,7 +294,7 @@ ParsedSession assemble(Recording rec, std::string_view format) {
   s.device.model = rec.device_model;
   s.device.placement = "hand";
   s.device.forward_axis = "+y";
-  notes.push_back("t0 from the earliest sample: " + format_iso8601_utc(*s.t0_unix) +
+  notes.push_back("t0 from the earliest sample: " + base::format_iso8601_utc(*s.t0_unix) +
                   "; placement assumed hand-held, forward +y (Sensor Logger does not record it)");
 
   // iOS acceleration and gravity point the other way (see the top of this file).

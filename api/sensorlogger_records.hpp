@@ -63,6 +63,8 @@ struct Recording {
   const RawSeries& operator[](Stream s) const { return streams[static_cast<std::size_t>(s)]; }
 };
 
+// A field without its blanks: spaces and tabs, and at its end also the '\r' of a CRLF line.
+std::string_view trim_field(std::string_view field);
 // Text → number the way every reader needs it: surrounding blanks allowed, nothing else.
 bool parse_number(std::string_view text, double& out);
 // A JSON number's raw token as simdjson gives it (it may carry trailing whitespace).

@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "base/number.hpp"
 #include "cli/cli.hpp"
 
 namespace traverse::cli {
@@ -57,16 +58,10 @@ bool take_option(const Args& args, std::size_t& i, const std::string& name, std:
 }
 
 double parse_number(const std::string& option, const std::string& text) {
-  std::size_t used = 0;
-  double v = 0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != text.size() || text.empty() || !std::isfinite(v))
+  const auto v = base::parse_double_stod(text);
+  if (!v || !std::isfinite(*v))
     throw std::invalid_argument(option + ": expected a number, found '" + text + "'");
-  return v;
+  return *v;
 }
 
 }  // namespace traverse::cli

@@ -13,6 +13,8 @@
 #include <memory>
 #include <optional>
 
+#include "base/number.hpp"
+#include "base/utc_time.hpp"
 #include "db/gpkg_geometry.hpp"
 #include "db/iso_time.hpp"
 #include "db/shape_intersects.hpp"
@@ -52,85 +54,6 @@ std::string_view type_name(Type t) {
 
 std::string shown(std::string_view s) {
   return "'" + std::string(s.substr(0, 80)) + (s.size() > 80 ? "…'" : "'");
-}
-
-// --- ISO 8601 → the stored form ("2024-05-01T12:34:56.789Z") -----------------------------
-
-// Days since 1970-01-01 of a proleptic Gregorian date (H. Hinnant's days_from_civil).
-std::int64_t days_from_civil(std::int64_t y, unsigned m, unsigned d) {
-  y -= m <= 2;
-  const std::int64_t era = (y >= 0 ? y : y - 399) / 400;
-  const auto yoe = static_cast<unsigned>(y - era * 400);
-  const unsigned doy = (153 * (m + (m > 2 ? -3 : 9)) + 2) / 5 + d - 1;
-  const unsigned doe = yoe * 365 + yoe / 4 - yoe / 100 + doy;
-  return era * 146097 + static_cast<std::int64_t>(doe) - 719468;
-}
-
-// Accepts YYYY-MM-DD, optionally followed by T (or a space) hh:mm[:ss[.fff…]] and Z or ±hh[:]mm
-// (no zone = UTC). nullopt for anything else.
-std::optional<double> parse_iso(std::string_view s) {
-  std::size_t pos = 0;
-  auto digits = [&](std::size_t n, int& out) {
-    if (pos + n > s.size()) return false;
-    out = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const char c = s[pos + i];
-      if (c < '0' || c > '9') return false;
-      out = out * 10 + (c - '0');
-    }
-    pos += n;
-    return true;
-  };
-  auto expect = [&](char c) {
-    if (pos >= s.size() || s[pos] != c) return false;
-    ++pos;
-    return true;
-  };
-  int y = 0, mo = 0, d = 0, h = 0, mi = 0, sec = 0;
-  double frac = 0;
-  if (!digits(4, y) || !expect('-') || !digits(2, mo) || !expect('-') || !digits(2, d))
-    return std::nullopt;
-  static constexpr int kDays[] = {31, 29, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31};
-  if (mo < 1 || mo > 12 || d < 1 || d > kDays[mo - 1]) return std::nullopt;
-  const bool leap = (y % 4 == 0 && y % 100 != 0) || y % 400 == 0;
-  if (mo == 2 && d == 29 && !leap) return std::nullopt;
-  int offset_min = 0;
-  if (pos < s.size()) {
-    if (s[pos] != 'T' && s[pos] != 't' && s[pos] != ' ') return std::nullopt;
-    ++pos;
-    if (!digits(2, h) || !expect(':') || !digits(2, mi)) return std::nullopt;
-    if (expect(':')) {
-      if (!digits(2, sec)) return std::nullopt;
-      if (expect('.')) {
-        double scale = 0.1;
-        const std::size_t start = pos;
-        while (pos < s.size() && s[pos] >= '0' && s[pos] <= '9')
-          frac += (s[pos++] - '0') * scale, scale /= 10;
-        if (pos == start) return std::nullopt;
-      }
-    }
-    if (h > 23 || mi > 59 || sec > 60) return std::nullopt;
-    if (expect('Z') || expect('z')) {
-    } else if (pos < s.size() && (s[pos] == '+' || s[pos] == '-')) {
-      const int sign = s[pos++] == '-' ? -1 : 1;
-      int oh = 0, om = 0;
-      if (!digits(2, oh)) return std::nullopt;
-      expect(':');
-      if (!digits(2, om) || oh > 23 || om > 59) return std::nullopt;
-      offset_min = sign * (oh * 60 + om);
-    }
-    if (pos != s.size()) return std::nullopt;
-  }
-  const auto days = days_from_civil(y, static_cast<unsigned>(mo), static_cast<unsigned>(d));
-  return static_cast<double>(days * 86400 + h * 3600 + mi * 60 + sec - offset_min * 60) + frac;
-}
-
-std::optional<double> parse_number(std::string_view s) {
-  double v = 0;
-  const auto* end = s.data() + s.size();
-  const auto [p, ec] = std::from_chars(s.data(), end, v);
-  if (ec != std::errc() || p != end || s.empty() || !std::isfinite(v)) return std::nullopt;
-  return v;
 }
 
 std::string number_text(double v) {
@@ -220,11 +143,9 @@ class SqlBuilder {
           if (s == "false" || s == "0") return std::int64_t{0};
           fail(where + prop + "; " + shown(s) + " is not true, false, 1 or 0");
         }
-        if (const auto n = parse_number(s)) {
+        if (const auto n = base::parse_finite(s)) {
           // An integral literal stays an integer, so integer columns compare exactly.
-          std::int64_t i = 0;
-          const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), i);
-          if (ec == std::errc() && p == s.data() + s.size()) return i;
+          if (const auto i = base::parse_int64(s)) return *i;
           return *n;
         }
         fail(where + prop + "; " + shown(s) + " is not a number");
@@ -240,7 +161,7 @@ class SqlBuilder {
           return iso_utc(*d);
         }
         const auto& s = std::get<std::string>(v);
-        const auto t = parse_iso(s);
+        const auto t = base::parse_iso8601_lenient(s);
         if (!t)
           fail(where + prop + "; " + shown(s) +
                " is not an ISO 8601 time (YYYY-MM-DD[Thh:mm[:ss[.sss]]][Z|±hh:mm])");

@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "base/ascii.hpp"
 #include "geo/proj_context.hpp"
 
 namespace traverse::geo {
@@ -29,15 +30,6 @@ bool is_utm_keyword(std::string_view crs) {
 // PROJJSON.
 bool is_bare_name(std::string_view crs) {
   return crs.find_first_of(":[{=") == std::string_view::npos;
-}
-
-bool same_name(std::string_view a, std::string_view b) {
-  if (a.size() != b.size()) return false;
-  for (std::size_t i = 0; i < a.size(); ++i)
-    if (std::tolower(static_cast<unsigned char>(a[i])) !=
-        std::tolower(static_cast<unsigned char>(b[i])))
-      return false;
-  return true;
 }
 
 // A bare PROJ string ("+proj=utm +zone=32") describes an operation to PROJ; as a target CRS it
@@ -86,10 +78,6 @@ std::string name_of(const PJ* pj) {
   return name ? name : "";
 }
 
-bool starts_with_nocase(std::string_view s, std::string_view prefix) {
-  return s.size() >= prefix.size() && same_name(s.substr(0, prefix.size()), prefix);
-}
-
 // Letters, digits and '_' (an authority: EPSG, OGC, IAU_2015, ESRI), plus '.' and '-' in a code.
 bool is_token(std::string_view s, bool code) {
   if (s.empty() || s.size() > 32) return false;
@@ -113,24 +101,21 @@ std::vector<std::string_view> split(std::string_view s, char sep) {
 }  // namespace
 
 std::string request_crs(std::string_view text) {
-  while (!text.empty() && std::isspace(static_cast<unsigned char>(text.front())))
-    text.remove_prefix(1);
-  while (!text.empty() && std::isspace(static_cast<unsigned char>(text.back())))
-    text.remove_suffix(1);
+  text = base::trim(text, base::kCSpace);
   const std::string shown = "'" + std::string(text.substr(0, 80)) + (text.size() > 80 ? "…'" : "'");
   const std::string expected =
       "expected a CRS of PROJ's database as AUTH:CODE (EPSG:2056, OGC:CRS84), its URN "
       "(urn:ogc:def:crs:EPSG::2056) or URI (http://www.opengis.net/def/crs/EPSG/0/2056), or UTM";
   if (is_utm_keyword(text)) return "UTM";
-  if (same_name(text, "CRS84") || same_name(text, "CRS:84")) return "OGC:CRS84";
+  if (base::iequals(text, "CRS84") || base::iequals(text, "CRS:84")) return "OGC:CRS84";
   // The authority and the code, from whichever form.
   std::string_view auth, code;
-  if (starts_with_nocase(text, "urn:ogc:def:crs:") ||
-      starts_with_nocase(text, "urn:x-ogc:def:crs:")) {
+  if (base::istarts_with(text, "urn:ogc:def:crs:") ||
+      base::istarts_with(text, "urn:x-ogc:def:crs:")) {
     const auto parts = split(text.substr(text.find(":crs:") + 5), ':');  // AUTH[:VERSION]:CODE
     if (parts.size() == 2 || parts.size() == 3) auth = parts.front(), code = parts.back();
-  } else if (starts_with_nocase(text, "http://www.opengis.net/def/crs/") ||
-             starts_with_nocase(text, "https://www.opengis.net/def/crs/")) {
+  } else if (base::istarts_with(text, "http://www.opengis.net/def/crs/") ||
+             base::istarts_with(text, "https://www.opengis.net/def/crs/")) {
     const auto parts = split(text.substr(text.find("/def/crs/") + 9), '/');  // AUTH/VERSION/CODE
     if (parts.size() == 3) auth = parts.front(), code = parts.back();
   } else if (const auto parts = split(text, ':'); parts.size() == 2) {
@@ -225,7 +210,7 @@ CrsTransform::CrsTransform(std::string_view crs, double ref_lat_deg, double ref_
 
   p.crs.reset(proj_create(ctx, as_crs_definition(p.definition).c_str()));
   if (!p.crs) p.fail("unknown CRS");
-  if (is_bare_name(p.definition) && !same_name(name_of(p.crs.get()), p.definition)) {
+  if (is_bare_name(p.definition) && !base::iequals(name_of(p.crs.get()), p.definition)) {
     // PROJ takes a name it does not know for the first CRS whose name contains it ("FOO" is
     // Amersfoort): a mistyped CRS must not silently become another one.
     const char* authority = proj_get_id_auth_name(p.crs.get(), 0);

@@ -4,6 +4,8 @@
 #include <random>
 #include <stdexcept>
 
+#include "base/ascii.hpp"
+
 namespace traverse::server {
 namespace {
 
@@ -32,19 +34,12 @@ std::string base64_decode(std::string_view in) {
   return out;
 }
 
-bool starts_with_ci(const std::string& s, std::string_view prefix) {
-  if (s.size() < prefix.size()) return false;
-  for (std::size_t i = 0; i < prefix.size(); ++i)
-    if (std::tolower(static_cast<unsigned char>(s[i])) != prefix[i]) return false;
-  return true;
-}
-
 }  // namespace
 
 std::string request_token(const Request& r) {
   const std::string auth = r.header("authorization");
-  if (starts_with_ci(auth, "bearer ")) return auth.substr(7);
-  if (starts_with_ci(auth, "basic ")) {
+  if (base::istarts_with(auth, "bearer ")) return auth.substr(7);
+  if (base::istarts_with(auth, "basic ")) {
     const std::string pair = base64_decode(auth.substr(6));
     const auto colon = pair.find(':');
     return colon == std::string::npos ? pair : pair.substr(colon + 1);

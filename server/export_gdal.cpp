@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "api/zip_writer.hpp"
+#include "base/ascii.hpp"
 #include "geo/crs.hpp"
 #include "server/export.hpp"
 
@@ -82,13 +83,6 @@ std::string read_file(const fs::path& p) {
   std::ostringstream s;
   s << in.rdbuf();
   return s.str();
-}
-
-bool iequals(std::string_view a, std::string_view b) {
-  return std::equal(a.begin(), a.end(), b.begin(), b.end(), [](char x, char y) {
-    return std::tolower(static_cast<unsigned char>(x)) ==
-           std::tolower(static_cast<unsigned char>(y));
-  });
 }
 
 // --- What is read: one SQL statement per output layer, in walk order -------------------------
@@ -169,8 +163,8 @@ struct TargetCrs {
 };
 
 bool is_wgs84(const std::string& crs) {
-  return crs.empty() || iequals(crs, "EPSG:4326") || iequals(crs, "OGC:CRS84") ||
-         iequals(crs, "CRS84");
+  return crs.empty() || base::iequals(crs, "EPSG:4326") || base::iequals(crs, "OGC:CRS84") ||
+         base::iequals(crs, "CRS84");
 }
 
 // The first step's position (lat, lon): the reference of "UTM".
@@ -198,7 +192,7 @@ TargetCrs target_crs(const ExportRequest& q, GDALDataset& src) {
                                "found '" +
                                q.crs + "' (use gpkg, csv, fgb or shp for another CRS)");
   std::string def = q.crs;
-  if (iequals(def, "UTM")) {
+  if (base::iequals(def, "UTM")) {
     const auto [lat, lon] = start_of(src, q.session_id);
     def = geo::utm_crs_for(lat, lon);
   }

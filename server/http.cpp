@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "api/json_writer.hpp"
+#include "base/ascii.hpp"
 
 namespace traverse::server {
 
@@ -99,11 +100,7 @@ std::string url_encode(std::string_view s) {
 }
 
 bool is_token_key(std::string_view key) {
-  static constexpr std::string_view kToken = "token";
-  if (key.size() != kToken.size()) return false;
-  for (std::size_t i = 0; i < key.size(); ++i)
-    if (std::tolower(static_cast<unsigned char>(key[i])) != kToken[i]) return false;
-  return true;
+  return base::iequals(key, "token");
 }
 
 std::string redact_token(std::string_view target) {

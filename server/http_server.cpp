@@ -24,6 +24,7 @@
 #include <thread>
 #include <vector>
 
+#include "base/ascii.hpp"
 namespace traverse::server {
 namespace {
 
@@ -147,7 +148,7 @@ std::optional<Response> transfer_coding_refusal(const http::request_header<>& he
                    "Transfer-Encoding '" + codings.substr(0, 100) +
                        "' does not end in chunked, so the body's length is unknown (RFC 9112 "
                        "6.3); send Content-Length, or chunked as the last coding");
-  for (char& c : codings) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  codings = base::lower(codings);
   codings.erase(
       std::remove_if(codings.begin(), codings.end(), [](char c) { return c == ' ' || c == '\t'; }),
       codings.end());
@@ -171,8 +172,7 @@ Request to_request(const http::request_header<>& req, const std::string& remote)
   }
   r.target = redact_token(target);
   for (const auto& f : req) {
-    std::string name(f.name_string());
-    for (char& c : name) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    std::string name = base::lower({f.name_string().data(), f.name_string().size()});
     auto [it, fresh] = r.headers.emplace(name, std::string(f.value()));
     if (!fresh) it->second += ", " + std::string(f.value());
   }

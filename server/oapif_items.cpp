@@ -10,7 +10,8 @@
 #include <optional>
 
 #include "api/json_writer.hpp"
-#include "api/utc_time.hpp"
+#include "base/number.hpp"
+#include "base/utc_time.hpp"
 #include "geo/crs.hpp"
 #include "server/oapif.hpp"
 #include "server/oapif_params.hpp"
@@ -108,7 +109,7 @@ void append_value(std::string& out, const db::FeatureColumn& column, const db::F
       out += std::to_string(*i);
   } else if (const auto* d = std::get_if<double>(&v)) {
     if (column.type == T::datetime && std::isfinite(*d))
-      JsonWriter::append_string(out, api::format_iso8601_utc(*d));
+      JsonWriter::append_string(out, base::format_iso8601_utc(*d));
     else if (column.type == T::boolean)
       out += *d != 0 ? "true" : "false";
     else
@@ -160,11 +161,9 @@ void append_link(std::string& out, bool& first, const std::string& href, const c
 db::FeatureValue typed_value(const db::FeatureColumn& column, const std::string& text) {
   using T = db::FeatureColumn::Type;
   if (column.type == T::integer) {
-    std::int64_t v = 0;
-    const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
-    if (text.empty() || r.ec != std::errc() || r.ptr != text.data() + text.size())
-      throw ParamError(column.name + ": expected a whole number, found '" + text + "'");
-    return v;
+    const auto v = base::parse_int64(text);
+    if (!v) throw ParamError(column.name + ": expected a whole number, found '" + text + "'");
+    return *v;
   }
   if (column.type == T::boolean) {
     if (text == "true" || text == "1") return std::int64_t{1};
@@ -294,7 +293,7 @@ Response items_page(const Context& c, const Request& r, const Collection& col) {
   const auto head = [&](std::int64_t n) {
     std::string out;
     out += R"({"type":"FeatureCollection","timeStamp":)";
-    JsonWriter::append_string(out, api::format_iso8601_utc(std::floor(now)));
+    JsonWriter::append_string(out, base::format_iso8601_utc(std::floor(now)));
     out += R"(,"numberMatched":)";
     out += std::to_string(n);
     out += R"(,"features":[)";

@@ -1,10 +1,10 @@
 // Parsing the OGC API – Features query parameters.
 #include "server/oapif_params.hpp"
 
-#include <charconv>
 #include <cmath>
 
-#include "api/utc_time.hpp"
+#include "base/number.hpp"
+#include "base/utc_time.hpp"
 
 namespace traverse::server::oapif {
 namespace {
@@ -15,21 +15,13 @@ std::string quoted(std::string_view s) {
 
 // A whole decimal integer, nullopt unless the text is one (no sign, spaces or fraction).
 std::optional<std::int64_t> whole_number(std::string_view text) {
-  std::int64_t v = 0;
   if (text.empty() || text[0] == '+' || text[0] == '-') return std::nullopt;
-  const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
-  if (r.ec != std::errc() || r.ptr != text.data() + text.size()) return std::nullopt;
-  return v;
+  return base::parse_int64(text);
 }
 
 std::optional<double> finite_number(std::string_view text) {
   if (!text.empty() && text[0] == '+') text.remove_prefix(1);
-  double v = 0;
-  const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
-  if (text.empty() || r.ec != std::errc() || r.ptr != text.data() + text.size() ||
-      !std::isfinite(v))
-    return std::nullopt;
-  return v;
+  return base::parse_finite(text);
 }
 
 // One end of a datetime interval: an instant or a date; for a date, its first or last second.
@@ -40,12 +32,12 @@ double time_end(std::string_view text, bool upper) {
     const auto d = whole_number(text.substr(8, 2));
     if (!y || !m || !d || *m < 1 || *m > 12 || *d < 1 || *d > 31)
       throw ParamError("datetime: " + quoted(text) + " is not a valid date (YYYY-MM-DD)");
-    const double day = 86400.0 * static_cast<double>(api::days_from_civil(*y, static_cast<int>(*m),
-                                                                          static_cast<int>(*d)));
+    const double day = 86400.0 * static_cast<double>(base::days_from_civil(*y, static_cast<int>(*m),
+                                                                           static_cast<int>(*d)));
     return upper ? day + 86399.999999 : day;
   }
   try {
-    return api::parse_iso8601_utc(text);
+    return base::parse_iso8601_utc(text);
   } catch (const std::exception& e) {
     throw ParamError(
         "datetime: expected an RFC 3339 instant (2026-11-20T09:30:00Z), a date "

@@ -10,6 +10,8 @@
 #include <map>
 #include <stdexcept>
 
+#include "base/ascii.hpp"
+#include "base/number.hpp"
 #include "server/wfs_crs.hpp"
 
 namespace traverse::server {
@@ -82,14 +84,8 @@ std::string shown(double v) {
 // A number in [lo, hi]; a whole one where a count or a port is meant.
 double number(const std::string& where, const std::string& text, double lo, double hi,
               bool whole = false) {
-  std::size_t used = 0;
-  double v = 0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != text.size() || !(v >= lo && v <= hi) || (whole && v != std::floor(v)))
+  const double v = base::parse_double_stod(text).value_or(std::nan(""));
+  if (!(v >= lo && v <= hi) || (whole && v != std::floor(v)))
     throw std::invalid_argument(where + ": expected " + (whole ? "a whole number" : "a number") +
                                 " between " + shown(lo) + " and " + shown(hi) + ", found '" + text +
                                 "'");
@@ -142,9 +138,8 @@ void apply(ServerOptions& o, const std::string& name, const std::string& value,
     o.wfs_crs.clear();
     for (std::size_t at = 0; at <= value.size();) {
       const auto comma = std::min(value.find(',', at), value.size());
-      std::string crs = value.substr(at, comma - at);
-      crs.erase(0, crs.find_first_not_of(" \t"));
-      crs.erase(crs.find_last_not_of(" \t") + 1);
+      const std::string crs(
+          base::trim(std::string_view(value).substr(at, comma - at), base::kSpaceTab));
       if (crs.empty())
         throw std::invalid_argument(where + ": expected CRSs separated by commas (EPSG:2056,UTM)" +
                                     ", found an empty entry in '" + value + "'");
@@ -172,12 +167,6 @@ void apply(ServerOptions& o, const std::string& name, const std::string& value,
   } else {
     throw std::invalid_argument(where + ": unknown setting '" + name + "'");
   }
-}
-
-std::string trim(std::string s) {
-  const auto a = s.find_first_not_of(" \t\r");
-  const auto b = s.find_last_not_of(" \t\r");
-  return a == std::string::npos ? std::string() : s.substr(a, b - a + 1);
 }
 
 }  // namespace
@@ -247,13 +236,15 @@ ServerOptions parse_serve_options(const std::vector<std::string>& args) {
     for (int n = 1; std::getline(in, line); ++n) {
       const auto hash = line.find('#');
       if (hash != std::string::npos) line = line.substr(0, hash);
-      line = trim(line);
+      line = std::string(base::trim(line, base::kLineSpace));
       if (line.empty()) continue;
       const auto eq = line.find('=');
       const std::string where = config + ":" + std::to_string(n);
       if (eq == std::string::npos)
         throw std::invalid_argument(where + ": expected name = value, found '" + line + "'");
-      settings[trim(line.substr(0, eq))] = {trim(line.substr(eq + 1)), where};
+      const std::string_view sv(line);
+      settings[std::string(base::trim(sv.substr(0, eq), base::kLineSpace))] = {
+          std::string(base::trim(sv.substr(eq + 1), base::kLineSpace)), where};
     }
     o.config_file = config;
   }

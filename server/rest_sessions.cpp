@@ -8,7 +8,8 @@
 #include <semaphore>
 #include <thread>
 
-#include "api/utc_time.hpp"
+#include "base/number.hpp"
+#include "base/utc_time.hpp"
 #include "server/auth.hpp"
 #include "server/context.hpp"
 #include "server/export.hpp"
@@ -21,7 +22,7 @@ namespace {
 using nlohmann::json;
 
 std::string iso(const std::optional<double>& unix) {
-  return unix ? api::format_iso8601_utc(*unix) : std::string();
+  return unix ? base::format_iso8601_utc(*unix) : std::string();
 }
 
 json session_json(const Context& c, const db::SessionRecord& s, bool full) {
@@ -81,18 +82,13 @@ std::optional<double> time_param(const Request& r, const char* name, bool upper,
             "day (2026-11-20) or seconds since 1970, found '" + *v + "'";
     return std::nullopt;
   };
-  try {
-    std::size_t used = 0;
-    const double d = std::stod(*v, &used);
-    if (used == v->size()) return std::isfinite(d) ? std::optional<double>(d) : refuse();
-  } catch (const std::exception&) {
-  }
+  if (const auto d = base::parse_double_stod(*v)) return std::isfinite(*d) ? d : refuse();
   try {
     if (is_date(*v)) {
-      const double midnight = api::parse_iso8601_utc(*v + "T00:00:00Z");
+      const double midnight = base::parse_iso8601_utc(*v + "T00:00:00Z");
       return upper ? midnight + 86400 - 1e-3 : midnight;
     }
-    return api::parse_iso8601_utc(*v);
+    return base::parse_iso8601_utc(*v);
   } catch (const std::exception&) {
     return refuse();
   }
@@ -106,13 +102,9 @@ std::optional<std::array<double, 4>> bbox_param(const std::string& text, std::st
     if ((i < 3) == (comma == std::string::npos)) break;
     const std::string part =
         text.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos);
-    try {
-      std::size_t used = 0;
-      b[static_cast<std::size_t>(i)] = std::stod(part, &used);
-      if (used != part.size() || !std::isfinite(b[static_cast<std::size_t>(i)])) break;
-    } catch (const std::exception&) {
-      break;
-    }
+    const auto d = base::parse_double_stod(part);
+    if (!d || !std::isfinite(*d)) break;
+    b[static_cast<std::size_t>(i)] = *d;
     if (i == 3) {
       if (b[0] > b[2] || b[1] > b[3]) {
         error =

@@ -3,29 +3,20 @@
 #include <proj.h>
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <map>
 #include <mutex>
 
+#include "base/ascii.hpp"
 #include "geo/crs.hpp"
 #include "server/wfs_exception.hpp"
 
 namespace traverse::server {
 namespace {
 
-bool iequals_prefix(std::string_view s, std::string_view prefix) {
-  if (s.size() < prefix.size()) return false;
-  for (std::size_t i = 0; i < prefix.size(); ++i)
-    if (std::tolower(static_cast<unsigned char>(s[i])) !=
-        std::tolower(static_cast<unsigned char>(prefix[i])))
-      return false;
-  return true;
-}
-
 // "UTM" in any case: the zone of each feature type's extent centre.
 bool is_utm(std::string_view entry) {
-  return entry.size() == 3 && iequals_prefix(entry, "UTM");
+  return entry.size() == 3 && base::istarts_with(entry, "UTM");
 }
 
 std::optional<int> code_of(std::string_view digits) {
@@ -40,9 +31,9 @@ std::optional<int> code_of(std::string_view digits) {
 
 bool is_crs84(std::string_view s) {
   return s == "CRS:84" || s == "CRS84" || s == "OGC:CRS84" ||
-         iequals_prefix(s, "urn:ogc:def:crs:OGC:1.3:CRS84") ||
-         iequals_prefix(s, "urn:ogc:def:crs:OGC::CRS84") ||
-         iequals_prefix(s, "http://www.opengis.net/def/crs/OGC/1.3/CRS84");
+         base::istarts_with(s, "urn:ogc:def:crs:OGC:1.3:CRS84") ||
+         base::istarts_with(s, "urn:ogc:def:crs:OGC::CRS84") ||
+         base::istarts_with(s, "http://www.opengis.net/def/crs/OGC/1.3/CRS84");
 }
 
 }  // namespace
@@ -82,24 +73,24 @@ bool epsg_northing_first(int epsg) {
 }
 
 std::optional<CrsName> parse_crs_name(std::string_view s) {
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
+  s = base::trim(s, base::kCSpace);
   if (is_crs84(s)) return CrsName{4326, false};
   auto after_last = [&](char sep) { return s.substr(s.rfind(sep) + 1); };
-  if (iequals_prefix(s, "EPSG:")) {
+  if (base::istarts_with(s, "EPSG:")) {
     if (auto c = code_of(s.substr(5))) return CrsName{*c, false};
     return std::nullopt;
   }
-  if (iequals_prefix(s, "http://www.opengis.net/gml/srs/epsg.xml#")) {
+  if (base::istarts_with(s, "http://www.opengis.net/gml/srs/epsg.xml#")) {
     if (auto c = code_of(after_last('#'))) return CrsName{*c, false};
     return std::nullopt;
   }
-  if (iequals_prefix(s, "urn:ogc:def:crs:EPSG:") || iequals_prefix(s, "urn:x-ogc:def:crs:EPSG:")) {
+  if (base::istarts_with(s, "urn:ogc:def:crs:EPSG:") ||
+      base::istarts_with(s, "urn:x-ogc:def:crs:EPSG:")) {
     if (auto c = code_of(after_last(':'))) return CrsName{*c, epsg_northing_first(*c)};
     return std::nullopt;
   }
-  if (iequals_prefix(s, "http://www.opengis.net/def/crs/EPSG/") ||
-      iequals_prefix(s, "https://www.opengis.net/def/crs/EPSG/")) {
+  if (base::istarts_with(s, "http://www.opengis.net/def/crs/EPSG/") ||
+      base::istarts_with(s, "https://www.opengis.net/def/crs/EPSG/")) {
     if (auto c = code_of(after_last('/'))) return CrsName{*c, epsg_northing_first(*c)};
     return std::nullopt;
   }

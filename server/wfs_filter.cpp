@@ -1,13 +1,13 @@
 #include "server/wfs_filter.hpp"
 
 #include <algorithm>
-#include <cctype>
-#include <charconv>
 #include <cmath>
 #include <functional>
 #include <sstream>
 
-#include "api/utc_time.hpp"
+#include "base/ascii.hpp"
+#include "base/number.hpp"
+#include "base/utc_time.hpp"
 #include "db/iso_time.hpp"
 #include "db/shape_intersects.hpp"
 #include "server/wfs_crs.hpp"
@@ -17,17 +17,6 @@ namespace traverse::server {
 namespace {
 
 using db::Filter;
-
-std::string trim(std::string_view s) {
-  const auto a = s.find_first_not_of(" \t\r\n");
-  if (a == std::string_view::npos) return {};
-  return std::string(s.substr(a, s.find_last_not_of(" \t\r\n") - a + 1));
-}
-
-std::string lower(std::string s) {
-  for (char& ch : s) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-  return s;
-}
 
 [[noreturn]] void fail(const FilterContext& c, const XmlElement& e, const std::string& what) {
   throw WfsException(
@@ -53,7 +42,7 @@ bool is_property(const XmlElement& e) {
 
 const db::FeatureColumn& property_column(const FilterContext& c, const XmlElement& at,
                                          const XmlElement& property) {
-  const std::string name(local_part(trim(property.text)));
+  const std::string name(local_part(base::trim(property.text, base::kXmlSpace)));
   if (const db::FeatureColumn* col = find_column(*c.schema, name)) return *col;
   fail(c, at,
        "unknown property '" + property.text + "' of " + type_name(c.schema->table) +
@@ -68,17 +57,15 @@ std::vector<double> numbers(std::string_view text, const FilterContext& c, const
   std::istringstream in(t);
   std::string word;
   while (in >> word) {
-    double v = 0;
-    const auto [end, ec] = std::from_chars(word.data(), word.data() + word.size(), v);
-    if (ec != std::errc() || end != word.data() + word.size() || !std::isfinite(v))
-      fail(c, e, "expected numbers, found '" + word + "'");
-    out.push_back(v);
+    const auto v = base::parse_finite(word);
+    if (!v) fail(c, e, "expected numbers, found '" + word + "'");
+    out.push_back(*v);
   }
   return out;
 }
 
 CrsName crs_of(const FilterContext& c, const XmlElement& e, const std::string* srs_name) {
-  if (!srs_name || trim(*srs_name).empty()) return c.default_crs;
+  if (!srs_name || base::trim(*srs_name, base::kXmlSpace).empty()) return c.default_crs;
   if (auto n = parse_crs_name(*srs_name)) return *n;
   fail(c, e, "unsupported srsName '" + *srs_name + "'");
 }
@@ -233,7 +220,7 @@ Filter spatial(const XmlElement& e, const FilterContext& c) {
   const XmlElement* geometry = nullptr;
   for (const XmlElement& child : e.children) {
     if (is_property(child)) {
-      const std::string name(local_part(trim(child.text)));
+      const std::string name(local_part(base::trim(child.text, base::kXmlSpace)));
       if (name != c.schema->geometry_column)
         fail(c, e,
              "'" + child.text + "' is not the geometry property; expected " +
@@ -295,7 +282,8 @@ Filter comparison(const XmlElement& e, const FilterContext& c, Filter::Op op) {
   f.column = col.name;
   f.value = literal_for(col, literal->text, c.locator + " line " + std::to_string(literal->line),
                         c.locator);
-  if (const std::string* mc = e.attribute("matchCase")) f.match_case = lower(trim(*mc)) != "false";
+  if (const std::string* mc = e.attribute("matchCase"))
+    f.match_case = base::lower(base::trim(*mc, base::kXmlSpace)) != "false";
   return f;
 }
 
@@ -370,7 +358,8 @@ Filter like(const XmlElement& e, const FilterContext& c) {
   f.kind = Filter::Kind::like;
   f.column = col.name;
   f.value = pattern;
-  if (const std::string* mc = e.attribute("matchCase")) f.match_case = lower(trim(*mc)) != "false";
+  if (const std::string* mc = e.attribute("matchCase"))
+    f.match_case = base::lower(base::trim(*mc, base::kXmlSpace)) != "false";
   return f;
 }
 
@@ -421,7 +410,7 @@ Filter temporal(const XmlElement& e, const FilterContext& c) {
   const XmlElement* operand = nullptr;
   for (const XmlElement& child : e.children) {
     if (is_property(child)) {
-      const std::string name(local_part(trim(child.text)));
+      const std::string name(local_part(base::trim(child.text, base::kXmlSpace)));
       if (name != c.schema->time_column && !find_column(*c.schema, name))
         fail(c, e, "unknown property '" + child.text + "'");
       if (name != c.schema->time_column)
@@ -528,10 +517,10 @@ Filter predicate(const XmlElement& e, const FilterContext& c) {
 }  // namespace
 
 double parse_time(std::string_view text, const std::string& where, const std::string& locator) {
-  const std::string t = trim(text);
+  const std::string t(base::trim(text, base::kXmlSpace));
   auto attempt = [](const std::string& s) -> std::optional<double> {
     try {
-      return api::parse_iso8601_utc(s);
+      return base::parse_iso8601_utc(s);
     } catch (const std::exception&) {
       return std::nullopt;
     }
@@ -546,30 +535,23 @@ double parse_time(std::string_view text, const std::string& where, const std::st
 
 db::FeatureValue literal_for(const db::FeatureColumn& column, std::string_view text,
                              const std::string& where, const std::string& locator) {
-  const std::string t = trim(text);
+  const std::string t(base::trim(text, base::kXmlSpace));
   auto bad = [&](const char* expected) -> WfsException {
     return WfsException("InvalidParameterValue", locator,
                         where + ": " + column.name + " is " + expected + ", found '" + t + "'");
   };
   switch (column.type) {
     case db::FeatureColumn::Type::integer: {
-      std::int64_t v = 0;
-      const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
-      if (ec == std::errc() && end == t.data() + t.size() && !t.empty()) return v;
-      double d = 0;
-      const auto [end2, ec2] = std::from_chars(t.data(), t.data() + t.size(), d);
-      if (ec2 == std::errc() && end2 == t.data() + t.size() && std::isfinite(d)) return d;
+      if (const auto v = base::parse_int64(t)) return *v;
+      if (const auto d = base::parse_finite(t)) return *d;
       throw bad("an integer");
     }
     case db::FeatureColumn::Type::real: {
-      double d = 0;
-      const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), d);
-      if (ec == std::errc() && end == t.data() + t.size() && !t.empty() && std::isfinite(d))
-        return d;
+      if (const auto d = base::parse_finite(t)) return *d;
       throw bad("a number");
     }
     case db::FeatureColumn::Type::boolean: {
-      const std::string l = lower(t);
+      const std::string l = base::lower(t);
       if (l == "true" || l == "1") return std::int64_t{1};
       if (l == "false" || l == "0") return std::int64_t{0};
       throw bad("a boolean (true or false)");
@@ -632,7 +614,7 @@ db::Filter bbox_from_kvp(std::string_view text, const FilterContext& c) {
   std::vector<std::string> parts;
   for (std::size_t at = 0; at <= text.size();) {
     const auto comma = std::min(text.find(',', at), text.size());
-    parts.push_back(trim(text.substr(at, comma - at)));
+    parts.emplace_back(base::trim(text.substr(at, comma - at), base::kXmlSpace));
     at = comma + 1;
   }
   // The CRS may itself hold no commas; everything after the fourth number is the CRS.
@@ -643,11 +625,11 @@ db::Filter bbox_from_kvp(std::string_view text, const FilterContext& c) {
   std::array<double, 4> n{};
   for (int i = 0; i < 4; ++i) {
     const std::string& p = parts[static_cast<std::size_t>(i)];
-    const auto [end, ec] =
-        std::from_chars(p.data(), p.data() + p.size(), n[static_cast<std::size_t>(i)]);
-    if (ec != std::errc() || end != p.data() + p.size() || p.empty())
+    const auto v = base::parse_double(p);
+    if (!v)
       throw WfsException("InvalidParameterValue", "bbox",
                          "bbox: number " + std::to_string(i + 1) + " is '" + p + "'");
+    n[static_cast<std::size_t>(i)] = *v;
   }
   CrsName crs = c.default_crs;
   if (parts.size() == 5) {
@@ -683,7 +665,7 @@ std::vector<db::SortKey> sort_keys(std::string_view text, const db::FeatureSchem
   std::vector<db::SortKey> out;
   for (std::size_t at = 0; at <= text.size();) {
     const auto comma = std::min(text.find(',', at), text.size());
-    const std::string item = trim(text.substr(at, comma - at));
+    const std::string item(base::trim(text.substr(at, comma - at), base::kXmlSpace));
     at = comma + 1;
     if (item.empty()) continue;
     std::istringstream in(item);
@@ -691,7 +673,7 @@ std::vector<db::SortKey> sort_keys(std::string_view text, const db::FeatureSchem
     in >> name >> order >> extra;
     db::SortKey k;
     k.column = std::string(local_part(name));
-    const std::string o = lower(order);
+    const std::string o = base::lower(order);
     if (o == "desc" || o == "d")
       k.descending = true;
     else if (!(o.empty() || o == "asc" || o == "a") || !extra.empty())

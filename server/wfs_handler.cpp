@@ -3,11 +3,11 @@
 #include "server/wfs_handler.hpp"
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <memory>
 #include <optional>
 
+#include "base/ascii.hpp"
 #include "db/iso_time.hpp"
 #include "server/auth.hpp"
 #include "server/context.hpp"
@@ -25,12 +25,6 @@ constexpr db::FeatureTable kAllTables[] = {db::FeatureTable::steps, db::FeatureT
                                            db::FeatureTable::gnss_fixes,
                                            db::FeatureTable::control_points};
 
-std::string lower(std::string_view s) {
-  std::string out(s);
-  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return out;
-}
-
 Response xml_response(std::string body, const char* type = "text/xml; charset=UTF-8") {
   Response r;
   r.content_type = type;
@@ -41,7 +35,7 @@ Response xml_response(std::string body, const char* type = "text/xml; charset=UT
 // The version errors are answered in, before the request is parsed.
 WfsVersion guess_version(const Request& r) {
   for (const auto& [k, v] : r.query) {
-    const std::string key = lower(k);
+    const std::string key = base::lower(k);
     if (key == "version" || key == "acceptversions") {
       if (v.rfind("1.0", 0) == 0) return WfsVersion::v1_0_0;
       if (v.rfind("1.1", 0) == 0) return WfsVersion::v1_1_0;
@@ -340,7 +334,7 @@ std::string wfs_page_url(const std::string& service_url,
   };
   bool have_count = false;
   for (const auto& [k, v] : kvp) {
-    const std::string key = lower(k);
+    const std::string key = base::lower(k);
     if (key == "startindex") continue;
     if (key == "count" || key == "maxfeatures") {
       if (!have_count) add(k, std::to_string(count));
@@ -376,7 +370,7 @@ Response handle_wfs(Context& c, Request& r, std::string_view rest, std::string& 
     return wfs_refusal(r, *denied);
   try {
     WfsRequest req;
-    const std::string type = lower(r.header("content-type"));
+    const std::string type = base::lower(r.header("content-type"));
     if (r.method == "POST" && type.find("x-www-form-urlencoded") == std::string::npos) {
       req = parse_xml_request(r.body);
     } else if (r.method == "POST") {

@@ -2,29 +2,19 @@
 
 #include <algorithm>
 #include <cctype>
-#include <charconv>
 #include <map>
 
+#include "base/ascii.hpp"
+#include "base/number.hpp"
 namespace traverse::server {
 namespace {
-
-std::string lower(std::string_view s) {
-  std::string out(s);
-  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return out;
-}
-
-std::string trim(std::string_view s) {
-  const auto a = s.find_first_not_of(" \t\r\n");
-  if (a == std::string_view::npos) return {};
-  return std::string(s.substr(a, s.find_last_not_of(" \t\r\n") - a + 1));
-}
 
 std::vector<std::string> split(std::string_view s, char sep) {
   std::vector<std::string> out;
   for (std::size_t at = 0; at <= s.size();) {
     const auto next = std::min(s.find(sep, at), s.size());
-    if (std::string part = trim(s.substr(at, next - at)); !part.empty()) out.push_back(part);
+    if (std::string part(base::trim(s.substr(at, next - at), base::kXmlSpace)); !part.empty())
+      out.push_back(part);
     at = next + 1;
   }
   return out;
@@ -32,7 +22,7 @@ std::vector<std::string> split(std::string_view s, char sep) {
 
 // "(a,b)(c)" → {"a,b", "c"}; "a,b" → {"a,b"}.
 std::vector<std::string> parenthesised(std::string_view s) {
-  const std::string t = trim(s);
+  const std::string t(base::trim(s, base::kXmlSpace));
   if (t.empty() || t.front() != '(') return {t};
   std::vector<std::string> out;
   int depth = 0;
@@ -45,7 +35,7 @@ std::vector<std::string> parenthesised(std::string_view s) {
 }
 
 std::optional<WfsVersion> version_of(std::string_view v) {
-  const std::string t = trim(v);
+  const std::string t(base::trim(v, base::kXmlSpace));
   if (t.rfind("2.0", 0) == 0) return WfsVersion::v2_0_0;
   if (t.rfind("1.1", 0) == 0) return WfsVersion::v1_1_0;
   if (t.rfind("1.0", 0) == 0) return WfsVersion::v1_0_0;
@@ -53,7 +43,7 @@ std::optional<WfsVersion> version_of(std::string_view v) {
 }
 
 std::optional<WfsOperation> operation_of(std::string_view name) {
-  const std::string n = lower(trim(name));
+  const std::string n = base::lower(base::trim(name, base::kXmlSpace));
   if (n == "getcapabilities") return WfsOperation::get_capabilities;
   if (n == "describefeaturetype") return WfsOperation::describe_feature_type;
   if (n == "getfeature" || n == "getfeaturebyid") return WfsOperation::get_feature;
@@ -63,13 +53,12 @@ std::optional<WfsOperation> operation_of(std::string_view name) {
 }
 
 std::int64_t non_negative(std::string_view text, const std::string& locator) {
-  const std::string t = trim(text);
-  std::int64_t v = -1;
-  const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
-  if (ec != std::errc() || end != t.data() + t.size() || v < 0)
+  const std::string t(base::trim(text, base::kXmlSpace));
+  const auto v = base::parse_int64(t);
+  if (!v || *v < 0)
     throw WfsException("InvalidParameterValue", locator,
                        locator + ": expected a non-negative integer, found '" + t + "'");
-  return v;
+  return *v;
 }
 
 std::vector<db::FeatureTable> tables_of(std::string_view list, const std::string& locator) {
@@ -81,7 +70,7 @@ std::vector<db::FeatureTable> tables_of(std::string_view list, const std::string
 // The version for GetCapabilities: the first supported of ACCEPTVERSIONS, else VERSION, else the
 // highest.
 WfsVersion negotiate(const std::string* accept, const std::string* version) {
-  if (accept && !trim(*accept).empty()) {
+  if (accept && !base::trim(*accept, base::kXmlSpace).empty()) {
     for (const std::string& v : split(*accept, ','))
       if (auto known = version_of(v)) return *known;
     throw WfsException("VersionNegotiationFailed", "AcceptVersions",
@@ -94,7 +83,7 @@ WfsVersion negotiate(const std::string* accept, const std::string* version) {
 }
 
 WfsVersion operation_version(const std::string* version) {
-  if (!version || trim(*version).empty()) return WfsVersion::v2_0_0;
+  if (!version || base::trim(*version, base::kXmlSpace).empty()) return WfsVersion::v2_0_0;
   if (auto known = version_of(*version)) return *known;
   throw WfsException("InvalidParameterValue", "version",
                      "version: '" + *version + "' is not supported (2.0.0, 1.1.0 or 1.0.0)");
@@ -103,7 +92,7 @@ WfsVersion operation_version(const std::string* version) {
 void check_service(const std::string* service, WfsVersion v) {
   if (!service)
     throw WfsException("MissingParameterValue", "service", "service: missing; expected WFS");
-  if (lower(trim(*service)) != "wfs")
+  if (base::lower(base::trim(*service, base::kXmlSpace)) != "wfs")
     throw WfsException("InvalidParameterValue", "service",
                        "service: expected WFS, found '" + *service + "'");
   (void)v;
@@ -111,7 +100,7 @@ void check_service(const std::string* service, WfsVersion v) {
 
 void set_format(WfsRequest& r, const std::string* format) {
   r.format = default_format(r.version);
-  if (!format || trim(*format).empty()) return;
+  if (!format || base::trim(*format, base::kXmlSpace).empty()) return;
   const auto f = parse_output_format(*format, r.version);
   if (!f)
     throw WfsException("InvalidParameterValue", "outputFormat",
@@ -124,7 +113,7 @@ void set_format(WfsRequest& r, const std::string* format) {
 
 void set_result_type(WfsRequest& r, const std::string* type) {
   if (!type) return;
-  const std::string t = lower(trim(*type));
+  const std::string t = base::lower(base::trim(*type, base::kXmlSpace));
   if (t == "hits")
     r.hits = true;
   else if (t != "results" && !t.empty())
@@ -173,7 +162,7 @@ WfsFormat default_format(WfsVersion v) {
 
 std::optional<WfsFormat> parse_output_format(std::string_view text, WfsVersion v) {
   std::string t;
-  for (const char c : lower(text))
+  for (const char c : base::lower(text))
     if (c != ' ' && c != '\t' && c != '"') t += c;
   const auto has = [&](std::string_view s) { return t.find(s) != std::string::npos; };
   if (has("json")) return WfsFormat::geojson;
@@ -188,7 +177,7 @@ std::optional<WfsFormat> parse_output_format(std::string_view text, WfsVersion v
 }
 
 db::FeatureTable table_of_type_name(std::string_view name, const std::string& locator) {
-  const std::string trimmed = trim(name);
+  const std::string trimmed(base::trim(name, base::kXmlSpace));
   if (auto t = db::feature_table_from(local_part(trimmed))) return *t;
   throw WfsException("InvalidParameterValue", locator,
                      locator + ": unknown feature type '" + std::string(name) +
@@ -201,16 +190,14 @@ std::string type_name(db::FeatureTable t) {
 }
 
 std::optional<std::pair<db::FeatureTable, std::int64_t>> parse_feature_id(std::string_view id) {
-  const std::string t = trim(id);
+  const std::string t(base::trim(id, base::kXmlSpace));
   const auto dot = t.rfind('.');
   if (dot == std::string::npos) return std::nullopt;
   const auto table = db::feature_table_from(local_part(std::string_view(t).substr(0, dot)));
   if (!table) return std::nullopt;
-  std::int64_t fid = 0;
-  const char* begin = t.data() + dot + 1;
-  const auto [end, ec] = std::from_chars(begin, t.data() + t.size(), fid);
-  if (ec != std::errc() || end != t.data() + t.size() || begin == end) return std::nullopt;
-  return std::pair{*table, fid};
+  const auto fid = base::parse_int64(std::string_view(t).substr(dot + 1));
+  if (!fid) return std::nullopt;
+  return std::pair{*table, *fid};
 }
 
 namespace {
@@ -243,10 +230,11 @@ std::string properties_of(const std::vector<db::FeatureTable>& tables) {
 std::string checked_property_name(std::string_view sent,
                                   const std::vector<db::FeatureTable>& tables,
                                   const std::string& locator, const std::string& what) {
-  const std::string name(local_part(trim(sent)));
+  const std::string name(local_part(base::trim(sent, base::kXmlSpace)));
   if (name.empty())
-    throw WfsException("InvalidParameterValue", locator,
-                       what + ": '" + trim(sent) + "' names no property");
+    throw WfsException(
+        "InvalidParameterValue", locator,
+        what + ": '" + std::string(base::trim(sent, base::kXmlSpace)) + "' names no property");
   if (name == "*" || name == "fid" || tables.empty()) return name;
   for (const auto t : tables) {
     const db::FeatureSchema& s = db::feature_schema(t);
@@ -255,7 +243,7 @@ std::string checked_property_name(std::string_view sent,
       if (c.name == name) return name;
   }
   throw WfsException("InvalidParameterValue", locator,
-                     what + ": '" + std::string(trim(sent)) +
+                     what + ": '" + std::string(base::trim(sent, base::kXmlSpace)) +
                          "' is not a property of the requested type (" + properties_of(tables) +
                          ")");
 }
@@ -276,7 +264,7 @@ void set_property_names(WfsQuery& q, const std::vector<std::string>& sent) {
 // group, or one for all); "()" asks for nothing in particular, which is everything.
 std::vector<std::vector<std::string>> property_name_lists(std::string_view text,
                                                           std::size_t groups) {
-  const std::string t = trim(text);
+  const std::string t(base::trim(text, base::kXmlSpace));
   if (t.empty() || t.front() != '(') return {split(t, ',')};
   std::vector<std::vector<std::string>> out;
   for (std::size_t i = 0; i < t.size();) {
@@ -314,7 +302,7 @@ void count_parts(std::size_t& parts, const WfsQuery& q, const std::string& locat
 
 WfsRequest parse_kvp_request(const std::vector<std::pair<std::string, std::string>>& query) {
   std::map<std::string, std::string> p;  // lower-case names, first value wins
-  for (const auto& [k, v] : query) p.emplace(lower(k), v);
+  for (const auto& [k, v] : query) p.emplace(base::lower(k), v);
   auto get = [&](const char* name) -> const std::string* {
     const auto it = p.find(name);
     return it == p.end() ? nullptr : &it->second;
@@ -366,13 +354,17 @@ WfsRequest parse_kvp_request(const std::vector<std::pair<std::string, std::strin
       if (const std::string* c = get_any({"count", "maxfeatures"}))
         r.count = non_negative(*c, get("count") ? "count" : "maxFeatures");
       if (const std::string* s = get("startindex")) r.start_index = non_negative(*s, "startIndex");
-      if (const std::string* s = get("session")) r.session_id = trim(*s);
-      if (const std::string* s = get("storedquery_id")) r.stored_query_id = trim(*s);
-      if (const std::string* s = get("id")) r.feature_id = trim(*s);
-      if (lower(trim(*request)) == "getfeaturebyid" && r.stored_query_id.empty())
+      if (const std::string* s = get("session")) r.session_id = base::trim(*s, base::kXmlSpace);
+      if (const std::string* s = get("storedquery_id"))
+        r.stored_query_id = base::trim(*s, base::kXmlSpace);
+      if (const std::string* s = get("id")) r.feature_id = base::trim(*s, base::kXmlSpace);
+      if (base::lower(base::trim(*request, base::kXmlSpace)) == "getfeaturebyid" &&
+          r.stored_query_id.empty())
         r.stored_query_id = kGetFeatureById;
       check_stored_query(r);
-      const std::string srs = get("srsname") ? trim(*get("srsname")) : std::string();
+      const std::string srs = get("srsname")
+                                  ? std::string(base::trim(*get("srsname"), base::kXmlSpace))
+                                  : std::string();
       const std::string* ids = get_any({"resourceid", "featureid"});
       const std::string* property_names = get("propertyname");
       if (!r.stored_query_id.empty()) {
@@ -405,7 +397,7 @@ WfsRequest parse_kvp_request(const std::vector<std::pair<std::string, std::strin
         q.tables = tables_of(groups[i], names_locator);
         count_parts(parts, q, names_locator);
         q.srs_name = srs;
-        if (const std::string* b = get("bbox")) q.bbox = trim(*b);
+        if (const std::string* b = get("bbox")) q.bbox = base::trim(*b, base::kXmlSpace);
         if (ids) q.resource_ids = split(*ids, ',');
         if (const std::string* s = get("sortby")) q.sort_by = *s;
         if (!property_lists.empty())
@@ -467,9 +459,12 @@ WfsRequest parse_xml_request(std::string_view body) {
       std::size_t parts = 0;
       for (const XmlElement& c : root.children) {
         if (c.name == "StoredQuery") {
-          r.stored_query_id = c.attribute("id") ? trim(*c.attribute("id")) : std::string();
+          r.stored_query_id = c.attribute("id")
+                                  ? std::string(base::trim(*c.attribute("id"), base::kXmlSpace))
+                                  : std::string();
           for (const XmlElement& p : c.children)
-            if (p.name == "Parameter" && p.attribute("name") && lower(*p.attribute("name")) == "id")
+            if (p.name == "Parameter" && p.attribute("name") &&
+                base::lower(*p.attribute("name")) == "id")
               r.feature_id = p.text;
           check_stored_query(r);
           WfsQuery q;
@@ -488,7 +483,8 @@ WfsRequest parse_xml_request(std::string_view body) {
                              "Query (line " + std::to_string(c.line) + "): missing typeNames");
         q.tables = tables_of(*names, "typeNames");
         count_parts(parts, q, "typeNames");
-        if (const std::string* s = c.attribute("srsName")) q.srs_name = trim(*s);
+        if (const std::string* s = c.attribute("srsName"))
+          q.srs_name = base::trim(*s, base::kXmlSpace);
         if (const XmlElement* f = c.child("Filter")) q.filter = *f;
         // wfs:PropertyName (2.0, 1.1) or ogc:PropertyName (1.0), one per property.
         bool star = false;

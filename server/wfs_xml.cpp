@@ -6,6 +6,7 @@
 #include <array>
 #include <memory>
 
+#include "base/ascii.hpp"
 #include "server/wfs_exception.hpp"
 
 namespace traverse::server {
@@ -101,16 +102,6 @@ struct Reader {
   }
 };
 
-void trim(std::string& s) {
-  const auto a = s.find_first_not_of(" \t\r\n");
-  if (a == std::string::npos) {
-    s.clear();
-    return;
-  }
-  s.erase(s.find_last_not_of(" \t\r\n") + 1);
-  s.erase(0, a);
-}
-
 void XMLCALL on_start(void* data, const XML_Char* name, const XML_Char** atts) {
   auto* r = static_cast<Reader*>(data);
   if (!r->refused.empty()) return;
@@ -159,7 +150,8 @@ void XMLCALL on_start(void* data, const XML_Char* name, const XML_Char** atts) {
 void XMLCALL on_end(void* data, const XML_Char*) {
   auto* r = static_cast<Reader*>(data);
   if (r->stack.empty() || !r->refused.empty()) return;
-  trim(r->stack.back()->text);
+  std::string& text = r->stack.back()->text;
+  text = std::string(base::trim(text, base::kXmlSpace));
   r->stack.pop_back();
   if (r->request) {
     r->bindings.resize(r->scope_starts.back());

@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # One test executable per folder under test: tests/unit/<folder>_*.cpp.
-foreach(lib engine geo api sim db server)
+foreach(lib base engine geo api sim db server)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/${lib}_*.cpp)
   if(srcs)
     add_executable(${lib}_tests ${srcs})

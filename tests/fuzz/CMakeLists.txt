@@ -15,10 +15,10 @@ traverse_fuzzer(fuzz_engine traverse_engine)
 traverse_fuzzer(fuzz_walls traverse_api)
 # The query parsers alone, not the whole server library (its Asio coroutines need GCC here).
 set(_server ${PROJECT_SOURCE_DIR}/server)
-traverse_fuzzer(fuzz_wfs traverse_db traverse_geo traverse_api EXPAT::EXPAT)
+traverse_fuzzer(fuzz_wfs traverse_db traverse_geo traverse_api traverse_base EXPAT::EXPAT)
 target_sources(fuzz_wfs PRIVATE ${_server}/wfs_request.cpp ${_server}/wfs_xml.cpp
                ${_server}/wfs_filter.cpp ${_server}/wfs_crs.cpp ${_server}/wfs_exception.cpp
                ${_server}/xml_writer.cpp ${_server}/http.cpp)
-traverse_fuzzer(fuzz_oapif traverse_api)
+traverse_fuzzer(fuzz_oapif traverse_api traverse_base)
 target_sources(fuzz_oapif PRIVATE ${_server}/oapif_params.cpp ${_server}/http.cpp)
 add_custom_target(fuzzers DEPENDS fuzz_upload fuzz_engine fuzz_zip fuzz_push fuzz_walls fuzz_wfs fuzz_oapif)

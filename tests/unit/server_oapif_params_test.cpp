@@ -1,7 +1,7 @@
 // OGC API – Features parameter parsing: limit, offset, bbox, datetime, CRS URIs, unknown names.
 #include <gtest/gtest.h>
 
-#include "api/utc_time.hpp"
+#include "base/utc_time.hpp"
 #include "server/oapif_params.hpp"
 
 namespace traverse::server::oapif {
@@ -63,7 +63,7 @@ TEST(OapifBbox, AxisOrderOfTheCrs) {
 }
 
 TEST(OapifDatetime, InstantDateAndIntervals) {
-  const double t = api::parse_iso8601_utc("2026-11-20T09:30:00Z");
+  const double t = base::parse_iso8601_utc("2026-11-20T09:30:00Z");
   auto i = parse_datetime("2026-11-20T09:30:00Z");
   ASSERT_TRUE(i.from && i.to);
   EXPECT_EQ(*i.from, t);
@@ -86,7 +86,7 @@ TEST(OapifDatetime, InstantDateAndIntervals) {
 
   // A date is its whole UTC day.
   i = parse_datetime("2026-11-20");
-  const double day = api::parse_iso8601_utc("2026-11-20T00:00:00Z");
+  const double day = base::parse_iso8601_utc("2026-11-20T00:00:00Z");
   EXPECT_EQ(*i.from, day);
   EXPECT_GT(*i.to, day + 86399);
   EXPECT_LT(*i.to, day + 86400);

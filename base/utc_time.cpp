@@ -1,4 +1,4 @@
-#include "api/utc_time.hpp"
+#include "base/utc_time.hpp"
 
 #include <charconv>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <cstring>
 #include <stdexcept>
 
-namespace traverse::api {
+namespace traverse::base {
 namespace {
 
 bool is_leap(std::int64_t y) {
@@ -90,22 +90,35 @@ std::int64_t days_from_civil(std::int64_t year, int month, int day) {
   return era * 146097 + static_cast<std::int64_t>(doe) - 719468;
 }
 
-double parse_iso8601_utc(std::string_view text) {
+namespace {
+
+// Both dialects in one reader, so they share every rule but the ones `lenient` names: a date
+// alone, a space for the 'T', no seconds, no offset; a ',' decimal mark is strict's only.
+double parse(std::string_view text, bool lenient) {
   std::size_t pos = 0;
   const int year = digits(text, pos, 4, "year");
   expect(text, pos, '-', "year");
   const int month = digits(text, pos, 2, "month");
   expect(text, pos, '-', "month");
   const int day = digits(text, pos, 2, "day");
-  if (pos >= text.size() || (text[pos] != 'T' && text[pos] != 't'))
-    throw std::invalid_argument("expected 'T' between date and time at character " +
-                                std::to_string(pos + 1));
-  ++pos;
-  const int hour = digits(text, pos, 2, "hour");
-  expect(text, pos, ':', "hour");
-  const int minute = digits(text, pos, 2, "minute");
-  expect(text, pos, ':', "minute");
-  const int second = digits(text, pos, 2, "second");
+  const bool date_only = lenient && pos == text.size();
+  int hour = 0, minute = 0, second = 0;
+  bool has_seconds = false;
+  if (!date_only) {
+    if (pos >= text.size() ||
+        (text[pos] != 'T' && text[pos] != 't' && !(lenient && text[pos] == ' ')))
+      throw std::invalid_argument("expected 'T' between date and time at character " +
+                                  std::to_string(pos + 1));
+    ++pos;
+    hour = digits(text, pos, 2, "hour");
+    expect(text, pos, ':', "hour");
+    minute = digits(text, pos, 2, "minute");
+    has_seconds = !lenient || (pos < text.size() && text[pos] == ':');
+    if (has_seconds) {
+      expect(text, pos, ':', "minute");
+      second = digits(text, pos, 2, "second");
+    }
+  }
   check_range(month, 1, 12, "month");
   check_range(day, 1, days_in_month(year, month), "day");
   check_range(hour, 0, 23, "hour");
@@ -113,7 +126,7 @@ double parse_iso8601_utc(std::string_view text) {
   check_range(second, 0, 60, "second");  // 60: a leap second, counted as the next one
 
   double fraction = 0;
-  if (pos < text.size() && (text[pos] == '.' || text[pos] == ',')) {
+  if (has_seconds && pos < text.size() && (text[pos] == '.' || (!lenient && text[pos] == ','))) {
     const std::size_t start = pos;
     ++pos;
     while (pos < text.size() && text[pos] >= '0' && text[pos] <= '9') ++pos;
@@ -126,7 +139,9 @@ double parse_iso8601_utc(std::string_view text) {
   }
 
   std::int64_t offset_s = 0;
-  if (pos < text.size() && (text[pos] == 'Z' || text[pos] == 'z')) {
+  if (date_only || (lenient && pos == text.size())) {
+    // no offset: UTC
+  } else if (pos < text.size() && (text[pos] == 'Z' || text[pos] == 'z')) {
     ++pos;
   } else if (pos < text.size() && (text[pos] == '+' || text[pos] == '-')) {
     const int sign = text[pos] == '-' ? -1 : 1;
@@ -150,6 +165,20 @@ double parse_iso8601_utc(std::string_view text) {
   const std::int64_t whole =
       days_from_civil(year, month, day) * 86400 + hour * 3600 + minute * 60 + second - offset_s;
   return static_cast<double>(whole) + fraction;
+}
+
+}  // namespace
+
+double parse_iso8601_utc(std::string_view text) {
+  return parse(text, false);
+}
+
+std::optional<double> parse_iso8601_lenient(std::string_view text) {
+  try {
+    return parse(text, true);
+  } catch (const std::invalid_argument&) {
+    return std::nullopt;
+  }
 }
 
 std::string format_iso8601_utc(double unix_seconds) {
@@ -177,4 +206,4 @@ std::string format_iso8601_utc(double unix_seconds) {
   return out;
 }
 
-}  // namespace traverse::api
+}  // namespace traverse::base
