@@ -49,12 +49,7 @@ TEST(Number, Int64IsDigitsWithAnOptionalMinus) {
   EXPECT_EQ(parse_int64("42"), 42);
   EXPECT_EQ(parse_int64("-7"), -7);
   EXPECT_EQ(parse_int64("9223372036854775807"), INT64_MAX);
-  EXPECT_FALSE(parse_int64("9223372036854775808"));  // one past the range
-  EXPECT_FALSE(parse_int64("+7"));
-  EXPECT_FALSE(parse_int64(" 7"));
-  EXPECT_FALSE(parse_int64("7 "));
-  EXPECT_FALSE(parse_int64("7.0"));
-  EXPECT_FALSE(parse_int64("1e3"));
-  EXPECT_FALSE(parse_int64(""));
-  EXPECT_FALSE(parse_int64("-"));
+  // The first is one past the range.
+  for (const char* bad : {"9223372036854775808", "+7", " 7", "7 ", "7.0", "1e3", "", "-"})
+    EXPECT_FALSE(parse_int64(bad)) << bad;
 }
