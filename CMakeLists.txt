@@ -18,9 +18,9 @@ find_package(nlohmann_json 3.11 REQUIRED)
 find_package(simdjson REQUIRED CONFIG)
 find_package(SQLite3 REQUIRED)
 find_package(OpenSSL REQUIRED)  # db: SHA-256 of raw uploads and tokens
-find_package(ZLIB REQUIRED)     # api: Sensor Logger zip exports, gzip request bodies
+find_package(ZLIB REQUIRED)     # server: gzip request bodies
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(MINIZIP REQUIRED IMPORTED_TARGET minizip)
+pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)  # api: Sensor Logger zip exports
 find_package(Boost 1.74 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(GDAL CONFIG REQUIRED)  # server: exports (GPKG, GPX, KML, GeoJSON, CSV, FlatGeobuf, Shapefile)
@@ -55,7 +55,7 @@ target_link_libraries(traverse_geo PUBLIC traverse_engine PRIVATE PROJ::proj)
 
 traverse_library(traverse_api api)
 target_link_libraries(traverse_api PUBLIC traverse_engine traverse_geo PRIVATE nlohmann_json::nlohmann_json simdjson::simdjson
-                      PkgConfig::MINIZIP ZLIB::ZLIB)
+                      PkgConfig::LIBZIP)
 
 traverse_library(traverse_db db)
 target_link_libraries(traverse_db PRIVATE SQLite::SQLite3 OpenSSL::Crypto Threads::Threads)

@@ -1,113 +1,96 @@
+// Why libzip: the reader uses it, so the writer does too, and ZIP64, the CRC and the directory
+// are written by code that many others read back. The archive is built in a libzip buffer
+// source, then copied out of it once libzip has closed it.
 #include "api/zip_writer.hpp"
 
-#include <zlib.h>
+#include <zip.h>
 
-#include <limits>
+#include <algorithm>
+#include <memory>
 #include <stdexcept>
 
 namespace traverse::api {
 namespace {
 
-void put(std::string& out, std::uint64_t v, int n) {
-  for (int i = 0; i < n; ++i) out += static_cast<char>((v >> (8 * i)) & 0xff);
-}
-
-constexpr std::uint64_t kMax32 = std::numeric_limits<std::uint32_t>::max();
 // 1980-01-01 00:00 in MS-DOS form: entries carry no meaningful modification time.
-constexpr std::uint16_t kDosTime = 0, kDosDate = (0 << 9) | (1 << 5) | 1;
+constexpr zip_uint16_t kDosTime = 0, kDosDate = (0 << 9) | (1 << 5) | 1;
+constexpr zip_uint32_t kRegularFile = 0100644u << 16;  // Unix mode in the high half: rw-r--r--
+// zlib's default level, as this writer always used (libzip's own default is 9).
+constexpr zip_uint32_t kDeflateLevel = 6;
 
-std::string deflate_raw(std::string_view data) {
-  z_stream z{};
-  if (deflateInit2(&z, Z_DEFAULT_COMPRESSION, Z_DEFLATED, -MAX_WBITS, 8, Z_DEFAULT_STRATEGY) !=
-      Z_OK)
-    throw std::runtime_error("zlib could not start deflating");
-  std::string out(deflateBound(&z, static_cast<uLong>(data.size())), '\0');
-  z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(data.data()));
-  z.avail_in = static_cast<uInt>(data.size());
-  z.next_out = reinterpret_cast<Bytef*>(out.data());
-  z.avail_out = static_cast<uInt>(out.size());
-  const int rc = deflate(&z, Z_FINISH);
-  out.resize(z.total_out);
-  deflateEnd(&z);
-  if (rc != Z_STREAM_END) throw std::runtime_error("zlib deflate did not finish");
-  return out;
+[[noreturn]] void fail(const std::string& what, zip_error_t* error) {
+  throw std::runtime_error("zip archive: " + what + ": " + zip_error_strerror(error));
 }
+
+struct Error {
+  zip_error_t e;
+  Error() { zip_error_init(&e); }
+  ~Error() { zip_error_fini(&e); }
+};
+
+struct FreeSource {
+  void operator()(zip_source_t* s) const { zip_source_free(s); }
+};
+using Source = std::unique_ptr<zip_source_t, FreeSource>;
 
 }  // namespace
 
 void ZipWriter::add(std::string_view name, std::string_view data, Method method) {
-  if (data.size() >= kMax32 || body_.size() >= kMax32 || name.size() > 0xffff)
-    throw std::length_error("zip entry \"" + std::string(name) + "\": ZIP64 is not written");
-  Entry e;
-  e.name = std::string(name);
-  e.size = static_cast<std::uint32_t>(data.size());
-  e.crc = static_cast<std::uint32_t>(crc32(crc32(0L, Z_NULL, 0),
-                                           reinterpret_cast<const Bytef*>(data.data()),
-                                           static_cast<uInt>(data.size())));
-  std::string packed;
-  if (method == Method::deflate) {
-    packed = deflate_raw(data);
-    e.method = 8;
-  } else {
-    packed.assign(data);
-    e.method = 0;
-  }
-  if (body_.size() + packed.size() + 30 + name.size() >= kMax32)
-    throw std::length_error("zip archive: ZIP64 is not written");
-  e.compressed = static_cast<std::uint32_t>(packed.size());
-  e.offset = static_cast<std::uint32_t>(body_.size());
-
-  put(body_, 0x04034b50, 4);
-  put(body_, 20, 2);  // version needed: 2.0 (deflate)
-  put(body_, 0, 2);   // flags
-  put(body_, e.method, 2);
-  put(body_, kDosTime, 2);
-  put(body_, kDosDate, 2);
-  put(body_, e.crc, 4);
-  put(body_, e.compressed, 4);
-  put(body_, e.size, 4);
-  put(body_, name.size(), 2);
-  put(body_, 0, 2);  // extra
-  body_ += name;
-  body_ += packed;
-  entries_.push_back(std::move(e));
+  if (name.size() > 0xffff)
+    throw std::length_error("zip entry \"" + std::string(name.substr(0, 64)) +
+                            "…\": the name is longer than 65535 bytes");
+  if (std::any_of(entries_.begin(), entries_.end(), [&](const Entry& e) { return e.name == name; }))
+    throw std::invalid_argument("zip entry \"" + std::string(name) + "\": added twice");
+  entries_.push_back({std::string(name), std::string(data), method});
 }
 
 std::string ZipWriter::finish() const {
-  std::string out = body_;
-  const std::size_t cd_offset = out.size();
+  // libzip writes nothing for an archive without entries: the end record alone is one.
+  if (entries_.empty()) return std::string("PK\x05\x06", 4) + std::string(18, '\0');
+  Error error;
+  const Source out(zip_source_buffer_create(nullptr, 0, 0, &error.e));
+  if (!out) fail("no buffer for it", &error.e);
+  zip_t* archive = zip_open_from_source(out.get(), ZIP_TRUNCATE, &error.e);
+  if (archive == nullptr) fail("could not start it", &error.e);
+  zip_source_keep(out.get());  // the archive frees its reference when closed; this one stays
+  const auto give_up = [&](const std::string& what) {
+    std::string why = zip_strerror(archive);
+    zip_discard(archive);
+    throw std::runtime_error("zip archive: " + what + ": " + why);
+  };
   for (const Entry& e : entries_) {
-    put(out, 0x02014b50, 4);
-    put(out, (3 << 8) | 20, 2);  // made by: Unix, 2.0
-    put(out, 20, 2);
-    put(out, 0, 2);
-    put(out, e.method, 2);
-    put(out, kDosTime, 2);
-    put(out, kDosDate, 2);
-    put(out, e.crc, 4);
-    put(out, e.compressed, 4);
-    put(out, e.size, 4);
-    put(out, e.name.size(), 2);
-    put(out, 0, 2);                             // extra
-    put(out, 0, 2);                             // comment
-    put(out, 0, 2);                             // disk
-    put(out, 0, 2);                             // internal attributes
-    put(out, std::uint64_t{0100644} << 16, 4);  // external: a regular file, rw-r--r--
-    put(out, e.offset, 4);
-    out += e.name;
+    zip_source_t* data = zip_source_buffer(archive, e.data.data(), e.data.size(), 0);
+    if (data == nullptr) give_up("no buffer for \"" + e.name + "\"");
+    const zip_int64_t at = zip_file_add(archive, e.name.c_str(), data, ZIP_FL_ENC_UTF_8);
+    if (at < 0) {
+      zip_source_free(data);  // still ours when it was not added
+      give_up("could not add \"" + e.name + "\"");
+    }
+    const auto i = static_cast<zip_uint64_t>(at);
+    if (zip_set_file_compression(archive, i,
+                                 e.method == Method::deflate ? ZIP_CM_DEFLATE : ZIP_CM_STORE,
+                                 kDeflateLevel) != 0 ||
+        zip_file_set_dostime(archive, i, kDosTime, kDosDate, 0) != 0 ||
+        zip_file_set_external_attributes(archive, i, 0, ZIP_OPSYS_UNIX, kRegularFile) != 0)
+      give_up("could not describe \"" + e.name + "\"");
   }
-  const std::size_t cd_size = out.size() - cd_offset;
-  if (entries_.size() > 0xffff || out.size() >= kMax32)
-    throw std::length_error("zip archive: ZIP64 is not written");
-  put(out, 0x06054b50, 4);
-  put(out, 0, 2);
-  put(out, 0, 2);
-  put(out, entries_.size(), 2);
-  put(out, entries_.size(), 2);
-  put(out, cd_size, 4);
-  put(out, cd_offset, 4);
-  put(out, 0, 2);  // comment
-  return out;
+  if (zip_close(archive) != 0) give_up("could not be written");
+
+  zip_stat_t st;
+  zip_stat_init(&st);
+  if (zip_source_stat(out.get(), &st) != 0 || (st.valid & ZIP_STAT_SIZE) == 0)
+    fail("its size is unknown", zip_source_error(out.get()));
+  if (zip_source_open(out.get()) != 0) fail("could not be read back", zip_source_error(out.get()));
+  std::string bytes(static_cast<std::size_t>(st.size), '\0');
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    const zip_int64_t n = zip_source_read(out.get(), bytes.data() + done, bytes.size() - done);
+    if (n <= 0) break;
+    done += static_cast<std::size_t>(n);
+  }
+  zip_source_close(out.get());
+  if (done != bytes.size()) fail("could not be read back", zip_source_error(out.get()));
+  return bytes;
 }
 
 }  // namespace traverse::api

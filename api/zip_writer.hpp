@@ -1,8 +1,8 @@
 #pragma once
 // Writes a zip archive in memory: what the simulator and the tests hand over as a Sensor Logger
-// export. Entries are deflated (or stored), with sizes and CRC in the local headers (no data
-// descriptors); archives beyond 4 GiB (ZIP64) are not written.
-#include <cstdint>
+// export, and the Shapefile export's bundle. libzip writes it (ZIP64 where an archive needs it);
+// every entry dates from 1980-01-01 00:00 and is a regular rw-r--r-- file, so the same entries
+// give the same bytes.
 #include <string>
 #include <string_view>
 #include <vector>
@@ -13,20 +13,19 @@ class ZipWriter {
  public:
   enum class Method { stored, deflate };
 
-  // Adds a file; `name` is '/'-separated ("walk/Accelerometer.csv"). Throws
-  // std::length_error when the archive would need ZIP64.
+  // Adds a file; `name` is '/'-separated UTF-8 ("walk/Accelerometer.csv"), at most 65535 bytes
+  // (std::length_error) and not added before (std::invalid_argument).
   void add(std::string_view name, std::string_view data, Method method = Method::deflate);
 
-  // The archive: the entries added so far, the central directory and its end record.
+  // The archive: the entries added so far, the central directory and its end record. Throws
+  // std::runtime_error with libzip's reason when it cannot be written.
   std::string finish() const;
 
  private:
-  struct Entry {
-    std::string name;
-    std::uint32_t crc = 0, compressed = 0, size = 0, offset = 0;
-    std::uint16_t method = 0;
+  struct Entry {  // kept until finish() hands them to libzip, which compresses as it writes
+    std::string name, data;
+    Method method;
   };
-  std::string body_;  // local headers and data
   std::vector<Entry> entries_;
 };
 

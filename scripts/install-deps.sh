@@ -12,7 +12,8 @@ packages=(
   libgdal-dev gdal-bin python3-gdal  # exports; GIS tests (ogr2ogr, osr)
   libsqlite3-dev sqlite3   # storage
   libssl-dev               # db: SHA-256 of raw uploads and tokens
-  zlib1g-dev libminizip-dev  # api: Sensor Logger zip exports, gzip request bodies
+  zlib1g-dev               # server: gzip request bodies
+  libzip-dev               # api: Sensor Logger zip exports (reading and writing)
   python3 python3-yaml     # the OpenAPI document (YAML → JSON at build time); the integration
                            # tests speak HTTP to the real server
   nlohmann-json3-dev       # api: JSON documents

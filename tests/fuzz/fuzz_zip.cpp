@@ -1,5 +1,6 @@
-// Bytes as a zip archive: the central directory, then every entry inflated and CRC-checked
-// (entries capped at 1 MiB so that a small input cannot ask for gigabytes).
+// Bytes as a zip archive, read by ZipReader over libzip: the central directory and the local
+// headers, then every entry inflated and CRC-checked (entries capped at 1 MiB so that a small
+// input cannot ask for gigabytes).
 #include <cstdint>
 #include <string_view>
 

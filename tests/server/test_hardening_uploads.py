@@ -57,8 +57,10 @@ class ZipCost(ServerTest):
         self.assertLess(time.time() - t, 5)
         self.assertEqual(r.status, 400, r)
         detail = r.json()["detail"]
-        self.assertIn('entries "rec/TotalAcceleration.csv" and "rec/Extra0001.csv" share bytes',
-                      detail)
+        # The second entry is where the headers and data outgrow the bytes before the directory.
+        self.assertIn('zip entry "rec/Extra0001.csv": zip archive: the local headers and data of '
+                      'the 2 entries up to this one', detail)
+        self.assertIn("entries share bytes", detail)
         self.assertIn("expected every entry to have a header and data of its own", detail)
         self.assertEqual(self.raw_files(), [])
         self.assertEqual(self.server.request("GET", "/healthz").status, 200)

@@ -2,6 +2,7 @@
 
 #include "api/zip_reader.hpp"
 #include "api/zip_writer.hpp"
+#include "tests/unit/api_zip_bytes.hpp"
 
 using traverse::api::ParseError;
 using traverse::api::ZipReader;
@@ -65,9 +66,9 @@ TEST(ZipArchive, EveryTruncationIsAParseError) {
 
 TEST(ZipArchive, DamagedDataFailsTheCrc) {
   std::string bytes = sample_archive();
-  const ZipReader zip(bytes);
-  const auto& meta = zip.entries()[1];  // stored: flip one byte of its data
-  bytes[meta.local_header_offset + 30 + meta.name.size() + 3] ^= 0x20;
+  const std::size_t meta = traverse::test::data_offset(bytes, "walk/Metadata.csv");
+  ASSERT_EQ(bytes.substr(meta, 16), "version,platform");
+  bytes[meta + 3] ^= 0x20;  // stored: flip one byte of its data
   EXPECT_EQ(error_of(bytes),
             "zip entry \"walk/Metadata.csv\": zip archive: corrupt: CRC-32 mismatch (the entry's "
             "data is damaged)");
@@ -75,10 +76,9 @@ TEST(ZipArchive, DamagedDataFailsTheCrc) {
 
 TEST(ZipArchive, DamagedDeflateStreamIsAParseError) {
   std::string bytes = sample_archive();
-  const ZipReader zip(bytes);
-  const auto& acc = zip.entries()[0];
-  for (std::size_t i = 0; i < 40; ++i)
-    bytes[acc.local_header_offset + 30 + acc.name.size() + 10 + i] = '\xff';
+  const std::size_t acc = traverse::test::data_offset(bytes, "walk/Accelerometer.csv");
+  ASSERT_NE(acc, std::string::npos);
+  for (std::size_t i = 0; i < 40; ++i) bytes[acc + 10 + i] = '\xff';
   EXPECT_NE(error_of(bytes).find("zip entry \"walk/Accelerometer.csv\": zip archive: "),
             std::string::npos);
 }

@@ -7,25 +7,17 @@
 #include "api/zip_reader.hpp"
 #include "api/zip_writer.hpp"
 #include "tests/unit/api_parse_error_of.hpp"
+#include "tests/unit/api_zip_bytes.hpp"
 
 using traverse::api::InflateBudget;
 using traverse::api::ZipReader;
 using traverse::api::ZipWriter;
 using traverse::test::parse_error_of;
+using traverse::test::put16;
+using traverse::test::put32;
+using traverse::test::u32;
 
 namespace {
-
-std::uint32_t u32(std::string_view b, std::size_t at) {
-  std::uint32_t v = 0;
-  for (int i = 3; i >= 0; --i) v = v << 8 | static_cast<unsigned char>(b[at + i]);
-  return v;
-}
-void put16(std::string& b, std::size_t at, std::uint32_t v) {
-  b[at] = static_cast<char>(v & 0xff), b[at + 1] = static_cast<char>(v >> 8 & 0xff);
-}
-void put32(std::string& b, std::size_t at, std::uint32_t v) {
-  for (int i = 0; i < 4; ++i) b[at + i] = static_cast<char>(v >> (8 * i) & 0xff);
-}
 
 std::string csv_lines(int n) {
   std::string s = "time,x,y,z\n";
@@ -62,12 +54,18 @@ std::string shared_stream_archive(int copies) {
 
 TEST(ZipLimits, EntriesSharingOneStreamAreRefusedBeforeAnyInflating) {
   const std::string bytes = shared_stream_archive(1000);
+  // libzip gives no entry's offset: the second entry is where the headers and data named so far
+  // (30 bytes, the directory's 11-byte name and the stream, twice) outgrow the bytes before the
+  // directory (one local header, its 23-byte name and the stream).
+  const std::uint32_t stream = u32(bytes, 18);
   EXPECT_EQ(parse_error_of([&] { ZipReader zip(bytes); }),
-            "zip entry \"w/copy1.csv\": zip archive: entries \"w/copy0.csv\" and \"w/copy1.csv\" "
-            "share bytes: this entry's local header, at byte 0, lies inside the other's header "
-            "and data (bytes 0 to " +
-                std::to_string(u32(bytes, 18) + 30 + 23) +
-                "); expected every entry to have a header and data of its own");
+            "zip entry \"w/copy1.csv\": zip archive: the local headers and data of the 2 entries "
+            "up to this one take at least " +
+                std::to_string(2 * (30 + 11 + stream)) + " bytes, more than the " +
+                std::to_string(30 + 23 + stream) +
+                " bytes the archive holds before its central directory: entries share bytes (with "
+                "each other or with the directory); expected every entry to have a header and "
+                "data of its own");
   // One entry alone is a good archive.
   EXPECT_EQ(ZipReader(shared_stream_archive(1)).entries().size(), 1u);
   const std::string why = parse_error_of([&] { traverse::api::parse_sensorlogger_zip(bytes); });
@@ -80,12 +78,14 @@ TEST(ZipLimits, DataRunningIntoTheCentralDirectoryIsRefused) {
   std::string bytes = w.finish();
   const std::size_t cd = u32(bytes, bytes.size() - 22 + 16);
   put32(bytes, cd + 20, u32(bytes, cd + 20) + 10);  // compressed size: 10 bytes into the directory
-  const std::string why = parse_error_of([&] { ZipReader zip(bytes); });
-  EXPECT_NE(why.find("zip entry \"w/a.csv\": zip archive: the entry's header and data (bytes 0 "
-                     "to "),
-            std::string::npos)
-      << why;
-  EXPECT_NE(why.find("overlap the central directory"), std::string::npos) << why;
+  // 30 bytes of local header, the 7-byte name and the 11 bytes of data are what lie before the
+  // directory; the entry claims 10 more.
+  ASSERT_EQ(cd, 48u);
+  EXPECT_EQ(parse_error_of([&] { ZipReader zip(bytes); }),
+            "zip entry \"w/a.csv\": zip archive: the entry's local header and data take at least "
+            "58 bytes, more than the 48 bytes the archive holds before its central directory: "
+            "they overlap the central directory or run past the end of the input; expected them "
+            "apart from it");
 }
 
 TEST(ZipLimits, ReadsAreChargedToTheArchivesBudget) {
@@ -131,11 +131,10 @@ TEST(ZipLimits, FilesNotReadAreNotInflated) {
   w.add("w/Microphone.mp4", std::string(3000, 'm'));
   std::string bytes = w.finish();
   // Damage the unread entries' deflate streams: reading them would fail.
-  const ZipReader before(bytes);
-  for (std::size_t i = 1; i < 3; ++i) {
-    const auto& e = before.entries()[i];
-    for (std::size_t k = 0; k < 8; ++k)
-      bytes[e.local_header_offset + 30 + e.name.size() + 4 + k] = '\xff';
+  for (const char* name : {"w/Orientation.csv", "w/Microphone.mp4"}) {
+    const std::size_t data = traverse::test::data_offset(bytes, name);
+    ASSERT_NE(data, std::string::npos) << name;
+    for (std::size_t k = 0; k < 8; ++k) bytes[data + 4 + k] = '\xff';
   }
   // A budget that only the sensor file fits: what is not read is not charged either.
   const auto p =
