@@ -1,9 +1,16 @@
 #pragma once
-// The bytes of zip archives in the tests: little-endian fields to read and damage, and where an
-// entry's data starts (the reader gives no offsets).
+// The bytes of zip archives in the tests: little-endian fields to read and damage, where an
+// entry's data starts (the reader gives no offsets), and archives written by another tool
+// (Python's zipfile module) rather than by ZipWriter.
 #include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <string_view>
+
+#include <unistd.h>
 
 namespace traverse::test {
 
@@ -32,6 +39,27 @@ inline std::size_t data_offset(std::string_view zip, std::string_view name) {
     if (zip.substr(at + 30, name_len) == name) return at + 30 + name_len + extra_len;
   }
   return std::string_view::npos;
+}
+
+// The archive that a Python script writes to the path `out` (with `zipfile`, `io`, `struct` and
+// `zlib` imported); empty when the script fails.
+inline std::string python_zip(const std::string& script) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("traverse-zip-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path py = dir / "make.py", out = dir / "out.zip";
+  fs::remove(out);
+  std::ofstream(py) << "import io, struct, zipfile, zlib\nout = '" << out.string() << "'\n"
+                    << script << "\n";
+  std::string bytes;
+  if (std::system(("/usr/bin/python3 " + py.string() + " 2>&1").c_str()) == 0) {
+    std::ifstream f(out, std::ios::binary);
+    std::ostringstream s;
+    s << f.rdbuf();
+    bytes = s.str();
+  }
+  fs::remove_all(dir);
+  return bytes;
 }
 
 }  // namespace traverse::test
