@@ -79,7 +79,7 @@ traverse_library(traverse_server server ${TRAVERSE_OPENAPI_CPP})
 # is allocated and freed by the same awaitable_frame_base operators) when sanitizers are on.
 set_source_files_properties(server/http_server.cpp PROPERTIES COMPILE_OPTIONS -Wno-mismatched-new-delete)
 target_link_libraries(traverse_server PUBLIC traverse_db traverse_api traverse_geo traverse_engine
-                      PRIVATE traverse_base traverse_sim nlohmann_json::nlohmann_json Boost::headers ZLIB::ZLIB
+                      PRIVATE traverse_base nlohmann_json::nlohmann_json Boost::headers ZLIB::ZLIB
                       Threads::Threads GDAL::GDAL EXPAT::EXPAT PROJ::proj)
 
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)

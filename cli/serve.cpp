@@ -7,11 +7,45 @@
 #include <stdexcept>
 #include <thread>
 
+#include "api/native_session.hpp"
 #include "cli/cli.hpp"
+#include "db/store.hpp"
 #include "server/app.hpp"
+#include "server/auth.hpp"
 #include "server/options.hpp"
+#include "sim/simulator.hpp"
 
 namespace traverse::cli {
+namespace {
+
+// --demo, when the store has no token at all: an admin token to try the server with. Returns it
+// (empty when there were tokens already).
+std::string first_admin_token(db::Accounts& accounts) {
+  if (!accounts.tokens().empty()) return {};
+  const std::string token = server::new_token();
+  accounts.create_token(token, "admin", db::Role::admin);
+  return token;
+}
+
+// --demo, when the store has no session: one simulated walk, queued, to look at. Returns its
+// session's id (empty when there were sessions already).
+std::string load_demo_walk(db::Store& store) {
+  db::SessionQuery q;
+  q.limit = 1;
+  if (!store.sessions(q).sessions.empty()) return {};
+  sim::Simulation walk = sim::simulate("loop");
+  walk.session.id = "demo-loop";
+  const std::string bytes = api::write_native_session(walk.session);
+  db::NewSession ns;
+  ns.client_id = walk.session.id;
+  ns.format = "native";
+  ns.device_id = walk.session.device.id;
+  ns.subject_id = walk.session.subject.id;
+  ns.raw = store.put_raw(bytes);
+  return store.create_session(ns).session.id;
+}
+
+}  // namespace
 
 int serve_main(const Args& args) {
   bool demo = false;
@@ -59,13 +93,15 @@ int serve_main(const Args& args) {
       (options.public_read ? ", public read" : "") +
       (options.config_file.empty() ? "" : ", config " + options.config_file) + ")");
   if (demo) {
-    if (const std::string token = app.first_admin_token(); !token.empty()) {
+    if (const std::string token = first_admin_token(app.store()); !token.empty()) {
       std::printf("admin token (shown once, keep it): %s\n", token.c_str());
       std::printf("try: curl -H 'Authorization: Bearer %s' %s/api/v1/sessions\n", token.c_str(),
                   app.base_url().c_str());
     }
-    if (const std::string id = app.load_demo_walk(); !id.empty())
+    if (const std::string id = load_demo_walk(app.store()); !id.empty()) {
+      app.notify_workers();
       log("loaded a simulated walk as session " + id);
+    }
   }
   if (app.base_url() == app.listen_url())
     std::printf("Traverse is listening on %s\n", app.listen_url().c_str());

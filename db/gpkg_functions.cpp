@@ -6,7 +6,7 @@
 
 #include "db/gpkg_geometry.hpp"
 #include "db/shape_intersects.hpp"
-#include "db/store.hpp"
+#include "db/store_error.hpp"
 
 namespace traverse::db {
 namespace {

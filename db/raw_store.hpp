@@ -1,34 +1,39 @@
 #pragma once
-// Uploads byte for byte, content-addressed: DIR/<first two hex>/<sha256>. A file appears only
-// complete (temp file, fsync, rename, fsync of the directory), so a crash never leaves a partial
-// upload under its real name.
-#include <filesystem>
+// The raw store: uploads and push messages byte for byte, content-addressed by their SHA-256,
+// so that a session can always be reconstructed again from exactly what was sent.
+//
+// Safe from several threads at once; errors are StoreError (StorageFull for a full disk).
+#include <cstdint>
 #include <string>
 #include <string_view>
-#include <vector>
 
-#include "db/store.hpp"
+#include "db/sha256.hpp"
+#include "db/store_error.hpp"
 
 namespace traverse::db {
 
+// A raw upload as kept: its SHA-256 (lower-case hex, sha256_hex) names it.
+struct RawRef {
+  std::string sha256;
+  std::int64_t bytes = 0;
+};
+
 class RawStore {
  public:
-  explicit RawStore(std::filesystem::path dir);  // creates the directory
+  virtual ~RawStore() = default;
 
-  // Hashes and writes at once (two threads): the bytes go to a temporary file that is synced,
-  // then renamed to their SHA-256 once it is known.
-  RawRef put(std::string_view bytes) const;
-  std::string read(const std::string& sha256) const;  // StoreError when missing
-  bool contains(const std::string& sha256) const;
-  void remove(const std::string& sha256) const;  // no error when already gone
-  std::vector<std::string> list() const;         // the SHA-256 of every file kept
-  int remove_temporaries() const;  // writes a crash cut short; only while none is running
-  std::filesystem::path path_of(const std::string& sha256) const;  // StoreError if not a SHA-256
-
-  static bool is_sha256(std::string_view s);  // 64 lower-case hex characters
-
- private:
-  std::filesystem::path dir_;
+  // Returns once the bytes are durable (on disk, fsync); the same bytes twice are stored once.
+  // A file is only ever seen whole: a crash leaves nothing under its name.
+  virtual RawRef put_raw(std::string_view bytes) = 0;
+  virtual std::string read_raw(const std::string& sha256) const = 0;  // throws if missing
+  // Removes a raw file no session or push message refers to (an upload refused after put_raw).
+  // The check and the removal are one step for the catalogue's writes: no session is ever left
+  // referring to a missing file.
+  virtual void drop_raw_if_unreferenced(const std::string& sha256) = 0;
+  // At start-up, before any upload: the raw files no session or push message refers to are
+  // uploads a crash cut off between put_raw and their session (never acknowledged), and
+  // half-written temporaries. Removes them; returns how many raw files went.
+  virtual int drop_unreferenced_raw() = 0;
 };
 
 }  // namespace traverse::db

@@ -3,6 +3,7 @@
 #include <optional>
 #include <string>
 
+#include "db/catalogue.hpp"
 #include "db/sqlite_connection.hpp"
 
 namespace traverse::db {

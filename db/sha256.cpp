@@ -3,7 +3,8 @@
 
 #include <array>
 
-#include "db/store.hpp"
+#include "db/sha256.hpp"
+#include "db/store_error.hpp"
 
 namespace traverse::db {
 

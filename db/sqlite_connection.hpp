@@ -10,7 +10,7 @@
 #include <string>
 #include <string_view>
 
-#include "db/store.hpp"
+#include "db/store_error.hpp"
 
 namespace traverse::db::sqlite {
 

@@ -8,7 +8,7 @@
 #include <string>
 #include <unordered_map>
 
-#include "db/feature_query.hpp"
+#include "db/feature_reader.hpp"
 #include "db/read_pool.hpp"
 
 namespace traverse::db {
@@ -24,6 +24,7 @@ class SqliteFeatureReader final : public FeatureReader {
   std::optional<FeatureRow> feature(FeatureTable t, std::int64_t fid) const override;
   std::optional<std::array<double, 4>> extent(FeatureTable t) const override;
   std::optional<std::array<std::string, 2>> time_extent(FeatureTable t) const override;
+  std::uint64_t generation() const override { return sqlite::WriteTransaction::generation(); }
 
  private:
   ReadPool& pool_;

@@ -72,10 +72,6 @@ SqliteStore::SqliteStore(const std::string& data_dir, const SqliteStoreOptions& 
       readers_(after_migration(writer_, geopackage_path(data_dir)), options.read_connections,
                options.busy_timeout_ms) {}
 
-std::uint64_t SqliteStore::generation() const {
-  return sqlite::WriteTransaction::generation();
-}
-
 RawRef SqliteStore::put_raw(std::string_view bytes) {
   return raw_.put(bytes);
 }
@@ -85,7 +81,7 @@ std::string SqliteStore::read_raw(const std::string& sha256) const {
 }
 
 void SqliteStore::drop_raw_if_unreferenced(const std::string& sha256) {
-  if (!RawStore::is_sha256(sha256)) throw StoreError("not a SHA-256: " + sha256.substr(0, 80));
+  if (!RawDirectory::is_sha256(sha256)) throw StoreError("not a SHA-256: " + sha256.substr(0, 80));
   // Under the write lock, like create_session's check that its raw file exists.
   std::lock_guard lock(write_mutex_);
   if (!raw_referenced(writer_, sha256)) raw_.remove(sha256);
@@ -251,7 +247,7 @@ bool SqliteStore::delete_session(const std::string& id) {
   }
   // Still under the write lock, so no create_session can take up a file between check and unlink.
   for (const auto& sha : raws)
-    if (RawStore::is_sha256(sha) && !raw_referenced(writer_, sha)) raw_.remove(sha);
+    if (RawDirectory::is_sha256(sha) && !raw_referenced(writer_, sha)) raw_.remove(sha);
   return true;
 }
 

@@ -1,5 +1,8 @@
 #pragma once
-// The SQLite backend of Store: DIR/traverse.gpkg (a GeoPackage any GIS opens) and DIR/raw/.
+// The SQLite backend of every facet of Store: DIR/traverse.gpkg (a GeoPackage any GIS opens) and
+// DIR/raw/. One class, its facets in a file each: sqlite_store.cpp (opening, raw store,
+// catalogue), sqlite_store_jobs.cpp (job queue, push sessions), sqlite_store_results.cpp,
+// sqlite_store_accounts.cpp; the feature reader is SqliteFeatureReader.
 //
 // Threads: one writer connection behind a mutex, every write one BEGIN IMMEDIATE transaction;
 // reads go to a small pool of reader connections (WAL: they see the last commit and never wait
@@ -9,7 +12,7 @@
 #include <mutex>
 #include <string>
 
-#include "db/raw_store.hpp"
+#include "db/raw_directory.hpp"
 #include "db/read_pool.hpp"
 #include "db/sqlite_connection.hpp"
 #include "db/sqlite_feature_reader.hpp"
@@ -30,18 +33,22 @@ class SqliteStore final : public Store {
  public:
   SqliteStore(const std::string& data_dir, const SqliteStoreOptions& options);
 
+  // RawStore
   RawRef put_raw(std::string_view bytes) override;
   std::string read_raw(const std::string& sha256) const override;
   void drop_raw_if_unreferenced(const std::string& sha256) override;
   int drop_unreferenced_raw() override;
 
+  // Catalogue
   CreateResult create_session(const NewSession& s) override;
   std::optional<SessionRecord> session(const std::string& id) const override;
   SessionPage sessions(const SessionQuery& q) const override;
   bool delete_session(const std::string& id) override;
   bool reprocess(const std::string& id, const std::string& params_json) override;
   std::string trajectory_geojson(const std::string& id) const override;
+  std::int64_t count_features(std::string_view table, const std::string& session_id) const override;
 
+  // JobQueue
   std::optional<Job> claim_job() override;
   void finish_job(const Job& job, const SessionResult& result) override;
   void fail_job(const Job& job, const std::string& error) override;
@@ -49,6 +56,7 @@ class SqliteStore final : public Store {
   int recover_jobs() override;
   JobCounts job_counts() const override;
 
+  // Catalogue: push sessions
   bool add_push_message(const std::string& session_id, const PushMessage& m) override;
   std::vector<PushMessage> push_messages(const std::string& session_id) const override;
   std::optional<SessionRecord> live_session(const std::string& device_id,
@@ -58,6 +66,7 @@ class SqliteStore final : public Store {
   std::vector<std::string> idle_live_sessions(double idle_s) const override;
   void store_partial(const std::string& session_id, const SessionResult& partial) override;
 
+  // Accounts
   std::optional<Subject> subject(const std::string& id) const override;
   void put_subject(const Subject& s) override;
   void touch_device(const Device& d) override;
@@ -70,11 +79,9 @@ class SqliteStore final : public Store {
   int count_tokens(Role role) const override;
 
   const FeatureReader& features() const override { return feature_reader_; }
-  std::uint64_t generation() const override;
-  std::int64_t count_features(std::string_view table, const std::string& session_id) const override;
 
  private:
-  RawStore raw_;
+  RawDirectory raw_;
   mutable std::mutex write_mutex_;  // guards writer_
   sqlite::Connection writer_;
   mutable ReadPool readers_;  // declared after writer_: closed first

@@ -1,5 +1,6 @@
 // The words the catalogue stores for statuses and roles.
-#include "db/store.hpp"
+#include "db/accounts.hpp"
+#include "db/catalogue.hpp"
 
 namespace traverse::db {
 

@@ -7,16 +7,13 @@
 #include <ctime>
 #include <thread>
 
-#include "api/native_session.hpp"
 #include "db/store.hpp"
-#include "server/auth.hpp"
 #include "server/context.hpp"
 #include "server/http_server.hpp"
 #include "server/live_push.hpp"
 #include "server/metrics.hpp"
 #include "server/response_cache.hpp"
 #include "server/workers.hpp"
-#include "sim/simulator.hpp"
 
 namespace traverse::server {
 
@@ -188,31 +185,12 @@ void App::stop() {
   if (impl_->http) impl_->http->stop();
 }
 
-std::string App::first_admin_token() {
-  auto& store = *impl_->store;
-  if (!store.tokens().empty()) return {};
-  const std::string token = new_token();
-  store.create_token(token, "admin", db::Role::admin);
-  return token;
+db::Store& App::store() {
+  return *impl_->store;
 }
 
-std::string App::load_demo_walk() {
-  auto& store = *impl_->store;
-  db::SessionQuery q;
-  q.limit = 1;
-  if (!store.sessions(q).sessions.empty()) return {};
-  sim::Simulation walk = sim::simulate("loop");
-  walk.session.id = "demo-loop";
-  const std::string bytes = api::write_native_session(walk.session);
-  db::NewSession ns;
-  ns.client_id = walk.session.id;
-  ns.format = "native";
-  ns.device_id = walk.session.device.id;
-  ns.subject_id = walk.session.subject.id;
-  ns.raw = store.put_raw(bytes);
-  const auto created = store.create_session(ns);
+void App::notify_workers() {
   impl_->workers->notify();
-  return created.session.id;
 }
 
 }  // namespace traverse::server

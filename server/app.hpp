@@ -7,6 +7,10 @@
 
 #include "server/options.hpp"
 
+namespace traverse::db {
+class Store;
+}
+
 namespace traverse::server {
 
 using LogLine = std::function<void(const std::string&)>;
@@ -25,10 +29,11 @@ class App {
   void run();
   void stop();  // safe from any thread (a signal-waiting thread)
 
-  // When the store has no token at all: creates an admin token, returns it (else empty).
-  std::string first_admin_token();
-  // When the store has no session: stores one simulated walk (a demo for a new user).
-  std::string load_demo_walk();
+  // The store opened by start(), for what the command line adds to it (serve --demo's token and
+  // walk).
+  db::Store& store();
+  // Wakes the workers for a job queued through store().
+  void notify_workers();
 
  private:
   struct Impl;

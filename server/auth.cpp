@@ -47,7 +47,7 @@ std::string request_token(const Request& r) {
   return r.query_token;
 }
 
-std::optional<Response> authorize(const Request& r, const db::Store& store, Access need,
+std::optional<Response> authorize(const Request& r, const db::Accounts& accounts, Access need,
                                   bool public_read, db::TokenRecord* who) {
   if (need == Access::read && public_read) return std::nullopt;
   const std::string token = request_token(r);
@@ -61,7 +61,7 @@ std::optional<Response> authorize(const Request& r, const db::Store& store, Acce
     return unauthorized(
         "this request needs a token: Authorization: Bearer TOKEN, HTTP Basic with the token as "
         "password, or ?token=TOKEN");
-  const auto record = store.find_token(token);
+  const auto record = accounts.find_token(token);
   if (!record) return unauthorized("the token is not known or was revoked");
   const db::Role role = record->role;
   const bool ok = role == db::Role::admin || (need == Access::read && role == db::Role::reader) ||

@@ -4,7 +4,7 @@
 #include <optional>
 #include <string>
 
-#include "db/store.hpp"
+#include "db/accounts.hpp"
 #include "server/http.hpp"
 
 namespace traverse::server {
@@ -16,7 +16,7 @@ enum class Access { read, upload, admin };
 
 // nullopt when allowed; else the 401 (no or unknown token) or 403 (wrong role) to answer.
 // When allowed by a token, `who` (if given) receives its record: one look-up serves both.
-std::optional<Response> authorize(const Request& r, const db::Store& store, Access need,
+std::optional<Response> authorize(const Request& r, const db::Accounts& accounts, Access need,
                                   bool public_read, db::TokenRecord* who = nullptr);
 
 // Whose sessions an upload or push by `uploader` may reach: a device token's id (only the

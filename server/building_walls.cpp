@@ -14,7 +14,7 @@ namespace {
 constexpr double kMetresPerDegree = 111'320.0;  // of latitude; of longitude times cos φ
 }  // namespace
 
-WallEvidence walls_near(const db::Store& store, double lat, double lon,
+WallEvidence walls_near(const db::Catalogue& catalogue, double lat, double lon,
                         const std::string& session_id, double radius_m) {
   db::SessionQuery q;
   q.status = db::SessionStatus::done;
@@ -24,7 +24,7 @@ WallEvidence walls_near(const db::Store& store, double lat, double lon,
   q.limit = 500;
   WallEvidence pooled;
   for (;;) {
-    const db::SessionPage page = store.sessions(q);
+    const db::SessionPage page = catalogue.sessions(q);
     for (const auto& rec : page.sessions) {
       if (rec.id == session_id) continue;
       try {

@@ -5,7 +5,7 @@
 // pools theirs. A floor plan's azimuth, when the surveyor gives one, always wins.
 #include <string>
 
-#include "db/store.hpp"
+#include "db/catalogue.hpp"
 #include "engine/wall_evidence.hpp"
 
 namespace traverse::server {
@@ -16,7 +16,7 @@ constexpr double kBuildingStartAccuracyM = 30.0;
 
 // The pooled evidence of the finished sessions (other than `session_id`) whose extent comes
 // within `radius_m` of (lat, lon).
-WallEvidence walls_near(const db::Store& store, double lat, double lon,
+WallEvidence walls_near(const db::Catalogue& catalogue, double lat, double lon,
                         const std::string& session_id, double radius_m = 100.0);
 
 }  // namespace traverse::server

@@ -45,7 +45,7 @@ struct LivePush::Live {
   // (building_walls.hpp): an upload knows them before its first sample, a live session from its
   // first fix on (as geo::start_position would find them after the walk): the field from any
   // fix, the walls from one reported within kBuildingStartAccuracyM.
-  void place(const api::SensorSample& fix, const db::Store& store, const std::string& id) {
+  void place(const api::SensorSample& fix, const db::Catalogue& catalogue, const std::string& id) {
     if (!field_known && geo::places(fix.lat, fix.lon, fix.h_acc_m)) {
       field_known = true;
       const double alt = std::isfinite(fix.alt) ? fix.alt : 0.0;
@@ -56,12 +56,12 @@ struct LivePush::Live {
     }
     if (!walls_known && geo::places(fix.lat, fix.lon, fix.h_acc_m, kBuildingStartAccuracyM)) {
       walls_known = true;
-      const WallEvidence walls = walls_near(store, fix.lat, fix.lon, id);
+      const WallEvidence walls = walls_near(catalogue, fix.lat, fix.lon, id);
       if (const auto g = learnt_grid_azimuth_deg(walls)) engine->set_grid(*g, walls.sessions);
     }
   }
 
-  void feed(const std::vector<api::SensorSample>& samples, const db::Store& store,
+  void feed(const std::vector<api::SensorSample>& samples, const db::Catalogue& catalogue,
             const std::string& id) {
     if (!engine) {
       meta.t0_unix = static_cast<double>(assembler.t0_ns()) * 1e-9;
@@ -69,7 +69,7 @@ struct LivePush::Live {
       engine = std::make_unique<Engine>(config);
     }
     for (const auto& s : samples) {
-      if (s.kind == api::SensorSample::Kind::gnss && !walls_known) place(s, store, id);
+      if (s.kind == api::SensorSample::Kind::gnss && !walls_known) place(s, catalogue, id);
       api::push_to(*engine, s);
     }
     for (auto& st : engine->take_steps()) so_far.steps.push_back(std::move(st));

@@ -6,7 +6,7 @@
 #include <mutex>
 #include <string>
 
-#include "db/store.hpp"
+#include "db/job_queue.hpp"
 
 namespace traverse::server {
 

@@ -9,7 +9,7 @@
 #include <memory>
 #include <string>
 
-#include "db/feature_query.hpp"
+#include "db/feature_reader.hpp"
 
 namespace traverse::server {
 

@@ -2,7 +2,7 @@
 // Answers of the feature services (WFS, OGC API – Features) kept until the store next changes:
 // GIS clients ask for the same pages again and again (every pan, every refresh), and a page of
 // a thousand features costs milliseconds to read and encode. An entry is valid only for the
-// store generation it was made in (Store::generation()), so nothing stale is ever served.
+// store generation it was made in (FeatureReader::generation()), so nothing stale is ever served.
 #include <cstdint>
 #include <list>
 #include <mutex>

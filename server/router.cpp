@@ -65,8 +65,9 @@ Response answer_request(Context& c, Request& r, std::string& route) {
     // Who may read is checked on every request; only then may a kept answer be given.
     // (A refusal is the service's own: an OWS exception report or a problem document.)
     if (authorize(r, c.store, Access::read, c.options.public_read)) return answer();
-    const std::uint64_t generation = c.store.generation();  // before reading: a write meanwhile
-    const std::string key = ResponseCache::key_of(r);       // makes the entry stale at once
+    // The generation before reading: a write meanwhile makes the entry stale at once.
+    const std::uint64_t generation = c.store.features().generation();
+    const std::string key = ResponseCache::key_of(r);
     if (auto kept = c.cache->get(key, generation)) {
       route = wfs ? "wfs-cached" : "ogc-cached";
       return std::move(*kept);

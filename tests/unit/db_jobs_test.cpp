@@ -62,9 +62,10 @@ TEST_F(JobsTest, WhatAWalkTaughtIsStoredWithItsResult) {
   learnt.step_b_m_per_hz = 0.22;
   learnt.sessions_learnt = 1;
   r.learnt_subject = learnt;
-  const std::uint64_t before = store_->generation();
+  const std::uint64_t before = store_->features().generation();
   store_->finish_job(*job, r);
-  EXPECT_EQ(store_->generation(), before + 1);  // one commit: the session done and the subject
+  // One commit: the session done and the subject.
+  EXPECT_EQ(store_->features().generation(), before + 1);
   EXPECT_EQ(store_->session(id)->status, SessionStatus::done);
   const auto s = store_->subject("walker-7");
   ASSERT_TRUE(s);

@@ -1,4 +1,4 @@
-#include "db/raw_store.hpp"
+#include "db/raw_directory.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -61,20 +61,20 @@ void write_all_synced(const std::filesystem::path& p, std::string_view bytes) {
 
 }  // namespace
 
-RawStore::RawStore(std::filesystem::path dir) : dir_(std::move(dir)) {
+RawDirectory::RawDirectory(std::filesystem::path dir) : dir_(std::move(dir)) {
   std::error_code ec;
   std::filesystem::create_directories(dir_, ec);
   if (ec) throw StoreError("raw store: cannot create " + dir_.string() + ": " + ec.message());
 }
 
-bool RawStore::is_sha256(std::string_view s) {
+bool RawDirectory::is_sha256(std::string_view s) {
   if (s.size() != 64) return false;
   for (char c : s)
     if (!((c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'))) return false;
   return true;
 }
 
-std::filesystem::path RawStore::path_of(const std::string& sha256) const {
+std::filesystem::path RawDirectory::path_of(const std::string& sha256) const {
   // Also what keeps a caller's string from naming a path outside the store.
   if (!is_sha256(sha256))
     throw StoreError("raw store: '" + sha256.substr(0, 80) +
@@ -82,7 +82,7 @@ std::filesystem::path RawStore::path_of(const std::string& sha256) const {
   return dir_ / sha256.substr(0, 2) / sha256;
 }
 
-RawRef RawStore::put(std::string_view bytes) const {
+RawRef RawDirectory::put(std::string_view bytes) const {
   auto digest = std::async(std::launch::async, [bytes] { return sha256_hex(bytes); });
   const auto temp = dir_ / (std::string(kTemporaryPrefix) + random_hex(12));
   std::error_code ec;
@@ -116,7 +116,7 @@ RawRef RawStore::put(std::string_view bytes) const {
   return ref;
 }
 
-std::string RawStore::read(const std::string& sha256) const {
+std::string RawDirectory::read(const std::string& sha256) const {
   const auto p = path_of(sha256);
   std::ifstream in(p, std::ios::binary);
   if (!in) throw StoreError("raw store: upload " + sha256 + " is not stored (" + p.string() + ")");
@@ -130,17 +130,17 @@ std::string RawStore::read(const std::string& sha256) const {
   return bytes;
 }
 
-bool RawStore::contains(const std::string& sha256) const {
+bool RawDirectory::contains(const std::string& sha256) const {
   std::error_code ec;
   return std::filesystem::is_regular_file(path_of(sha256), ec);
 }
 
-void RawStore::remove(const std::string& sha256) const {
+void RawDirectory::remove(const std::string& sha256) const {
   std::error_code ec;
   if (std::filesystem::remove(path_of(sha256), ec)) fsync_directory(path_of(sha256).parent_path());
 }
 
-std::vector<std::string> RawStore::list() const {
+std::vector<std::string> RawDirectory::list() const {
   std::vector<std::string> out;
   std::error_code ec;
   for (const auto& sub : std::filesystem::directory_iterator(dir_, ec)) {
@@ -156,7 +156,7 @@ std::vector<std::string> RawStore::list() const {
   return out;
 }
 
-int RawStore::remove_temporaries() const {
+int RawDirectory::remove_temporaries() const {
   int n = 0;
   std::error_code ec;
   for (const auto& f : std::filesystem::directory_iterator(dir_, ec))
