@@ -1,6 +1,5 @@
 // traverse reconstruct: a recorded session in, its walk as GeoJSON out.
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -12,6 +11,7 @@
 #include "api/sensorlogger.hpp"
 #include "api/session_format.hpp"
 #include "api/walls_json.hpp"
+#include "base/ascii.hpp"
 #include "cli/cli.hpp"
 #include "engine/engine.hpp"
 #include "engine/step_length.hpp"
@@ -84,9 +84,7 @@ std::vector<api::SensorLoggerFile> export_files_in(const std::string& folder) {
   bool any_csv = false;
   for (const auto& entry : std::filesystem::directory_iterator(folder)) {
     if (!entry.is_regular_file()) continue;
-    std::string ext = entry.path().extension().string();
-    for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    const bool csv = ext == ".csv";
+    const bool csv = base::iequals(entry.path().extension().string(), ".csv");
     any_csv = any_csv || csv;
     files.push_back(
         {entry.path().filename().string(), csv ? read_file(entry.path().string()) : ""});

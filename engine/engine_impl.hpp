@@ -8,6 +8,8 @@
 //   engine_anchor.cpp   the anchor, the control points passed and the GNSS fixes
 //   engine_summary.cpp  what the walk's summary reports
 // Included by those files only.
+#include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
