@@ -6,12 +6,22 @@
 
 namespace traverse::base {
 
-std::optional<double> parse_double(std::string_view text) {
-  double v = 0;
+namespace {
+
+// The whole text as one number of type T, in from_chars' syntax; nullopt otherwise.
+template <class T>
+std::optional<T> whole(std::string_view text) {
+  T v = 0;
   const auto* end = text.data() + text.size();
   const auto [p, ec] = std::from_chars(text.data(), end, v);
   if (text.empty() || ec != std::errc() || p != end) return std::nullopt;
   return v;
+}
+
+}  // namespace
+
+std::optional<double> parse_double(std::string_view text) {
+  return whole<double>(text);
 }
 
 std::optional<double> parse_finite(std::string_view text) {
@@ -20,11 +30,7 @@ std::optional<double> parse_finite(std::string_view text) {
 }
 
 std::optional<std::int64_t> parse_int64(std::string_view text) {
-  std::int64_t v = 0;
-  const auto* end = text.data() + text.size();
-  const auto [p, ec] = std::from_chars(text.data(), end, v);
-  if (text.empty() || ec != std::errc() || p != end) return std::nullopt;
-  return v;
+  return whole<std::int64_t>(text);
 }
 
 std::optional<double> parse_double_stod(const std::string& text) {
