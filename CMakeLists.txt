@@ -35,13 +35,16 @@ target_compile_options(traverse_warnings INTERFACE -Wall -Wextra -Wpedantic -Wsh
 target_link_options(traverse_warnings INTERFACE $<$<CONFIG:Release>:-Wno-stringop-overflow>)
 
 # Every folder builds one library; sources are globbed so adding a file needs no CMake edit.
+# server/ keeps its rooms (http, wfs, ogc, rest, jobs) in subfolders, so it is globbed
+# recursively; the other folders hold data or node_modules below them, which must not compile.
 function(traverse_library name dir)
-  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
-  if(NOT srcs AND NOT ARGN)  # a folder whose first source is still to come
-    set(srcs ${CMAKE_CURRENT_BINARY_DIR}/generated/${name}_empty.cpp)
-    file(WRITE ${srcs} "")
+  cmake_parse_arguments(PARSE_ARGV 2 arg "RECURSE" "" "")
+  if(arg_RECURSE)
+    file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
+  else()
+    file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
   endif()
-  add_library(${name} STATIC ${srcs} ${ARGN})
+  add_library(${name} STATIC ${srcs} ${arg_UNPARSED_ARGUMENTS})
   target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${name} PRIVATE traverse_warnings)
 endfunction()
@@ -73,10 +76,10 @@ add_custom_command(OUTPUT ${TRAVERSE_OPENAPI_CPP}
           ${CMAKE_CURRENT_SOURCE_DIR}/api/openapi.yaml ${TRAVERSE_OPENAPI_CPP} kOpenApiJson
   DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/api/openapi.yaml ${CMAKE_CURRENT_SOURCE_DIR}/scripts/yaml_to_cpp.py
   COMMENT "OpenAPI document (api/openapi.yaml) as JSON")
-traverse_library(traverse_server server ${TRAVERSE_OPENAPI_CPP})
+traverse_library(traverse_server server RECURSE ${TRAVERSE_OPENAPI_CPP})
 # GCC 12 reports a false -Wmismatched-new-delete on Asio's recycled coroutine frames (the frame
 # is allocated and freed by the same awaitable_frame_base operators) when sanitizers are on.
-set_source_files_properties(server/http_server.cpp PROPERTIES COMPILE_OPTIONS -Wno-mismatched-new-delete)
+set_source_files_properties(server/http/server.cpp PROPERTIES COMPILE_OPTIONS -Wno-mismatched-new-delete)
 target_link_libraries(traverse_server PUBLIC traverse_db traverse_api traverse_geo traverse_engine
                       PRIVATE traverse_base nlohmann_json::nlohmann_json Boost::headers ZLIB::ZLIB
                       Threads::Threads GDAL::GDAL EXPAT::EXPAT PROJ::proj)

@@ -11,7 +11,7 @@
 #include "cli/cli.hpp"
 #include "db/store.hpp"
 #include "server/app.hpp"
-#include "server/auth.hpp"
+#include "server/http/auth.hpp"
 #include "server/options.hpp"
 #include "sim/simulator.hpp"
 

@@ -5,7 +5,7 @@
 
 #include "cli/cli.hpp"
 #include "db/store.hpp"
-#include "server/auth.hpp"
+#include "server/http/auth.hpp"
 
 namespace traverse::cli {
 namespace {

@@ -9,11 +9,11 @@
 
 #include "db/store.hpp"
 #include "server/context.hpp"
-#include "server/http_server.hpp"
-#include "server/live_push.hpp"
-#include "server/metrics.hpp"
-#include "server/response_cache.hpp"
-#include "server/workers.hpp"
+#include "server/http/metrics.hpp"
+#include "server/http/response_cache.hpp"
+#include "server/http/server.hpp"
+#include "server/jobs/workers.hpp"
+#include "server/rest/live_push.hpp"
 
 namespace traverse::server {
 

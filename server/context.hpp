@@ -3,11 +3,11 @@
 #include <string>
 
 #include "db/store.hpp"
-#include "server/http.hpp"
-#include "server/http_server.hpp"
-#include "server/metrics.hpp"
+#include "server/http/http.hpp"
+#include "server/http/metrics.hpp"
+#include "server/http/server.hpp"
+#include "server/jobs/workers.hpp"
 #include "server/options.hpp"
-#include "server/workers.hpp"
 
 namespace traverse::server {
 
@@ -33,7 +33,7 @@ Response handle_health(Context& c, Request& r);
 // OGC API – Features (oapif_*.cpp). `rest` is the path after /ogc.
 Response handle_oapif(Context& c, Request& r, std::string_view rest, std::string& route);
 Response handle_metrics(Context& c, Request& r);
-// The Web Feature Service (wfs_handler.cpp). `rest` is the path after /wfs.
+// The Web Feature Service (wfs/handler.cpp). `rest` is the path after /wfs.
 Response handle_wfs(Context& c, Request& r, std::string_view rest, std::string& route);
 // Everything: the router (router.cpp).
 Response route_request(Context& c, Request& r, std::string& route);

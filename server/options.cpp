@@ -12,7 +12,7 @@
 
 #include "base/ascii.hpp"
 #include "base/number.hpp"
-#include "server/wfs_crs.hpp"
+#include "server/wfs/crs.hpp"
 
 namespace traverse::server {
 

@@ -7,8 +7,8 @@
 #include <utility>
 #include <vector>
 
-#include "server/http.hpp"
-#include "server/oapif_params.hpp"
+#include "server/http/http.hpp"
+#include "server/ogc/params.hpp"
 
 using namespace traverse::server::oapif;
 

@@ -1,7 +1,7 @@
 // Live push: the input is a series of Sensor Logger HTTP push bodies separated by 0x1E (record
 // separator). Each is parsed and added to the assembler, and what it releases goes straight into
-// the incremental engine, as server/live_push.cpp does: unvalidated samples, so the engine's own
-// per-sample checks are what stand between a device's bytes and its filters.
+// the incremental engine, as server/rest/live_push.cpp does: unvalidated samples, so the engine's
+// own per-sample checks are what stand between a device's bytes and its filters.
 #include <cstdint>
 #include <string_view>
 

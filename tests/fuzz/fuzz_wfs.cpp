@@ -1,7 +1,7 @@
 // WFS requests: an XML POST body when the input opens with '<' (after blanks), else a KVP query
 // string "a=b&c=d" (percent-decoded as the server decodes it); then every query's filter, BBOX,
 // RESOURCEID and SORTBY is turned into the store's query model for each of its types, as
-// wfs_handler.cpp does. Only WfsException may escape.
+// wfs/handler.cpp does. Only WfsException may escape.
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -9,10 +9,10 @@
 #include <vector>
 
 #include "db/feature_query.hpp"
-#include "server/http.hpp"
-#include "server/wfs_exception.hpp"
-#include "server/wfs_filter.hpp"
-#include "server/wfs_request.hpp"
+#include "server/http/http.hpp"
+#include "server/wfs/exception.hpp"
+#include "server/wfs/filter.hpp"
+#include "server/wfs/request.hpp"
 
 using namespace traverse;
 using namespace traverse::server;

@@ -16,7 +16,7 @@ GML32 = "{http://www.opengis.net/gml/3.2}"
 class Streaming(ServerTest):
     def setUp(self):
         super().setUp()
-        # Over 2,000 steps: pages of all of them are streamed (server/page_stream.hpp).
+        # Over 2,000 steps: pages of all of them are streamed (server/http/page_stream.hpp).
         self.sessions = []
         for scenario in ("intermittent-gnss", "straight"):
             r = self.upload(simulate(scenario, self.tmp))

@@ -6,7 +6,7 @@
 
 #include "db_fixture.hpp"
 #include "geo/crs.hpp"
-#include "server/export.hpp"
+#include "server/rest/export.hpp"
 
 namespace traverse::server {
 namespace {

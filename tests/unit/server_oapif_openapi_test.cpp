@@ -4,8 +4,8 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
-#include "server/oapif.hpp"
-#include "server/oapif_params.hpp"
+#include "server/ogc/oapif.hpp"
+#include "server/ogc/params.hpp"
 
 namespace traverse::server::oapif {
 namespace {

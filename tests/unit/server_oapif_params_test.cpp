@@ -2,7 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "base/utc_time.hpp"
-#include "server/oapif_params.hpp"
+#include "server/ogc/params.hpp"
 
 namespace traverse::server::oapif {
 namespace {

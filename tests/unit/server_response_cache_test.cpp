@@ -2,7 +2,7 @@
 // nothing kept that must not be (errors, streamed pages, answers larger than a quarter of it).
 #include <gtest/gtest.h>
 
-#include "server/response_cache.hpp"
+#include "server/http/response_cache.hpp"
 
 namespace traverse::server {
 namespace {

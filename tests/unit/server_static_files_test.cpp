@@ -4,7 +4,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "server/static_files.hpp"
+#include "server/http/static_files.hpp"
 
 namespace fs = std::filesystem;
 using traverse::server::resolve_static_path;

@@ -4,8 +4,8 @@
 
 #include <cmath>
 
-#include "server/wfs_filter.hpp"
-#include "server/wfs_xml.hpp"
+#include "server/wfs/filter.hpp"
+#include "server/wfs/xml.hpp"
 
 namespace traverse::server {
 namespace {

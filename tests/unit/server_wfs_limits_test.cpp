@@ -5,9 +5,9 @@
 
 #include <string>
 
-#include "server/wfs_filter.hpp"
-#include "server/wfs_request.hpp"
-#include "server/wfs_xml.hpp"
+#include "server/wfs/filter.hpp"
+#include "server/wfs/request.hpp"
+#include "server/wfs/xml.hpp"
 
 namespace traverse::server {
 namespace {

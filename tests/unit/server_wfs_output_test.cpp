@@ -6,12 +6,12 @@
 #include <chrono>
 #include <functional>
 
-#include "server/wfs_capabilities.hpp"
-#include "server/wfs_crs.hpp"
-#include "server/wfs_getfeature.hpp"
-#include "server/wfs_schema.hpp"
-#include "server/wfs_xml.hpp"
-#include "server/xml_writer.hpp"
+#include "server/wfs/capabilities.hpp"
+#include "server/wfs/crs.hpp"
+#include "server/wfs/getfeature.hpp"
+#include "server/wfs/schema.hpp"
+#include "server/wfs/xml.hpp"
+#include "server/wfs/xml_writer.hpp"
 
 namespace traverse::server {
 namespace {

@@ -2,7 +2,7 @@
 // version negotiation, the errors with their OWS codes and locators.
 #include <gtest/gtest.h>
 
-#include "server/wfs_request.hpp"
+#include "server/wfs/request.hpp"
 
 namespace traverse::server {
 namespace {
