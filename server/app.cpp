@@ -128,7 +128,7 @@ void App::start() {
   Context* ctx = im.context.get();
   im.http = std::make_unique<HttpServer>(
       http, [ctx](Request& r, bool has_body) { return admit_request(*ctx, r, has_body); },
-      [ctx](Request& r) { return route_request(*ctx, r, r.route); },
+      [ctx](Request& r) { return route_request(*ctx, r); },
       [ctx, log = im.log](const Request& r, int status, std::size_t bytes, double ms) {
         ctx->metrics.request(r.method, r.route.empty() ? "none" : r.route, status, ms);
         char line[96];

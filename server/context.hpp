@@ -24,19 +24,19 @@ struct Context {
   ResponseCache* cache = nullptr;  // feature-service answers until the store changes
 };
 
-// Handlers of the REST API (/api/v1, rest_*.cpp). `rest` is the path after /api/v1.
-Response handle_api(Context& c, Request& r, std::string_view rest, std::string& route);
-Response handle_sessions(Context& c, Request& r, std::string_view rest, std::string& route);
-Response handle_subjects(Context& c, Request& r, std::string_view rest, std::string& route);
-Response handle_push(Context& c, Request& r, std::string_view rest, std::string& route);
+// Handlers of the REST API (rest/). `rest` is the path after their route's prefix; each sets
+// `Request::route`, the label of its metrics.
+Response handle_sessions(Context& c, Request& r, std::string_view rest);
+Response handle_subjects(Context& c, Request& r, std::string_view rest);
+Response handle_push(Context& c, Request& r, std::string_view rest);
 Response handle_health(Context& c, Request& r);
-// OGC API – Features (oapif_*.cpp). `rest` is the path after /ogc.
-Response handle_oapif(Context& c, Request& r, std::string_view rest, std::string& route);
+// OGC API – Features (ogc/). `rest` is the path after /ogc.
+Response handle_oapif(Context& c, Request& r, std::string_view rest);
 Response handle_metrics(Context& c, Request& r);
 // The Web Feature Service (wfs/handler.cpp). `rest` is the path after /wfs.
-Response handle_wfs(Context& c, Request& r, std::string_view rest, std::string& route);
-// Everything: the router (router.cpp).
-Response route_request(Context& c, Request& r, std::string& route);
+Response handle_wfs(Context& c, Request& r, std::string_view rest);
+// Everything: the route table (http/router.cpp).
+Response route_request(Context& c, Request& r);
 // What a request may send, from its headers: its route's body limit and lane, and, when it
 // announces a body, whether its token may send one there (HttpServer's Admit).
 Admission admit_request(Context& c, Request& r, bool has_body);

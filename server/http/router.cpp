@@ -1,4 +1,4 @@
-// Which handler answers a path.
+// Which handler answers a path, and what a request there may send: one table of routes.
 #include "server/context.hpp"
 #include "server/http/auth.hpp"
 #include "server/http/response_cache.hpp"
@@ -9,12 +9,158 @@
 namespace traverse::server {
 namespace {
 
+// A route's path is a prefix ending at a '/' or at the end: "/wfs" is /wfs and /wfs/…, never
+// /wfsx. `rest` becomes what follows it.
 bool strip(std::string_view& path, std::string_view prefix) {
   if (path.substr(0, prefix.size()) != prefix) return false;
   const std::string_view rest = path.substr(prefix.size());
   if (!rest.empty() && rest[0] != '/') return false;
   path = rest;
   return true;
+}
+
+// Bodies other than uploads and WFS requests are a few fields of JSON (a subject, a reprocess).
+constexpr std::uint64_t kSmallBody = 64u << 10;
+// A WFS XML request is a filter: QGIS and OWSLib send a few kB; 1 MB is far beyond any real one.
+constexpr std::uint64_t kWfsBody = 1u << 20;
+
+enum class Body { small, wfs, upload };  // how large a body a route takes
+
+// What a request to a route may cost before its handler runs, known from its head alone.
+struct Budget {
+  std::optional<Access> access;  // who may send it a body (nullopt: its handler decides)
+  Body body = Body::small;
+  Lane lane = Lane::heavy;
+};
+
+constexpr Budget kQuick{std::nullopt, Body::small, Lane::quick};
+constexpr Budget kHeavy{std::nullopt, Body::small, Lane::heavy};
+
+bool writes(const Request& r) {
+  return r.method != "GET" && r.method != "HEAD";
+}
+
+// POST to the collection is an upload; below it, changing a session is the admin's.
+Budget sessions_budget(const Request& r, std::string_view rest) {
+  if (rest.empty() || rest == "/") {
+    if (r.method == "POST") return {Access::upload, Body::upload, Lane::heavy};
+    return {Access::read, Body::small, Lane::heavy};
+  }
+  return {writes(r) ? Access::admin : Access::read, Body::small, Lane::heavy};
+}
+
+Budget subjects_budget(const Request& r, std::string_view) {
+  return {writes(r) ? Access::admin : Access::read, Body::small, Lane::heavy};
+}
+
+// The feature services answer GETs from the response cache while the store is unchanged.
+// Who may read is checked on every request; only then may a kept answer be given. (A refusal
+// is the service's own: an OWS exception report or a problem document.)
+Response cached(Context& c, Request& r, std::string_view rest,
+                Response (*answer)(Context&, Request&, std::string_view), const char* hit) {
+  if (r.method != "GET" || !c.cache || !c.cache->enabled()) return answer(c, r, rest);
+  if (authorize(r, c.store, Access::read, c.options.public_read)) return answer(c, r, rest);
+  // The generation before reading: a write meanwhile makes the entry stale at once.
+  const std::uint64_t generation = c.store.features().generation();
+  const std::string key = ResponseCache::key_of(r);
+  if (auto kept = c.cache->get(key, generation)) {
+    r.route = hit;
+    return std::move(*kept);
+  }
+  Response resp = answer(c, r, rest);
+  c.cache->put(key, generation, resp);
+  return resp;
+}
+
+Response openapi(Context&, Request& r, std::string_view) {
+  r.route = "openapi";
+  Response resp = json_response(200, kOpenApiJson);
+  resp.content_type = "application/vnd.oai.openapi+json;version=3.0";
+  return resp;
+}
+
+Response api_other(Context&, Request& r, std::string_view rest) {
+  r.route = "api-other";
+  return problem(404, "Not Found",
+                 "no such resource: /api/v1" + std::string(rest) + " (see /api/v1/openapi.json)");
+}
+
+using Handler = Response (*)(Context&, Request&, std::string_view rest);
+using BudgetRule = Budget (*)(const Request&, std::string_view rest);
+
+struct Route {
+  std::string_view path;
+  bool exact;     // the path alone, nothing below it
+  Budget budget;  // unless `rule` says, from the method and what follows the path
+  BudgetRule rule;
+  Handler handler;
+};
+
+// Every route, in the order they are tried. What matches none is the review page's.
+// Sensor Logger's push URL is often typed by hand: it is accepted without /api/v1 too.
+constexpr bool kExact = true, kBelow = false;
+constexpr Route kRoutes[] = {
+    {"/healthz", kExact, kQuick, nullptr,
+     [](Context& c, Request& r, std::string_view) {
+       r.route = "healthz";
+       return handle_health(c, r);
+     }},
+    {"/metrics", kExact, kQuick, nullptr,
+     [](Context& c, Request& r, std::string_view) {
+       r.route = "metrics";
+       return handle_metrics(c, r);
+     }},
+    {"/wfs",
+     kBelow,
+     {Access::read, Body::wfs, Lane::heavy},
+     nullptr,
+     [](Context& c, Request& r, std::string_view rest) {
+       return cached(c, r, rest, handle_wfs, "wfs-cached");
+     }},
+    {"/ogc",
+     kBelow,
+     {Access::read, Body::small, Lane::heavy},
+     nullptr,
+     [](Context& c, Request& r, std::string_view rest) {
+       return cached(c, r, rest, handle_oapif, "ogc-cached");
+     }},
+    {"/push", kBelow, {Access::upload, Body::upload, Lane::heavy}, nullptr, handle_push},
+    {"/api/v1/push", kBelow, {Access::upload, Body::upload, Lane::heavy}, nullptr, handle_push},
+    {"/api/v1/sessions", kBelow, {}, sessions_budget, handle_sessions},
+    {"/api/v1/subjects", kBelow, {}, subjects_budget, handle_subjects},
+    {"/api/v1/config", kExact, kQuick, nullptr,
+     [](Context& c, Request& r, std::string_view) { return handle_config(c, r); }},
+    {"/api/v1/openapi.json", kExact, kQuick, nullptr, openapi},
+    {"/api/v1/openapi", kExact, kQuick, nullptr, openapi},
+    {"/api/v1", kBelow, kHeavy, nullptr, api_other},
+};
+
+const Route kPage{"", kBelow, kQuick, nullptr,
+                  [](Context& c, Request& r, std::string_view) { return handle_static(c, r); }};
+
+// The route of a path, and what follows its prefix.
+const Route& find_route(std::string_view path, std::string_view& rest) {
+  for (const Route& route : kRoutes) {
+    rest = path;
+    if (route.exact ? path == route.path : strip(rest, route.path)) {
+      if (route.exact) rest = {};
+      return route;
+    }
+  }
+  rest = path;
+  return kPage;
+}
+
+std::uint64_t body_limit(const Context& c, Body body) {
+  switch (body) {
+    case Body::small:
+      return kSmallBody;
+    case Body::wfs:
+      return kWfsBody;
+    case Body::upload:
+      return static_cast<std::uint64_t>(c.options.max_upload_mb * 1024 * 1024);
+  }
+  return kSmallBody;
 }
 
 }  // namespace
@@ -26,118 +172,26 @@ Response handle_metrics(Context& c, Request&) {
   return r;
 }
 
-Response handle_api(Context& c, Request& r, std::string_view rest, std::string& route) {
-  if (strip(rest, "/sessions")) return handle_sessions(c, r, rest, route);
-  if (strip(rest, "/subjects")) return handle_subjects(c, r, rest, route);
-  if (strip(rest, "/push")) return handle_push(c, r, rest, route);
-  if (rest == "/config") return handle_config(c, r, route);
-  if (rest == "/openapi.json" || rest == "/openapi") {
-    route = "openapi";
-    Response resp = json_response(200, kOpenApiJson);
-    resp.content_type = "application/vnd.oai.openapi+json;version=3.0";
-    return resp;
-  }
-  route = "api-other";
-  return problem(404, "Not Found",
-                 "no such resource: /api/v1" + std::string(rest) + " (see /api/v1/openapi.json)");
-}
-
-namespace {
-
-Response answer_request(Context& c, Request& r, std::string& route) {
-  std::string_view path = r.path;
-  if (path == "/healthz") {
-    route = "healthz";
-    return handle_health(c, r);
-  }
-  if (path == "/metrics") {
-    route = "metrics";
-    return handle_metrics(c, r);
-  }
-  if (strip(path, "/api/v1")) return handle_api(c, r, path, route);
-  if (std::string_view p = path; strip(p, "/wfs") || strip(p, "/ogc")) {
-    const bool wfs = path.substr(0, 4) == "/wfs";
-    auto answer = [&] {
-      std::string_view rest = path.substr(4);
-      return wfs ? handle_wfs(c, r, rest, route) : handle_oapif(c, r, rest, route);
-    };
-    if (r.method != "GET" || !c.cache || !c.cache->enabled()) return answer();
-    // Who may read is checked on every request; only then may a kept answer be given.
-    // (A refusal is the service's own: an OWS exception report or a problem document.)
-    if (authorize(r, c.store, Access::read, c.options.public_read)) return answer();
-    // The generation before reading: a write meanwhile makes the entry stale at once.
-    const std::uint64_t generation = c.store.features().generation();
-    const std::string key = ResponseCache::key_of(r);
-    if (auto kept = c.cache->get(key, generation)) {
-      route = wfs ? "wfs-cached" : "ogc-cached";
-      return std::move(*kept);
-    }
-    Response resp = answer();
-    c.cache->put(key, generation, resp);
-    return resp;
-  }
-  // Sensor Logger's push URL is often typed by hand: accept it without the /api/v1 prefix too.
-  if (strip(path, "/push")) return handle_push(c, r, path, route);
-  // Everything else is the review page (web-dist): its files, and index.html for its routes.
-  return handle_static(c, r, route);
-}
-
-}  // namespace
-
-namespace {
-
-// Bodies other than uploads and WFS requests are a few fields of JSON (a subject, a reprocess).
-constexpr std::uint64_t kSmallBody = 64u << 10;
-// A WFS XML request is a filter: QGIS and OWSLib send a few kB; 1 MB is far beyond any real one.
-constexpr std::uint64_t kWfsBody = 1u << 20;
-
-struct RouteBudget {
-  std::optional<Access> access;  // who may send it a body (nullopt: its handler decides)
-  std::uint64_t body_limit = kSmallBody;
-  Lane lane = Lane::heavy;
-};
-
-RouteBudget budget_of(const Context& c, const Request& r) {
-  std::string_view path = r.path;
-  const std::uint64_t upload = static_cast<std::uint64_t>(c.options.max_upload_mb * 1024 * 1024);
-  if (path == "/healthz" || path == "/metrics") return {std::nullopt, kSmallBody, Lane::quick};
-  if (std::string_view p = path; strip(p, "/wfs")) return {Access::read, kWfsBody, Lane::heavy};
-  if (std::string_view p = path; strip(p, "/ogc")) return {Access::read, kSmallBody, Lane::heavy};
-  if (std::string_view p = path; strip(p, "/push")) return {Access::upload, upload, Lane::heavy};
-  if (!strip(path, "/api/v1")) return {std::nullopt, kSmallBody, Lane::quick};  // the page
-  if (strip(path, "/push")) return {Access::upload, upload, Lane::heavy};
-  if (path == "/sessions" || path == "/sessions/") {
-    if (r.method == "POST") return {Access::upload, upload, Lane::heavy};
-    return {Access::read, kSmallBody, Lane::heavy};
-  }
-  if (strip(path, "/sessions") || strip(path, "/subjects")) {
-    const bool writes = r.method != "GET" && r.method != "HEAD";
-    return {writes ? Access::admin : Access::read, kSmallBody, Lane::heavy};
-  }
-  if (path == "/config" || path == "/openapi.json" || path == "/openapi")
-    return {std::nullopt, kSmallBody, Lane::quick};
-  return {std::nullopt, kSmallBody, Lane::heavy};
-}
-
-}  // namespace
-
 Admission admit_request(Context& c, Request& r, bool has_body) {
-  const RouteBudget budget = budget_of(c, r);
+  std::string_view rest;
+  const Route& route = find_route(r.path, rest);
+  const Budget budget = route.rule ? route.rule(r, rest) : route.budget;
   Admission a;
-  a.body_limit = budget.body_limit;
+  a.body_limit = body_limit(c, budget.body);
   a.lane = budget.lane;
   if (!has_body || !budget.access) return a;
   if (auto denied = authorize(r, c.store, *budget.access, c.options.public_read)) {
     r.route = "refused";
-    std::string_view p = r.path;
-    a.refusal = strip(p, "/wfs") ? wfs_refusal(r, *denied) : std::move(*denied);
+    a.refusal = route.path == "/wfs" ? wfs_refusal(r, *denied) : std::move(*denied);
   }
   return a;
 }
 
-Response route_request(Context& c, Request& r, std::string& route) {
+Response route_request(Context& c, Request& r) {
   try {
-    return answer_request(c, r, route);
+    std::string_view rest;
+    const Route& route = find_route(r.path, rest);
+    return route.handler(c, r, rest);
   } catch (const db::StorageFull& e) {
     // Nothing was stored (each write is one transaction): the client may send it again. Which
     // file could not be written is the operator's to read, in the log, not the client's.

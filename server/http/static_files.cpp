@@ -81,8 +81,8 @@ bool is_page_route(std::string_view path) {
   return last.find('.') == std::string_view::npos;
 }
 
-Response no_web_root(const Context& c, const std::string& root, std::string& route) {
-  route = "root";
+Response no_web_root(const Context& c, Request& r, const std::string& root) {
+  r.route = "root";
   nlohmann::json j = {
       {"name", "traverse"},
       {"message", "the review page is not installed: no index.html in the web root '" + root +
@@ -159,8 +159,8 @@ std::string default_web_dir() {
   return "web-dist";
 }
 
-Response handle_config(Context& c, Request& r, std::string& route) {
-  route = "config";
+Response handle_config(Context& c, Request& r) {
+  r.route = "config";
   if (r.method != "GET") {
     Response resp = problem(405, "Method Not Allowed", r.method + " /api/v1/config: use GET");
     resp.headers.emplace_back("Allow", "GET");
@@ -177,25 +177,25 @@ Response handle_config(Context& c, Request& r, std::string& route) {
   return resp;
 }
 
-Response handle_static(Context& c, Request& r, std::string& route) {
+Response handle_static(Context& c, Request& r) {
   const std::string root = c.options.web_dir.empty() ? default_web_dir() : c.options.web_dir;
   const auto index = resolve_static_path(root, "/index.html");
   if (r.method != "GET") {
-    route = "other";
+    r.route = "other";
     return problem(404, "Not Found", "no such resource: " + r.method + " " + r.path);
   }
   if (!index) {
-    if (r.path == "/" || r.path.empty()) return no_web_root(c, root, route);
-    route = "other";
+    if (r.path == "/" || r.path.empty()) return no_web_root(c, r, root);
+    r.route = "other";
     return problem(404, "Not Found", "no such resource: " + r.path);
   }
   auto file = resolve_static_path(root, r.path.empty() ? "/" : r.path);
   if (!file && is_page_route(r.path)) file = index;
   if (!file) {
-    route = "static";
+    r.route = "static";
     return problem(404, "Not Found", "no such file: " + r.path);
   }
-  route = file == index ? "page" : "static";
+  r.route = file == index ? "page" : "static";
   Response resp;
   const bool hashed = r.path.rfind("/assets/", 0) == 0;  // vite names them by content hash
   const std::string etag = etag_of(*file);

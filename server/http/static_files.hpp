@@ -14,10 +14,10 @@ struct Context;
 // GET of any path that no other handler takes: a file under the web root, else index.html for
 // the page's own routes (/, /sessions/{id}), else 404. Hashed assets (/assets/…) are cached for a
 // year; index.html is revalidated with its ETag. Without a web root, a JSON answer says so.
-Response handle_static(Context& c, Request& r, std::string& route);
+Response handle_static(Context& c, Request& r);
 
 // GET /api/v1/config, unauthenticated: {"basemap_url", "public_read", "version"}.
-Response handle_config(Context& c, Request& r, std::string& route);
+Response handle_config(Context& c, Request& r);
 
 // The file a URL path names under `root`, or nothing when the path leaves the root ('..', a
 // backslash, a NUL byte, a symbolic link pointing outside) or names no regular file.

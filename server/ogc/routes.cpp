@@ -6,9 +6,9 @@
 
 namespace traverse::server {
 
-Response handle_oapif(Context& c, Request& r, std::string_view rest, std::string& route) {
+Response handle_oapif(Context& c, Request& r, std::string_view rest) {
   using namespace oapif;
-  route = "ogc";
+  r.route = "ogc";
   if (r.method != "GET" && r.method != "HEAD") {
     Response resp = problem(405, "Method Not Allowed",
                             r.method + " " + r.path + ": the feature service is read-only (GET)");
@@ -35,11 +35,11 @@ Response handle_oapif(Context& c, Request& r, std::string_view rest, std::string
       if (slash == std::string_view::npos) return collection_page(c, *col);
       tail.remove_prefix(slash);
       if (tail == "/items") {
-        route = "ogc-items";
+        r.route = "ogc-items";
         return items_page(c, r, *col);
       }
       if (tail.starts_with("/items/") && tail.size() > 7) {
-        route = "ogc-item";
+        r.route = "ogc-item";
         return item_page(c, r, *col, tail.substr(7));
       }
     }

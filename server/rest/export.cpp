@@ -55,8 +55,8 @@ bool is_session_id(std::string_view id) {
   return true;
 }
 
-Response handle_export(Context& c, Request& r, const std::string& id, std::string& route) {
-  route = "export";
+Response handle_export(Context& c, Request& r, const std::string& id) {
+  r.route = "export";
   if (r.method != "GET") return problem(405, "Method Not Allowed", "use GET");
   if (auto denied = authorize(r, c.store, Access::read, c.options.public_read)) return *denied;
   for (const auto& [k, v] : r.query)

@@ -57,6 +57,6 @@ class ExportError : public std::runtime_error {
 ExportedFile export_session(const ExportRequest& q);
 
 // The route (auth: reader). `id` is the path segment after /sessions/.
-Response handle_export(Context& c, Request& r, const std::string& id, std::string& route);
+Response handle_export(Context& c, Request& r, const std::string& id);
 
 }  // namespace traverse::server

@@ -264,9 +264,9 @@ Session LivePush::assemble(const std::string& session_id) const {
   return s;
 }
 
-Response handle_push(Context& c, Request& r, std::string_view rest, std::string& route) {
+Response handle_push(Context& c, Request& r, std::string_view rest) {
   // /push/sensorlogger, /push/sensorlogger/{sessionId}/finish
-  route = "push";
+  r.route = "push";
   if (rest.substr(0, 13) != "/sensorlogger")
     return problem(404, "Not Found", "expected /api/v1/push/sensorlogger");
   rest.remove_prefix(13);
@@ -277,7 +277,7 @@ Response handle_push(Context& c, Request& r, std::string_view rest, std::string&
   if (rest.empty() || rest == "/") return c.push->message(r, r.param("device").value_or(""), scope);
   const std::string_view suffix = "/finish";
   if (rest.size() > suffix.size() + 1 && rest.substr(rest.size() - suffix.size()) == suffix) {
-    route = "push-finish";
+    r.route = "push-finish";
     return c.push->finish(std::string(rest.substr(1, rest.size() - suffix.size() - 1)), scope);
   }
   return problem(404, "Not Found", "expected /api/v1/push/sensorlogger/{sessionId}/finish");

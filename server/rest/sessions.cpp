@@ -301,10 +301,10 @@ Response not_found(const std::string& id) {
 
 }  // namespace
 
-Response handle_sessions(Context& c, Request& r, std::string_view rest, std::string& route) {
+Response handle_sessions(Context& c, Request& r, std::string_view rest) {
   // rest: "" | "/{id}" | "/{id}/trajectory" | "/{id}/raw" | "/{id}/export" | "/{id}/reprocess"
   if (rest.empty() || rest == "/") {
-    route = "sessions";
+    r.route = "sessions";
     if (r.method == "POST") return upload(c, r);
     if (r.method == "GET") return list(c, r);
     return problem(405, "Method Not Allowed", r.method + " /api/v1/sessions: use GET or POST");
@@ -314,7 +314,7 @@ Response handle_sessions(Context& c, Request& r, std::string_view rest, std::str
   const std::string id(rest.substr(0, slash));
   const std::string_view what = slash == std::string_view::npos ? "" : rest.substr(slash + 1);
   if (what.empty()) {
-    route = "session";
+    r.route = "session";
     if (r.method == "GET") {
       if (auto denied = authorize(r, c.store, Access::read, c.options.public_read)) return *denied;
       const auto s = c.store.session(id);
@@ -332,7 +332,7 @@ Response handle_sessions(Context& c, Request& r, std::string_view rest, std::str
     return problem(405, "Method Not Allowed", r.method + " on a session: use GET or DELETE");
   }
   if (what == "trajectory") {
-    route = "trajectory";
+    r.route = "trajectory";
     if (r.method != "GET") return problem(405, "Method Not Allowed", "use GET");
     if (auto denied = authorize(r, c.store, Access::read, c.options.public_read)) return *denied;
     const auto s = c.store.session(id);
@@ -354,9 +354,9 @@ Response handle_sessions(Context& c, Request& r, std::string_view rest, std::str
     resp.content_type = "application/geo+json";
     return resp;
   }
-  if (what == "export") return handle_export(c, r, id, route);
+  if (what == "export") return handle_export(c, r, id);
   if (what == "raw") {
-    route = "raw";
+    r.route = "raw";
     if (r.method != "GET") return problem(405, "Method Not Allowed", "use GET");
     if (auto denied = authorize(r, c.store, Access::read, c.options.public_read)) return *denied;
     const auto s = c.store.session(id);
@@ -376,7 +376,7 @@ Response handle_sessions(Context& c, Request& r, std::string_view rest, std::str
     return resp;
   }
   if (what == "reprocess") {
-    route = "reprocess";
+    r.route = "reprocess";
     if (r.method != "POST") return problem(405, "Method Not Allowed", "use POST");
     if (auto denied = authorize(r, c.store, Access::admin, false)) return *denied;
     const auto s = c.store.session(id);
@@ -390,7 +390,7 @@ Response handle_sessions(Context& c, Request& r, std::string_view rest, std::str
     if (c.workers) c.workers->notify();
     return json_of(202, session_json(c, *c.store.session(id), true));
   }
-  route = "session-other";
+  r.route = "session-other";
   return problem(404, "Not Found",
                  "no such resource: /api/v1/sessions/" + id + "/" + std::string(what));
 }

@@ -45,8 +45,8 @@ bool member(const json& j, const char* name, double lo, double hi, std::optional
 
 }  // namespace
 
-Response handle_subjects(Context& c, Request& r, std::string_view rest, std::string& route) {
-  route = "subject";
+Response handle_subjects(Context& c, Request& r, std::string_view rest) {
+  r.route = "subject";
   if (rest.size() < 2 || rest.find('/', 1) != std::string_view::npos)
     return problem(404, "Not Found", "expected /api/v1/subjects/{id}");
   const std::string id(rest.substr(1));

@@ -360,8 +360,8 @@ Response wfs_refusal(const Request& r, const Response& denied) {
   return resp;
 }
 
-Response handle_wfs(Context& c, Request& r, std::string_view rest, std::string& route) {
-  route = "wfs";
+Response handle_wfs(Context& c, Request& r, std::string_view rest) {
+  r.route = "wfs";
   WfsVersion version = guess_version(r);
   if (!rest.empty() && rest != "/")
     return wfs_exception_response(
