@@ -52,7 +52,9 @@ endfunction()
 # The ground floor: ASCII text, number and UTC-time parsing that every layer but the engine uses.
 traverse_library(traverse_base base)
 
-traverse_library(traverse_engine engine)
+# engine/data/ holds generated tables (tools/README.md), compiled in one by one.
+traverse_library(traverse_engine engine
+                 ${CMAKE_CURRENT_SOURCE_DIR}/engine/data/motion_dictionary_data.cpp)
 target_link_libraries(traverse_engine PUBLIC Eigen3::Eigen)
 
 include(geo/wmm/wmm.cmake)
@@ -89,6 +91,12 @@ add_executable(traverse ${cli_srcs})
 target_link_libraries(traverse PRIVATE traverse_server traverse_db traverse_engine traverse_geo
                       traverse_api traverse_sim traverse_base traverse_warnings)
 include(web/web.cmake)  # the review page, built with npm and served by traverse serve
+
+# tools/: programs for the developers that regenerate data the repository ships (tools/README.md).
+add_executable(learn_motion_dictionary tools/learn_motion_dictionary.cpp)
+target_link_libraries(learn_motion_dictionary PRIVATE traverse_sim traverse_engine traverse_warnings)
+target_compile_definitions(learn_motion_dictionary PRIVATE
+                           TRAVERSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 if(TRAVERSE_TESTS)
   enable_testing()
