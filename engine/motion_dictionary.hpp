@@ -7,7 +7,7 @@
 // The phase between the surge and the vertical impact tells forwards from backwards, the axis
 // of the surge tells sideways, the vertical harmonics tell stairs. A template is the mean shape
 // of many labelled steps of one motion; the learner builds them from labelled walks (the
-// simulator's `motion-patterns`, see tests/unit/sim_motion_dictionary_learn_test.cpp).
+// simulator's `motion-patterns`, see tools/learn_motion_dictionary.cpp).
 #include <array>
 #include <cstddef>
 #include <optional>
@@ -64,7 +64,7 @@ struct MotionTemplate {
   std::array<float, kPatternSize> shape{};  // unit norm
 };
 
-// The dictionary the engine ships with, learnt from the simulator (motion_dictionary_data.cpp).
+// The dictionary the engine ships with, learnt from the simulator (data/motion_dictionary_data.cpp).
 std::span<const MotionTemplate> default_motion_dictionary();
 
 // Accumulates labelled step patterns and makes one template per motion and variant (e.g. the
