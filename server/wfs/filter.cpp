@@ -1,28 +1,20 @@
 #include "server/wfs/filter.hpp"
 
 #include <algorithm>
-#include <cmath>
-#include <functional>
 #include <sstream>
 
 #include "base/ascii.hpp"
 #include "base/number.hpp"
 #include "base/utc_time.hpp"
 #include "db/iso_time.hpp"
-#include "db/shape_intersects.hpp"
 #include "server/wfs/crs.hpp"
+#include "server/wfs/gml_geometry.hpp"
 #include "server/wfs/request.hpp"
 
 namespace traverse::server {
 namespace {
 
 using db::Filter;
-
-[[noreturn]] void fail(const FilterContext& c, const XmlElement& e, const std::string& what) {
-  throw WfsException(
-      "InvalidParameterValue", c.locator,
-      c.locator + " line " + std::to_string(e.line) + ": <" + e.qname + ">: " + what);
-}
 
 std::string column_list(const db::FeatureSchema& s) {
   std::string out;
@@ -44,176 +36,9 @@ const db::FeatureColumn& property_column(const FilterContext& c, const XmlElemen
                                          const XmlElement& property) {
   const std::string name(local_part(base::trim(property.text, base::kXmlSpace)));
   if (const db::FeatureColumn* col = find_column(*c.schema, name)) return *col;
-  fail(c, at,
-       "unknown property '" + property.text + "' of " + type_name(c.schema->table) +
-           "; expected one of " + column_list(*c.schema));
-}
-
-std::vector<double> numbers(std::string_view text, const FilterContext& c, const XmlElement& e) {
-  std::vector<double> out;
-  std::string t(text);
-  for (char& ch : t)
-    if (ch == ',') ch = ' ';
-  std::istringstream in(t);
-  std::string word;
-  while (in >> word) {
-    const auto v = base::parse_finite(word);
-    if (!v) fail(c, e, "expected numbers, found '" + word + "'");
-    out.push_back(*v);
-  }
-  return out;
-}
-
-CrsName crs_of(const FilterContext& c, const XmlElement& e, const std::string* srs_name) {
-  if (!srs_name || base::trim(*srs_name, base::kXmlSpace).empty()) return c.default_crs;
-  if (auto n = parse_crs_name(*srs_name)) return *n;
-  fail(c, e, "unsupported srsName '" + *srs_name + "'");
-}
-
-// The envelope (in the element's own CRS and axis order) of a gml geometry or envelope.
-std::array<double, 4> envelope_of(const FilterContext& c, const XmlElement& g, int dimension) {
-  std::vector<double> coords;
-  std::function<void(const XmlElement&)> collect = [&](const XmlElement& e) {
-    if (e.name == "lowerCorner" || e.name == "upperCorner" || e.name == "pos" ||
-        e.name == "posList" || e.name == "coordinates") {
-      const auto v = numbers(e.text, c, e);
-      coords.insert(coords.end(), v.begin(), v.end());
-    } else if (e.name == "coord") {
-      for (const char* axis : {"X", "Y"}) {
-        const XmlElement* a = e.child(axis);
-        if (!a) fail(c, e, std::string("expected <gml:") + axis + ">");
-        coords.push_back(numbers(a->text, c, *a).at(0));
-      }
-    }
-    for (const XmlElement& child : e.children) collect(child);
-  };
-  collect(g);
-  if (const std::string* d = g.attribute("srsDimension"))
-    dimension = std::max(2, std::atoi(d->c_str()));
-  if (coords.size() < 4 || coords.size() % static_cast<std::size_t>(dimension) != 0)
-    fail(c, g,
-         "expected two or more positions of " + std::to_string(dimension) +
-             " numbers (gml:lowerCorner/upperCorner, gml:pos, gml:posList, "
-             "gml:coordinates)");
-  std::array<double, 4> box = {INFINITY, INFINITY, -INFINITY, -INFINITY};
-  for (std::size_t i = 0; i + 1 < coords.size(); i += static_cast<std::size_t>(dimension)) {
-    box[0] = std::min(box[0], coords[i]);
-    box[1] = std::min(box[1], coords[i + 1]);
-    box[2] = std::max(box[2], coords[i]);
-    box[3] = std::max(box[3], coords[i + 1]);
-  }
-  return box;
-}
-
-// The positions of one GML list (gml:posList, a run of gml:pos, gml:coordinates, gml:coord) in
-// the element's CRS axis order.
-std::vector<std::array<double, 2>> positions_of(const FilterContext& c, const XmlElement& g,
-                                                int dimension) {
-  std::vector<std::array<double, 2>> out;
-  for (const XmlElement& e : g.children) {
-    if (e.name == "posList" || e.name == "pos") {
-      int d = dimension;
-      if (const std::string* sd = e.attribute("srsDimension"))
-        d = std::max(2, std::atoi(sd->c_str()));
-      const auto v = numbers(e.text, c, e);
-      if (v.size() % static_cast<std::size_t>(d) != 0)
-        fail(c, e,
-             std::to_string(v.size()) + " numbers are no whole number of positions of " +
-                 std::to_string(d));
-      for (std::size_t i = 0; i < v.size(); i += static_cast<std::size_t>(d))
-        out.push_back({v[i], v[i + 1]});
-    } else if (e.name == "coordinates") {  // GML 2: "x,y[,z] x,y[,z] …"
-      std::istringstream tuples(e.text);
-      std::string tuple;
-      while (tuples >> tuple) {
-        const auto v = numbers(tuple, c, e);
-        if (v.size() < 2) fail(c, e, "expected x,y in '" + tuple + "'");
-        out.push_back({v[0], v[1]});
-      }
-    } else if (e.name == "coord") {
-      std::array<double, 2> p{};
-      for (int i = 0; i < 2; ++i) {
-        const XmlElement* a = e.child(i == 0 ? "X" : "Y");
-        if (!a) fail(c, e, std::string("expected <gml:") + (i == 0 ? "X" : "Y") + ">");
-        p[static_cast<std::size_t>(i)] = numbers(a->text, c, *a).at(0);
-      }
-      out.push_back(p);
-    }
-  }
-  return out;
-}
-
-// The rings of the gml:Polygon elements in `g` (itself, or the members of a multi-surface).
-void polygon_rings(const FilterContext& c, const XmlElement& g, int dimension,
-                   std::vector<std::vector<std::array<double, 2>>>& rings) {
-  if (g.name == "Polygon") {
-    for (const XmlElement& boundary : g.children) {
-      if (boundary.name != "exterior" && boundary.name != "interior" &&
-          boundary.name != "outerBoundaryIs" && boundary.name != "innerBoundaryIs")
-        continue;
-      const XmlElement* ring = boundary.child("LinearRing");
-      if (!ring) fail(c, boundary, "expected a gml:LinearRing");
-      rings.push_back(positions_of(c, *ring, dimension));
-    }
-    return;
-  }
-  for (const XmlElement& child : g.children) polygon_rings(c, child, dimension, rings);
-}
-
-// FES Intersects: the operand geometry, exactly, as a shape in lon/lat.
-db::Shape shape_of(const FilterContext& c, const XmlElement& g, const CrsName& crs) {
-  int dimension = 2;
-  if (const std::string* d = g.attribute("srsDimension"))
-    dimension = std::max(2, std::atoi(d->c_str()));
-  db::Shape s;
-  const std::string& n = g.name;
-  if (n == "Envelope" || n == "Box") {
-    const auto b = envelope_of(c, g, dimension);  // corners in the CRS's axis order
-    s.parts = {{{b[0], b[1]}, {b[2], b[1]}, {b[2], b[3]}, {b[0], b[3]}}};
-  } else if (n == "Polygon" || n == "MultiPolygon" || n == "MultiSurface") {
-    polygon_rings(c, g, dimension, s.parts);
-  } else if (n == "LineString" || n == "MultiLineString" || n == "MultiCurve") {
-    s.type = db::Shape::Type::line;
-    std::function<void(const XmlElement&)> lines = [&](const XmlElement& e) {
-      if (e.name == "LineString")
-        s.parts.push_back(positions_of(c, e, dimension));
-      else
-        for (const XmlElement& child : e.children) lines(child);
-    };
-    lines(g);
-  } else if (n == "Point" || n == "MultiPoint") {
-    s.type = db::Shape::Type::point;
-    std::function<void(const XmlElement&)> points = [&](const XmlElement& e) {
-      if (e.name == "Point")
-        for (const auto& p : positions_of(c, e, dimension)) s.parts.push_back({p});
-      else
-        for (const XmlElement& child : e.children) points(child);
-    };
-    points(g);
-  } else {
-    fail(c, g,
-         "Intersects takes a gml:Envelope, Point, LineString, Polygon, MultiPoint, "
-         "MultiCurve (MultiLineString) or MultiSurface (MultiPolygon)");
-  }
-  if (s.parts.empty()) fail(c, g, "the geometry has no positions");
-  if (std::find(c.offered.begin(), c.offered.end(), crs.epsg) == c.offered.end())
-    fail(c, g, "EPSG:" + std::to_string(crs.epsg) + " is not offered (see OtherCRS)");
-  try {
-    const CrsMapper mapper(crs.epsg);
-    for (auto& part : s.parts)
-      for (auto& p : part) {
-        if (crs.northing_first) std::swap(p[0], p[1]);
-        p = mapper.to_wgs84(p[0], p[1]);
-      }
-  } catch (const std::invalid_argument& e) {
-    fail(c, g, e.what());
-  }
-  try {
-    db::shape_envelope(s);  // enough positions per part, all finite
-  } catch (const db::QueryError& e) {
-    fail(c, g, e.what());
-  }
-  return s;
+  filter_error(c, at,
+               "unknown property '" + property.text + "' of " + type_name(c.schema->table) +
+                   "; expected one of " + column_list(*c.schema));
 }
 
 Filter spatial(const XmlElement& e, const FilterContext& c) {
@@ -222,24 +47,24 @@ Filter spatial(const XmlElement& e, const FilterContext& c) {
     if (is_property(child)) {
       const std::string name(local_part(base::trim(child.text, base::kXmlSpace)));
       if (name != c.schema->geometry_column)
-        fail(c, e,
-             "'" + child.text + "' is not the geometry property; expected " +
-                 c.schema->geometry_column);
+        filter_error(c, e,
+                     "'" + child.text + "' is not the geometry property; expected " +
+                         c.schema->geometry_column);
     } else if (!geometry) {
       geometry = &child;
     }
   }
-  if (!geometry) fail(c, e, "expected a gml:Envelope (or another GML geometry)");
-  const CrsName crs = crs_of(c, *geometry, geometry->attribute("srsName"));
+  if (!geometry) filter_error(c, e, "expected a gml:Envelope (or another GML geometry)");
+  const CrsName crs = gml_crs(c, *geometry);
   if (e.name == "Intersects") {  // exactly; BBOX compares with the operand's envelope
     Filter f;
     f.kind = Filter::Kind::intersects;
     f.column = c.schema->geometry_column;
-    f.shape = shape_of(c, *geometry, crs);
+    f.shape = gml_shape(c, *geometry, crs);
     return f;
   }
   // Only the numbers matter here: the order of the corners is the CRS's axis order.
-  const std::array<double, 4> corners = envelope_of(c, *geometry, 2);
+  const std::array<double, 4> corners = gml_envelope(c, *geometry, 2);
   return bbox_filter(corners, crs, c.offered, c.locator, c.schema->geometry_column);
 }
 
@@ -253,10 +78,12 @@ Filter comparison(const XmlElement& e, const FilterContext& c, Filter::Op op) {
     else if (child.name == "Literal" && !literal)
       literal_first = !property, literal = &child;
     else
-      fail(c, e,
-           "expected a ValueReference (PropertyName) and a Literal, found <" + child.qname + ">");
+      filter_error(
+          c, e,
+          "expected a ValueReference (PropertyName) and a Literal, found <" + child.qname + ">");
   }
-  if (!property || !literal) fail(c, e, "expected a ValueReference (PropertyName) and a Literal");
+  if (!property || !literal)
+    filter_error(c, e, "expected a ValueReference (PropertyName) and a Literal");
   if (literal_first) {
     switch (op) {
       case Filter::Op::lt:
@@ -294,11 +121,11 @@ Filter between(const XmlElement& e, const FilterContext& c) {
   const XmlElement* lo = e.child("LowerBoundary");
   const XmlElement* hi = e.child("UpperBoundary");
   if (!property || !lo || !hi)
-    fail(c, e, "expected a ValueReference (PropertyName), LowerBoundary and UpperBoundary");
+    filter_error(c, e, "expected a ValueReference (PropertyName), LowerBoundary and UpperBoundary");
   const db::FeatureColumn& col = property_column(c, e, *property);
   auto bound = [&](const XmlElement& b) {
     const XmlElement* lit = b.child("Literal");
-    if (!lit) fail(c, b, "expected a Literal");
+    if (!lit) filter_error(c, b, "expected a Literal");
     return literal_for(col, lit->text, c.locator + " line " + std::to_string(lit->line), c.locator);
   };
   Filter f;
@@ -315,24 +142,25 @@ Filter like(const XmlElement& e, const FilterContext& c) {
   const XmlElement* literal = e.child("Literal");
   for (const XmlElement& child : e.children)
     if (is_property(child)) property = &child;
-  if (!property || !literal) fail(c, e, "expected a ValueReference (PropertyName) and a Literal");
+  if (!property || !literal)
+    filter_error(c, e, "expected a ValueReference (PropertyName) and a Literal");
   const db::FeatureColumn& col = property_column(c, e, *property);
   if (col.type != db::FeatureColumn::Type::text)
-    fail(c, e, "PropertyIsLike needs a text property; " + col.name + " is not one");
+    filter_error(c, e, "PropertyIsLike needs a text property; " + col.name + " is not one");
   auto one_char = [&](const char* name, char fallback) {
     const std::string* a = e.attribute(name);
     if (!a) return fallback;
     if (a->size() != 1)
-      fail(c, e, std::string(name) + " must be one character, found '" + *a + "'");
+      filter_error(c, e, std::string(name) + " must be one character, found '" + *a + "'");
     return (*a)[0];
   };
   // SQLite refuses patterns past 50,000 bytes with an error of its own; the stored texts are
   // ids and labels of a few dozen characters, which no longer pattern can match anyway.
   constexpr std::size_t kMaxPattern = 1000;
   if (literal->text.size() > kMaxPattern)
-    fail(c, *literal,
-         "the pattern has " + std::to_string(literal->text.size()) + " characters; at most " +
-             std::to_string(kMaxPattern) + " are accepted");
+    filter_error(c, *literal,
+                 "the pattern has " + std::to_string(literal->text.size()) +
+                     " characters; at most " + std::to_string(kMaxPattern) + " are accepted");
   const char wild = one_char("wildCard", '*');
   const char single = one_char("singleChar", '?');
   const char escape =
@@ -367,7 +195,7 @@ Filter is_null(const XmlElement& e, const FilterContext& c) {
   const XmlElement* property = nullptr;
   for (const XmlElement& child : e.children)
     if (is_property(child)) property = &child;
-  if (!property) fail(c, e, "expected a ValueReference (PropertyName)");
+  if (!property) filter_error(c, e, "expected a ValueReference (PropertyName)");
   Filter f;
   f.kind = Filter::Kind::is_null;
   f.column = property_column(c, e, *property).name;
@@ -395,7 +223,7 @@ std::pair<double, double> time_operand(const XmlElement& g, const FilterContext&
       if (const XmlElement* end = g.child("end"))
         if (const XmlElement* ti = end->child("TimeInstant")) e = ti->child("timePosition");
     if (!b || !e)
-      fail(c, g, "expected gml:beginPosition and gml:endPosition (or gml:begin/gml:end)");
+      filter_error(c, g, "expected gml:beginPosition and gml:endPosition (or gml:begin/gml:end)");
     return {instant(*b), instant(*e)};
   }
   if (g.name == "Literal") {
@@ -403,7 +231,7 @@ std::pair<double, double> time_operand(const XmlElement& g, const FilterContext&
     const double t = parse_time(g.text, c.locator, c.locator);
     return {t, t};
   }
-  fail(c, g, "expected a gml:TimePeriod or gml:TimeInstant");
+  filter_error(c, g, "expected a gml:TimePeriod or gml:TimeInstant");
 }
 
 Filter temporal(const XmlElement& e, const FilterContext& c) {
@@ -412,18 +240,18 @@ Filter temporal(const XmlElement& e, const FilterContext& c) {
     if (is_property(child)) {
       const std::string name(local_part(base::trim(child.text, base::kXmlSpace)));
       if (name != c.schema->time_column && !find_column(*c.schema, name))
-        fail(c, e, "unknown property '" + child.text + "'");
+        filter_error(c, e, "unknown property '" + child.text + "'");
       if (name != c.schema->time_column)
-        fail(c, e,
-             "temporal operators apply to the time column " + c.schema->time_column + ", not " +
-                 name);
+        filter_error(c, e,
+                     "temporal operators apply to the time column " + c.schema->time_column +
+                         ", not " + name);
     } else if (!operand) {
       operand = &child;
     }
   }
-  if (!operand) fail(c, e, "expected a gml:TimePeriod or gml:TimeInstant");
+  if (!operand) filter_error(c, e, "expected a gml:TimePeriod or gml:TimeInstant");
   const auto [from, to] = time_operand(*operand, c);
-  if (from > to) fail(c, e, "the period ends before it begins");
+  if (from > to) filter_error(c, e, "the period ends before it begins");
   Filter f;
   f.kind = Filter::Kind::during;
   f.column = c.schema->time_column;
@@ -445,8 +273,8 @@ Filter logical(const XmlElement& e, const FilterContext& c, Filter::Kind kind) {
   f.kind = kind;
   for (const XmlElement& child : e.children) f.children.push_back(predicate(child, c));
   if (kind == Filter::Kind::not_ && f.children.size() != 1)
-    fail(c, e, "expected exactly one operand, found " + std::to_string(f.children.size()));
-  if (f.children.empty()) fail(c, e, "expected operands");
+    filter_error(c, e, "expected exactly one operand, found " + std::to_string(f.children.size()));
+  if (f.children.empty()) filter_error(c, e, "expected operands");
   if (f.children.size() == 1 && kind != Filter::Kind::not_) return std::move(f.children[0]);
   return f;
 }
@@ -486,7 +314,7 @@ Filter ids(const std::vector<const XmlElement*>& elements, const FilterContext& 
     const std::string* id = e->attribute("rid");
     if (!id) id = e->attribute("fid");
     if (!id) id = e->attribute("id");  // gml:id of GmlObjectId, prefix removed
-    if (!id) fail(c, *e, "expected a rid (fid, gml:id) attribute");
+    if (!id) filter_error(c, *e, "expected a rid (fid, gml:id) attribute");
     list.push_back(*id);
   }
   return resource_filter(list, c.schema->table, c.locator);
@@ -515,6 +343,12 @@ Filter predicate(const XmlElement& e, const FilterContext& c) {
 }
 
 }  // namespace
+
+void filter_error(const FilterContext& c, const XmlElement& e, const std::string& what) {
+  throw WfsException(
+      "InvalidParameterValue", c.locator,
+      c.locator + " line " + std::to_string(e.line) + ": <" + e.qname + ">: " + what);
+}
 
 double parse_time(std::string_view text, const std::string& where, const std::string& locator) {
   const std::string t(base::trim(text, base::kXmlSpace));

@@ -64,6 +64,11 @@ std::vector<db::SortKey> sort_keys(std::string_view text, const db::FeatureSchem
 db::FeatureValue literal_for(const db::FeatureColumn& column, std::string_view text,
                              const std::string& where, const std::string& locator);
 
+// The error of an element of a filter: InvalidParameterValue at c.locator, naming the element,
+// its line and `what` was expected.
+[[noreturn]] void filter_error(const FilterContext& c, const XmlElement& e,
+                               const std::string& what);
+
 // ISO 8601 with or without an offset (UTC assumed), or a date: seconds since 1970.
 double parse_time(std::string_view text, const std::string& where, const std::string& locator);
 

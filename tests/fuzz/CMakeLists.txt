@@ -17,8 +17,8 @@ traverse_fuzzer(fuzz_walls traverse_api)
 set(_server ${PROJECT_SOURCE_DIR}/server)
 traverse_fuzzer(fuzz_wfs traverse_db traverse_geo traverse_api traverse_base EXPAT::EXPAT)
 target_sources(fuzz_wfs PRIVATE ${_server}/wfs/request.cpp ${_server}/wfs/xml.cpp
-               ${_server}/wfs/filter.cpp ${_server}/wfs/crs.cpp ${_server}/wfs/exception.cpp
-               ${_server}/wfs/xml_writer.cpp ${_server}/http/http.cpp)
+               ${_server}/wfs/filter.cpp ${_server}/wfs/gml_geometry.cpp ${_server}/wfs/crs.cpp
+               ${_server}/wfs/exception.cpp ${_server}/wfs/xml_writer.cpp ${_server}/http/http.cpp)
 traverse_fuzzer(fuzz_oapif traverse_api traverse_base)
 target_sources(fuzz_oapif PRIVATE ${_server}/ogc/params.cpp ${_server}/http/http.cpp)
 add_custom_target(fuzzers DEPENDS fuzz_upload fuzz_engine fuzz_zip fuzz_push fuzz_walls fuzz_wfs fuzz_oapif)
