@@ -12,7 +12,7 @@
 
 #include "base/ascii.hpp"
 #include "base/number.hpp"
-#include "server/wfs/crs.hpp"
+#include "server/crs_offer.hpp"
 
 namespace traverse::server {
 

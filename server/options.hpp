@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "server/crs_offer.hpp"
+
 namespace traverse::server {
 
 struct ServerOptions {
@@ -22,8 +24,8 @@ struct ServerOptions {
   std::string config_file;        // where the settings came from, for the log
   double response_cache_mb = 64;  // WFS / OGC API answers kept until the store changes (0: off)
   // The CRSs the WFS offers (SRSNAME, BBOX): EPSG codes, or "UTM" for the zone of each feature
-  // type's extent centre.
-  std::vector<std::string> wfs_crs = {"EPSG:4326", "EPSG:3857", "EPSG:2056", "UTM"};
+  // type's extent centre (server/crs_offer.hpp).
+  std::vector<std::string> wfs_crs = default_wfs_crs();
   // The review page: an XYZ tile URL template for its base map ("" = a plain background, which
   // works offline), and the directory of its built files ("" = default_web_dir()).
   std::string basemap_url;

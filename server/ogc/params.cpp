@@ -51,21 +51,6 @@ std::optional<double> open_or_time(std::string_view text, bool upper) {
   return time_end(text, upper);
 }
 
-std::vector<ServiceCrs> make_service_crs() {
-  const std::string epsg = "http://www.opengis.net/def/crs/EPSG/0/";
-  return {
-      {"http://www.opengis.net/def/crs/OGC/1.3/CRS84", "OGC:CRS84", true, false},
-      {epsg + "4326", "EPSG:4326", true, true},
-      {epsg + "3857", "EPSG:3857", false, false},
-      {epsg + "2056", "EPSG:2056", false, false},    // CH1903+ / LV95, E then N
-      {epsg + "4258", "EPSG:4258", false, true},     // ETRS89: lat, lon
-      {epsg + "25832", "EPSG:25832", false, false},  // ETRS89 / UTM 32N
-      {epsg + "25833", "EPSG:25833", false, false},  // ETRS89 / UTM 33N
-      {epsg + "2154", "EPSG:2154", false, false},    // RGF93 / Lambert-93
-      {epsg + "27700", "EPSG:27700", false, false},  // OSGB 1936 / British National Grid
-  };
-}
-
 }  // namespace
 
 std::int64_t parse_limit(std::string_view text) {
@@ -122,28 +107,8 @@ TimeInterval parse_datetime(std::string_view text) {
   return t;
 }
 
-const std::vector<ServiceCrs>& service_crs() {
-  static const std::vector<ServiceCrs> list = make_service_crs();
-  return list;
-}
-
-const ServiceCrs& crs84() {
-  return service_crs().front();
-}
-
 const ServiceCrs& crs_from_uri(std::string_view text, std::string_view parameter) {
-  std::string uri(text);
-  if (uri.starts_with("https://")) uri.erase(4, 1);
-  // A safe CURIE: [EPSG:2056], [OGC:CRS84].
-  if (uri.size() > 2 && uri.front() == '[' && uri.back() == ']') {
-    const std::string curie = uri.substr(1, uri.size() - 2);
-    if (curie == "OGC:CRS84")
-      uri = crs84().uri;
-    else if (curie.starts_with("EPSG:"))
-      uri = "http://www.opengis.net/def/crs/EPSG/0/" + curie.substr(5);
-  }
-  for (const auto& crs : service_crs())
-    if (crs.uri == uri) return crs;
+  if (const ServiceCrs* crs = find_service_crs(text)) return *crs;
   std::string offered;
   for (const auto& crs : service_crs()) offered += (offered.empty() ? "" : ", ") + crs.uri;
   throw ParamError(std::string(parameter) + ": " + quoted(text) +

@@ -11,6 +11,8 @@
 #include <utility>
 #include <vector>
 
+#include "server/crs_offer.hpp"
+
 namespace traverse::server::oapif {
 
 struct ParamError : std::invalid_argument {
@@ -37,18 +39,8 @@ struct TimeInterval {
 };
 TimeInterval parse_datetime(std::string_view text);
 
-// A CRS the service offers: its URI, what PROJ calls it, and the order of its axes.
-struct ServiceCrs {
-  std::string uri;         // http://www.opengis.net/def/crs/…
-  std::string proj;        // "OGC:CRS84", "EPSG:2056"
-  bool wgs84 = false;      // CRS84 or EPSG:4326: no projection needed
-  bool lat_first = false;  // the CRS declares latitude (or northing) first
-};
-// CRS84 first (the default and the storage CRS), then EPSG:4326, 3857, 2056 and the others.
-const std::vector<ServiceCrs>& service_crs();
-const ServiceCrs& crs84();
-// The URI (http or https, EPSG/0/n or OGC/1.3/CRS84) or safe CURIE ("[EPSG:2056]") of an offered
-// CRS. Throws ParamError naming `parameter` and the URIs offered.
+// The offered CRS (crs_offer.hpp's find_service_crs) of a URI or safe CURIE. Throws ParamError
+// naming `parameter` and the URIs offered.
 const ServiceCrs& crs_from_uri(std::string_view text, std::string_view parameter);
 
 // The /items query, validated. Property filters are "name=value" with a name from

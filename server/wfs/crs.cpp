@@ -14,11 +14,6 @@
 namespace traverse::server {
 namespace {
 
-// "UTM" in any case: the zone of each feature type's extent centre.
-bool is_utm(std::string_view entry) {
-  return entry.size() == 3 && base::istarts_with(entry, "UTM");
-}
-
 std::optional<int> code_of(std::string_view digits) {
   if (digits.empty() || digits.size() > 9) return std::nullopt;
   int v = 0;
@@ -99,40 +94,6 @@ std::optional<CrsName> parse_crs_name(std::string_view s) {
 
 std::string crs_urn(int epsg) {
   return "urn:ogc:def:crs:EPSG::" + std::to_string(epsg);
-}
-
-std::vector<int> offered_crs(const std::vector<std::string>& configured,
-                             const std::optional<std::array<double, 4>>& extent) {
-  std::vector<int> out = {4326};
-  for (const std::string& c : configured) {
-    int code = 0;
-    if (is_utm(c)) {
-      if (!extent) continue;
-      const double lat = ((*extent)[1] + (*extent)[3]) / 2, lon = ((*extent)[0] + (*extent)[2]) / 2;
-      try {
-        code = std::stoi(geo::utm_crs_for(lat, lon).substr(5));
-      } catch (const std::exception&) {
-        continue;
-      }
-    } else if (auto name = parse_crs_name(c)) {
-      code = name->epsg;
-    } else {
-      continue;
-    }
-    if (std::find(out.begin(), out.end(), code) == out.end()) out.push_back(code);
-  }
-  return out;
-}
-
-void check_configured_crs(std::string_view entry) {
-  if (is_utm(entry)) return;
-  const auto name = parse_crs_name(entry);
-  if (!name)
-    throw std::invalid_argument("'" + std::string(entry) +
-                                "' is not a CRS the WFS can name; expected EPSG:CODE (or its URN "
-                                "or http://www.opengis.net/def/crs/EPSG/0/CODE form) or UTM");
-  // What PROJ says of an unknown or a geocentric CRS is the reason.
-  [[maybe_unused]] const CrsMapper known(name->epsg);
 }
 
 struct CrsMapper::Impl {

@@ -6,6 +6,7 @@
 //   "http://www.opengis.net/def/crs/EPSG/0/4326": the EPSG axis order (latitude first for 4326;
 //   easting first for 3857 and 2056, northing first for e.g. 31466);
 //   "CRS:84", "urn:ogc:def:crs:OGC:1.3:CRS84", "…/def/crs/OGC/1.3/CRS84": EPSG:4326, lon/lat.
+// Which CRSs are offered is server/crs_offer.hpp's.
 #include <array>
 #include <memory>
 #include <optional>
@@ -27,15 +28,6 @@ std::optional<CrsName> parse_crs_name(std::string_view text);
 // Whether the EPSG definition of the CRS lists northing (latitude) first (asks PROJ; cached).
 bool epsg_northing_first(int epsg);
 std::string crs_urn(int epsg);  // "urn:ogc:def:crs:EPSG::<code>"
-
-// The CRSs a feature type offers: 4326 first, then the configured ones ("UTM" resolved with the
-// centre of the type's extent, skipped when there is none), duplicates and unknown ones dropped.
-std::vector<int> offered_crs(const std::vector<std::string>& configured,
-                             const std::optional<std::array<double, 4>>& extent);
-// A configured entry as offered_crs reads it: "UTM", or a CRS name of the forms above that PROJ
-// knows as a geographic or projected CRS. Throws std::invalid_argument saying why not, so that
-// no entry (--wfs-crs) is dropped without a word.
-void check_configured_crs(std::string_view entry);
 
 // EPSG:4326 (lon, lat) to a CRS and back; identity for 4326.
 class CrsMapper {

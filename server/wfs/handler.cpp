@@ -10,6 +10,7 @@
 #include "base/ascii.hpp"
 #include "db/iso_time.hpp"
 #include "server/context.hpp"
+#include "server/crs_offer.hpp"
 #include "server/http/auth.hpp"
 #include "server/http/page_stream.hpp"
 #include "server/wfs/capabilities.hpp"

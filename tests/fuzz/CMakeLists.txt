@@ -19,6 +19,9 @@ traverse_fuzzer(fuzz_wfs traverse_db traverse_geo traverse_api traverse_base EXP
 target_sources(fuzz_wfs PRIVATE ${_server}/wfs/request.cpp ${_server}/wfs/xml.cpp
                ${_server}/wfs/filter.cpp ${_server}/wfs/gml_geometry.cpp ${_server}/wfs/crs.cpp
                ${_server}/wfs/exception.cpp ${_server}/wfs/xml_writer.cpp ${_server}/http/http.cpp)
-traverse_fuzzer(fuzz_oapif traverse_api traverse_base)
-target_sources(fuzz_oapif PRIVATE ${_server}/ogc/params.cpp ${_server}/http/http.cpp)
+traverse_fuzzer(fuzz_oapif traverse_geo traverse_api traverse_base)
+# The CRS offer (crs_offer.cpp) is the WFS's too: it reads CRS names with wfs/crs.cpp.
+target_sources(fuzz_oapif PRIVATE ${_server}/ogc/params.cpp ${_server}/crs_offer.cpp
+               ${_server}/wfs/crs.cpp ${_server}/wfs/exception.cpp ${_server}/wfs/xml_writer.cpp
+               ${_server}/http/http.cpp)
 add_custom_target(fuzzers DEPENDS fuzz_upload fuzz_engine fuzz_zip fuzz_push fuzz_walls fuzz_wfs fuzz_oapif)

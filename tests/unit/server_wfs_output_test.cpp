@@ -6,6 +6,7 @@
 #include <chrono>
 #include <functional>
 
+#include "server/crs_offer.hpp"
 #include "server/wfs/capabilities.hpp"
 #include "server/wfs/crs.hpp"
 #include "server/wfs/getfeature.hpp"
