@@ -79,7 +79,8 @@ add_custom_command(OUTPUT ${TRAVERSE_OPENAPI_CPP}
 traverse_library(traverse_server server RECURSE ${TRAVERSE_OPENAPI_CPP})
 # GCC 12 reports a false -Wmismatched-new-delete on Asio's recycled coroutine frames (the frame
 # is allocated and freed by the same awaitable_frame_base operators) when sanitizers are on.
-set_source_files_properties(server/http/server.cpp PROPERTIES COMPILE_OPTIONS -Wno-mismatched-new-delete)
+set_source_files_properties(server/http/server.cpp server/http/listener.cpp PROPERTIES COMPILE_OPTIONS
+                            -Wno-mismatched-new-delete)
 target_link_libraries(traverse_server PUBLIC traverse_db traverse_api traverse_geo traverse_engine
                       PRIVATE traverse_base nlohmann_json::nlohmann_json Boost::headers ZLIB::ZLIB
                       Threads::Threads GDAL::GDAL EXPAT::EXPAT PROJ::proj)
