@@ -169,28 +169,20 @@ void apply(ServerOptions& o, const std::string& name, const std::string& value,
   }
 }
 
-}  // namespace
-
-void split_listen(const std::string& listen, std::string& host, unsigned short& port) {
-  const auto colon = listen.rfind(':');
-  if (colon == std::string::npos || colon == 0)
-    throw std::invalid_argument("--listen: expected HOST:PORT, found '" + listen + "'");
-  host = listen.substr(0, colon);
-  if (host.size() > 2 && host.front() == '[' && host.back() == ']')
-    host = host.substr(1, host.size() - 2);
-  port = static_cast<unsigned short>(
-      number("--listen port", listen.substr(colon + 1), 0, 65535, true));
-}
-
-ServerOptions parse_serve_options(const std::vector<std::string>& args) {
-  std::map<std::string, std::string> cli;
+// What the command line sets (name → value), and the config file it names.
+struct CommandLine {
+  std::map<std::string, std::string> settings;
   std::string config;
+};
+
+CommandLine read_command_line(const std::vector<std::string>& args) {
   static const char* names[] = {
       "data",           "listen",          "public-read",       "max-upload-mb",
       "workers",        "public-url",      "push-idle-s",       "http-threads",
       "body-memory-mb", "max-connections", "request-timeout-s", "query-timeout-s",
       "wfs-crs",        "basemap-url",     "web-dir",           "response-cache-mb",
       "config"};
+  CommandLine cl;
   for (std::size_t i = 0; i < args.size(); ++i) {
     std::string a = args[i];
     if (a.rfind("--", 0) != 0) throw std::invalid_argument("unexpected argument '" + a + "'");
@@ -210,64 +202,104 @@ ServerOptions parse_serve_options(const std::vector<std::string>& args) {
       value = args[++i];
     }
     if (name == "config")
-      config = value;
+      cl.config = value;
     else
-      cli[name] = value;
+      cl.settings[name] = value;
   }
-  ServerOptions o;
-  // Lowest priority first: defaults, config file, environment, command line.
-  std::map<std::string, std::pair<std::string, std::string>> settings;  // name → (value, where)
-  auto env = [](const char* n) -> const char* {
-    const char* v = std::getenv(n);
-    return v && *v ? v : nullptr;
-  };
+  return cl;
+}
+
+// A variable's value, nullptr when it is unset or empty.
+const char* env(const char* n) {
+  const char* v = std::getenv(n);
+  return v && *v ? v : nullptr;
+}
+
+// The config file: --config, else TRAVERSE_CONFIG, else DATA_DIR/traverse.conf when it exists
+// (the data directory as the command line, the environment or the default names it); "" for
+// none.
+std::string config_path(const CommandLine& cli, const std::string& default_data_dir) {
+  std::string config = cli.config;
   if (config.empty())
     if (const char* c = env("TRAVERSE_CONFIG")) config = c;
-  std::string data_dir = cli.count("data") ? cli["data"] : "";
+  const auto data = cli.settings.find("data");
+  std::string data_dir = data != cli.settings.end() ? data->second : "";
   if (data_dir.empty())
     if (const char* d = env("TRAVERSE_DATA_DIR")) data_dir = d;
-  if (data_dir.empty()) data_dir = o.data_dir;
+  if (data_dir.empty()) data_dir = default_data_dir;
   if (config.empty() && std::filesystem::exists(std::filesystem::path(data_dir) / "traverse.conf"))
     config = (std::filesystem::path(data_dir) / "traverse.conf").string();
+  return config;
+}
+
+// name → (value, where it was set: a file line, a variable or an option).
+using Settings = std::map<std::string, std::pair<std::string, std::string>>;
+
+// "name = value" lines, '#' comments.
+void read_config_file(const std::string& config, Settings& settings) {
+  std::ifstream in(config);
+  if (!in) throw std::invalid_argument("--config: cannot read '" + config + "'");
+  std::string line;
+  for (int n = 1; std::getline(in, line); ++n) {
+    const auto hash = line.find('#');
+    if (hash != std::string::npos) line = line.substr(0, hash);
+    line = std::string(base::trim(line, base::kLineSpace));
+    if (line.empty()) continue;
+    const auto eq = line.find('=');
+    const std::string where = config + ":" + std::to_string(n);
+    if (eq == std::string::npos)
+      throw std::invalid_argument(where + ": expected name = value, found '" + line + "'");
+    const std::string_view sv(line);
+    settings[std::string(base::trim(sv.substr(0, eq), base::kLineSpace))] = {
+        std::string(base::trim(sv.substr(eq + 1), base::kLineSpace)), where};
+  }
+}
+
+// The TRAVERSE_* variable of each setting.
+constexpr std::pair<const char*, const char*> kVariables[] = {
+    {"data", "TRAVERSE_DATA_DIR"},
+    {"listen", "TRAVERSE_LISTEN"},
+    {"public-read", "TRAVERSE_PUBLIC_READ"},
+    {"max-upload-mb", "TRAVERSE_MAX_UPLOAD_MB"},
+    {"workers", "TRAVERSE_WORKERS"},
+    {"public-url", "TRAVERSE_PUBLIC_URL"},
+    {"push-idle-s", "TRAVERSE_PUSH_IDLE_S"},
+    {"http-threads", "TRAVERSE_HTTP_THREADS"},
+    {"body-memory-mb", "TRAVERSE_BODY_MEMORY_MB"},
+    {"max-connections", "TRAVERSE_MAX_CONNECTIONS"},
+    {"request-timeout-s", "TRAVERSE_REQUEST_TIMEOUT_S"},
+    {"query-timeout-s", "TRAVERSE_QUERY_TIMEOUT_S"},
+    {"response-cache-mb", "TRAVERSE_RESPONSE_CACHE_MB"},
+    {"wfs-crs", "TRAVERSE_WFS_CRS"},
+    {"basemap-url", "TRAVERSE_BASEMAP_URL"},
+    {"web-dir", "TRAVERSE_WEB_DIR"}};
+
+}  // namespace
+
+void split_listen(const std::string& listen, std::string& host, unsigned short& port) {
+  const auto colon = listen.rfind(':');
+  if (colon == std::string::npos || colon == 0)
+    throw std::invalid_argument("--listen: expected HOST:PORT, found '" + listen + "'");
+  host = listen.substr(0, colon);
+  if (host.size() > 2 && host.front() == '[' && host.back() == ']')
+    host = host.substr(1, host.size() - 2);
+  port = static_cast<unsigned short>(
+      number("--listen port", listen.substr(colon + 1), 0, 65535, true));
+}
+
+ServerOptions parse_serve_options(const std::vector<std::string>& args) {
+  const CommandLine cli = read_command_line(args);
+  ServerOptions o;
+  // Lowest priority first: defaults, config file, environment, command line.
+  Settings settings;
+  const std::string config = config_path(cli, o.data_dir);
   if (!config.empty()) {
-    std::ifstream in(config);
-    if (!in) throw std::invalid_argument("--config: cannot read '" + config + "'");
-    std::string line;
-    for (int n = 1; std::getline(in, line); ++n) {
-      const auto hash = line.find('#');
-      if (hash != std::string::npos) line = line.substr(0, hash);
-      line = std::string(base::trim(line, base::kLineSpace));
-      if (line.empty()) continue;
-      const auto eq = line.find('=');
-      const std::string where = config + ":" + std::to_string(n);
-      if (eq == std::string::npos)
-        throw std::invalid_argument(where + ": expected name = value, found '" + line + "'");
-      const std::string_view sv(line);
-      settings[std::string(base::trim(sv.substr(0, eq), base::kLineSpace))] = {
-          std::string(base::trim(sv.substr(eq + 1), base::kLineSpace)), where};
-    }
+    read_config_file(config, settings);
     o.config_file = config;
   }
-  static const std::pair<const char*, const char*> vars[] = {
-      {"data", "TRAVERSE_DATA_DIR"},
-      {"listen", "TRAVERSE_LISTEN"},
-      {"public-read", "TRAVERSE_PUBLIC_READ"},
-      {"max-upload-mb", "TRAVERSE_MAX_UPLOAD_MB"},
-      {"workers", "TRAVERSE_WORKERS"},
-      {"public-url", "TRAVERSE_PUBLIC_URL"},
-      {"push-idle-s", "TRAVERSE_PUSH_IDLE_S"},
-      {"http-threads", "TRAVERSE_HTTP_THREADS"},
-      {"body-memory-mb", "TRAVERSE_BODY_MEMORY_MB"},
-      {"max-connections", "TRAVERSE_MAX_CONNECTIONS"},
-      {"request-timeout-s", "TRAVERSE_REQUEST_TIMEOUT_S"},
-      {"query-timeout-s", "TRAVERSE_QUERY_TIMEOUT_S"},
-      {"response-cache-mb", "TRAVERSE_RESPONSE_CACHE_MB"},
-      {"wfs-crs", "TRAVERSE_WFS_CRS"},
-      {"basemap-url", "TRAVERSE_BASEMAP_URL"},
-      {"web-dir", "TRAVERSE_WEB_DIR"}};
-  for (const auto& [name, var] : vars)
+  for (const auto& [name, var] : kVariables)
     if (const char* v = env(var)) settings[name] = {v, var};
-  for (const auto& [name, value] : cli) settings[name] = {value, "--" + name};
+  for (const auto& [name, value] : cli.settings) settings[name] = {value, "--" + name};
   for (const auto& [name, vw] : settings) apply(o, name, vw.first, vw.second);
   return o;
 }

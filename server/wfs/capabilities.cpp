@@ -95,20 +95,7 @@ void comparison_operators(XmlWriter& w) {
     w.start("fes:ComparisonOperator").attr("name", op).end();
 }
 
-std::string capabilities_20(const std::string& url, const std::vector<WfsTypeInfo>& types) {
-  XmlWriter w;
-  w.start("wfs:WFS_Capabilities")
-      .attr("version", "2.0.0")
-      .attr("xmlns:wfs", "http://www.opengis.net/wfs/2.0")
-      .attr("xmlns:ows", "http://www.opengis.net/ows/1.1")
-      .attr("xmlns:fes", "http://www.opengis.net/fes/2.0")
-      .attr("xmlns:gml", "http://www.opengis.net/gml/3.2")
-      .attr("xmlns:xlink", "http://www.w3.org/1999/xlink")
-      .attr("xmlns:xsi", "http://www.w3.org/2001/XMLSchema-instance")
-      .attr("xmlns:traverse", kWfsNamespace)
-      .attr("xsi:schemaLocation",
-            "http://www.opengis.net/wfs/2.0 http://schemas.opengis.net/wfs/2.0/wfs.xsd");
-  service_identification(w, WfsVersion::v2_0_0);
+void operations_metadata_20(XmlWriter& w, const std::string& url) {
   w.start("ows:OperationsMetadata");
   w.start("ows:Operation").attr("name", "GetCapabilities");
   dcp(w, url);
@@ -157,23 +144,29 @@ std::string capabilities_20(const std::string& url, const std::vector<WfsTypeInf
   w.start("ows:Constraint").attr("name", "QueryExpressions").start("ows:AllowedValues");
   w.element("ows:Value", "wfs:Query").element("ows:Value", "wfs:StoredQuery").end().end();
   w.end();  // OperationsMetadata
+}
 
-  w.start("wfs:FeatureTypeList");
+// The wfs:FeatureType of each type, as 2.0 writes it (with keywords, its CRSs as DefaultCRS and
+// OtherCRS) or 1.1 (DefaultSRS and OtherSRS); the CRSs are those the type offers (crs_offer.hpp).
+void feature_types(XmlWriter& w, const std::vector<WfsTypeInfo>& types, WfsVersion v) {
+  const bool v20 = v == WfsVersion::v2_0_0;
   for (const WfsTypeInfo& t : types) {
-    const std::string name = type_name(t.table);
     w.start("wfs:FeatureType");
-    w.element("wfs:Name", name).element("wfs:Title", type_title(t.table));
-    w.start("ows:Keywords").element("ows:Keyword", std::string(db::to_string(t.table))).end();
-    w.element("wfs:DefaultCRS", crs_urn(4326));
-    for (std::size_t i = 1; i < t.crs.size(); ++i) w.element("wfs:OtherCRS", crs_urn(t.crs[i]));
+    w.element("wfs:Name", type_name(t.table)).element("wfs:Title", type_title(t.table));
+    if (v20)
+      w.start("ows:Keywords").element("ows:Keyword", std::string(db::to_string(t.table))).end();
+    w.element(v20 ? "wfs:DefaultCRS" : "wfs:DefaultSRS", crs_urn(4326));
+    for (std::size_t i = 1; i < t.crs.size(); ++i)
+      w.element(v20 ? "wfs:OtherCRS" : "wfs:OtherSRS", crs_urn(t.crs[i]));
     w.start("wfs:OutputFormats");
-    for (const char* f : kFormats20) w.element("wfs:Format", f);
+    for (const char* f : v20 ? kFormats20 : kFormats11) w.element("wfs:Format", f);
     w.end();
     wgs84_box(w, box_of(t));
     w.end();
   }
-  w.end();
+}
 
+void filter_capabilities_20(XmlWriter& w) {
   w.start("fes:Filter_Capabilities");
   w.start("fes:Conformance");
   for (const auto& [name, value] : std::initializer_list<std::pair<const char*, const char*>>{
@@ -218,6 +211,27 @@ std::string capabilities_20(const std::string& url, const std::vector<WfsTypeInf
     w.start("fes:TemporalOperator").attr("name", op).end();
   w.end().end();
   w.end();  // Filter_Capabilities
+}
+
+std::string capabilities_20(const std::string& url, const std::vector<WfsTypeInfo>& types) {
+  XmlWriter w;
+  w.start("wfs:WFS_Capabilities")
+      .attr("version", "2.0.0")
+      .attr("xmlns:wfs", "http://www.opengis.net/wfs/2.0")
+      .attr("xmlns:ows", "http://www.opengis.net/ows/1.1")
+      .attr("xmlns:fes", "http://www.opengis.net/fes/2.0")
+      .attr("xmlns:gml", "http://www.opengis.net/gml/3.2")
+      .attr("xmlns:xlink", "http://www.w3.org/1999/xlink")
+      .attr("xmlns:xsi", "http://www.w3.org/2001/XMLSchema-instance")
+      .attr("xmlns:traverse", kWfsNamespace)
+      .attr("xsi:schemaLocation",
+            "http://www.opengis.net/wfs/2.0 http://schemas.opengis.net/wfs/2.0/wfs.xsd");
+  service_identification(w, WfsVersion::v2_0_0);
+  operations_metadata_20(w, url);
+  w.start("wfs:FeatureTypeList");
+  feature_types(w, types, WfsVersion::v2_0_0);
+  w.end();
+  filter_capabilities_20(w);
   w.end();
   return w.take();
 }
@@ -258,17 +272,7 @@ std::string capabilities_11(const std::string& url, const std::vector<WfsTypeInf
   w.end();
   w.start("wfs:FeatureTypeList");
   w.start("wfs:Operations").element("wfs:Operation", "Query").end();
-  for (const WfsTypeInfo& t : types) {
-    w.start("wfs:FeatureType");
-    w.element("wfs:Name", type_name(t.table)).element("wfs:Title", type_title(t.table));
-    w.element("wfs:DefaultSRS", crs_urn(4326));
-    for (std::size_t i = 1; i < t.crs.size(); ++i) w.element("wfs:OtherSRS", crs_urn(t.crs[i]));
-    w.start("wfs:OutputFormats");
-    for (const char* f : kFormats11) w.element("wfs:Format", f);
-    w.end();
-    wgs84_box(w, box_of(t));
-    w.end();
-  }
+  feature_types(w, types, WfsVersion::v1_1_0);
   w.end();
   w.start("ogc:Filter_Capabilities");
   w.start("ogc:Spatial_Capabilities").start("ogc:GeometryOperands");

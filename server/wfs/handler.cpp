@@ -115,100 +115,206 @@ OutputCrs output_crs(const WfsRequest& req, const std::string& srs_name,
   return out;
 }
 
-Response get_feature(Context& c, const WfsRequest& req) {
+// What a GetFeature reads: one part per (query, type), the CRS the answer is written in (the
+// first query's), and the types named, for the schemaLocation.
+struct FeaturePlan {
+  std::vector<Part> parts;
+  std::optional<OutputCrs> out_crs;
+  std::vector<db::FeatureTable> schema_types;
+};
+
+// The tables a query reads: those it names, else (RESOURCEID or GetFeatureById alone) the types
+// of its ids.
+std::vector<db::FeatureTable> query_tables(const WfsQuery& q, bool by_id) {
+  std::vector<db::FeatureTable> tables = q.tables;
+  if (!tables.empty()) return tables;
+  for (const std::string& id : q.resource_ids) {
+    const auto parsed = parse_feature_id(id);
+    if (!parsed) {
+      if (by_id)
+        throw WfsException("NotFound", "ID", "ID: no feature '" + id + "' (ids are like steps.1)",
+                           404);
+      throw WfsException("InvalidParameterValue", "resourceId",
+                         "resourceId: '" + id + "' is no feature id; expected e.g. steps.12");
+    }
+    if (std::find(tables.begin(), tables.end(), parsed->first) == tables.end())
+      tables.push_back(parsed->first);
+  }
+  return tables;
+}
+
+// One table's part of a query: its filter (FILTER, BBOX, RESOURCEID, SESSION), order and
+// properties. `offered`: the table's CRSs; `oc`: the query's output CRS.
+Part query_part(const WfsRequest& req, const WfsQuery& q, db::FeatureTable t,
+                const std::vector<int>& offered, const OutputCrs& oc,
+                const db::QueryDeadline& deadline) {
+  const bool by_id = !req.stored_query_id.empty();
+  Part p;
+  p.schema = &db::feature_schema(t);
+  FilterContext fc;
+  fc.version = req.version;
+  fc.schema = p.schema;
+  fc.offered = offered;
+  fc.default_crs = q.srs_name.empty() ? CrsName{4326, req.version != WfsVersion::v1_0_0} : oc.crs;
+  std::vector<db::Filter> filters;
+  if (q.filter) filters.push_back(filter_from_xml(*q.filter, fc));
+  if (!q.bbox.empty()) filters.push_back(bbox_from_kvp(q.bbox, fc));
+  if (!q.resource_ids.empty())
+    filters.push_back(resource_filter(q.resource_ids, t, by_id ? "ID" : "resourceId"));
+  p.query.table = t;
+  p.query.deadline = deadline;
+  p.query.filter = all_of(std::move(filters));
+  p.query.session_id = req.session_id;
+  p.properties = select_properties(*p.schema, q.property_names);
+  if (!q.sort_by.empty()) p.query.sort = sort_keys(q.sort_by, *p.schema);
+  return p;
+}
+
+FeaturePlan plan_get_feature(Context& c, const WfsRequest& req) {
   const db::FeatureReader& reader = c.store.features();
   // One deadline for the whole request: its parts are read one after the other.
   const auto deadline = db::QueryDeadline::in(c.options.query_timeout_s);
   const bool by_id = !req.stored_query_id.empty();
-  std::vector<Part> parts;
-  std::string srs_name;
-  std::optional<OutputCrs> out_crs;
-  std::vector<db::FeatureTable> schema_types;
+  FeaturePlan plan;
   for (const WfsQuery& q : req.queries) {
-    std::vector<db::FeatureTable> tables = q.tables;
-    if (tables.empty()) {  // RESOURCEID or GetFeatureById alone: the types of the ids
-      for (const std::string& id : q.resource_ids) {
-        const auto parsed = parse_feature_id(id);
-        if (!parsed) {
-          if (by_id)
-            throw WfsException("NotFound", "ID",
-                               "ID: no feature '" + id + "' (ids are like steps.1)", 404);
-          throw WfsException("InvalidParameterValue", "resourceId",
-                             "resourceId: '" + id + "' is no feature id; expected e.g. steps.12");
-        }
-        if (std::find(tables.begin(), tables.end(), parsed->first) == tables.end())
-          tables.push_back(parsed->first);
-      }
-    }
-    for (const auto t : tables) {
-      Part p;
-      p.schema = &db::feature_schema(t);
-      const auto extent = reader.extent(t);
-      const std::vector<int> offered = offered_crs(c.options.wfs_crs, extent);
+    for (const auto t : query_tables(q, by_id)) {
+      const std::vector<int> offered = offered_crs(c.options.wfs_crs, reader.extent(t));
       const OutputCrs oc = output_crs(req, q.srs_name, offered);
-      if (!out_crs) out_crs = oc;
-      FilterContext fc;
-      fc.version = req.version;
-      fc.schema = p.schema;
-      fc.offered = offered;
-      fc.default_crs =
-          q.srs_name.empty() ? CrsName{4326, req.version != WfsVersion::v1_0_0} : oc.crs;
-      std::vector<db::Filter> filters;
-      if (q.filter) filters.push_back(filter_from_xml(*q.filter, fc));
-      if (!q.bbox.empty()) filters.push_back(bbox_from_kvp(q.bbox, fc));
-      if (!q.resource_ids.empty())
-        filters.push_back(resource_filter(q.resource_ids, t, by_id ? "ID" : "resourceId"));
-      p.query.table = t;
-      p.query.deadline = deadline;
-      p.query.filter = all_of(std::move(filters));
-      p.query.session_id = req.session_id;
-      p.properties = select_properties(*p.schema, q.property_names);
-      if (!q.sort_by.empty()) p.query.sort = sort_keys(q.sort_by, *p.schema);
-      if (std::find(schema_types.begin(), schema_types.end(), t) == schema_types.end())
-        schema_types.push_back(t);
-      parts.push_back(std::move(p));
+      if (!plan.out_crs) plan.out_crs = oc;
+      plan.parts.push_back(query_part(req, q, t, offered, oc, deadline));
+      if (std::find(plan.schema_types.begin(), plan.schema_types.end(), t) ==
+          plan.schema_types.end())
+        plan.schema_types.push_back(t);
     }
   }
-  if (!out_crs) out_crs = output_crs(req, "", {4326});
+  if (!plan.out_crs) plan.out_crs = output_crs(req, "", {4326});
+  return plan;
+}
+
+// GetFeatureById (or a StoredQuery of it): the feature alone in 2.0 (bare), else in a
+// collection of one.
+Response feature_by_id(const db::FeatureReader& reader, const WfsRequest& req,
+                       const std::vector<Part>& parts, FeatureEncoder& encoder) {
+  std::optional<db::FeatureRow> row;
+  if (!parts.empty()) {
+    const auto id = parse_feature_id(req.feature_id);
+    row = reader.feature(id->first, id->second);
+    if (row && !req.session_id.empty()) {
+      // SESSION narrows GetFeatureById too: the row must belong to it.
+      db::FeatureQuery q = parts[0].query;
+      q.count = 1;
+      if (reader.count_features(q) == 0) row.reset();
+    }
+  }
+  if (!row) throw WfsException("NotFound", "ID", "ID: no feature '" + req.feature_id + "'", 404);
+  Response r;
+  r.content_type = mime_type(req.format);
+  if (req.version == WfsVersion::v2_0_0 && req.format != WfsFormat::gml311 &&
+      req.format != WfsFormat::gml2) {
+    encoder.add_bare(*parts[0].schema, *row, parts[0].properties);
+    r.body = bare_feature(req.format, encoder.members());
+  } else {
+    encoder.add(*parts[0].schema, *row, parts[0].properties);
+    CollectionInfo info;
+    info.matched = info.returned = 1;
+    info.timestamp = db::iso_utc(db::now_unix());
+    r.body = feature_collection(req.format, info, encoder.members());
+  }
+  return r;
+}
+
+std::string schema_location(const std::string& service_url, const WfsRequest& req,
+                            const std::vector<db::FeatureTable>& schema_types) {
+  std::string types;
+  for (const auto t : schema_types) types += (types.empty() ? "" : ",") + type_name(t);
+  return service_url + "?SERVICE=WFS&VERSION=" + to_string(req.version) +
+         "&REQUEST=DescribeFeatureType&" +
+         (req.version == WfsVersion::v2_0_0 ? "TYPENAMES=" : "TYPENAME=") + types;
+}
+
+// The next and previous pages of a KVP request (an XML one has no URL to page with).
+void link_pages(const std::string& service_url, const WfsRequest& req, std::int64_t count,
+                CollectionInfo& page) {
+  if (!req.from_kvp) return;
+  if (req.start_index + page.returned < page.matched && page.returned > 0)
+    page.next = wfs_page_url(service_url, req.kvp, req.start_index + count, count);
+  if (req.start_index > 0)
+    page.previous = wfs_page_url(service_url, req.kvp,
+                                 std::max<std::int64_t>(0, req.start_index - count), count);
+}
+
+// A page of one part, written as it is read; the count in the document is the cursor's, from
+// the snapshot its rows come from. `eo.mapper`, when set, is made again for the body's life.
+Response streamed_page(const db::FeatureReader& reader, const WfsRequest& req, const Part& part,
+                       EncodeOptions eo, std::int64_t count, CollectionInfo info,
+                       const std::string& service_url) {
+  struct Encoding {  // what the rows are encoded with, for as long as the body lasts
+    std::optional<CrsMapper> mapper;
+    std::optional<FeatureEncoder> encoder;
+  };
+  auto enc = std::make_shared<Encoding>();
+  if (eo.mapper) enc->mapper.emplace(eo.mapper->epsg());
+  eo.mapper = enc->mapper ? &*enc->mapper : nullptr;
+  enc->encoder.emplace(eo);
+  db::FeatureQuery q = part.query;
+  q.start_index = req.start_index;
+  q.count = count;
+  auto cursor = reader.open_features(q);
+  info.matched = cursor->matched();
+  info.returned = std::clamp<std::int64_t>(info.matched - req.start_index, 0, count);
+  link_pages(service_url, req, count, info);
+  Response r;
+  r.content_type = mime_type(req.format);
+  r.stream = page_body(
+      collection_head(req.format, info, info.returned == 0), std::move(cursor),
+      [enc, schema = part.schema, properties = part.properties](std::string& out,
+                                                                const db::FeatureRow& row) {
+        // The encoder appends to the server's buffer, which keeps its capacity.
+        std::string& members = enc->encoder->members();
+        members.swap(out);
+        enc->encoder->add(*schema, row, properties);
+        members.swap(out);
+      },
+      [format = req.format](std::string& out) { out += collection_tail(format); });
+  return r;
+}
+
+// A page across the parts, in memory: STARTINDEX counts through them in order.
+void read_page(const db::FeatureReader& reader, const WfsRequest& req, std::vector<Part>& parts,
+               std::int64_t count, FeatureEncoder& encoder) {
+  std::int64_t before = 0, left = count;
+  for (Part& p : parts) {
+    const std::int64_t skip = std::clamp<std::int64_t>(req.start_index - before, 0, p.matched);
+    before += p.matched;
+    const std::int64_t take = std::min(p.matched - skip, left);
+    if (take <= 0) continue;
+    p.query.start_index = skip;
+    p.query.count = take;
+    if (encoder.count() == 0) encoder.members().reserve(static_cast<std::size_t>(count) * 900);
+    reader.read_features(p.query, [&](const db::FeatureRow& row) {
+      encoder.add(*p.schema, row, p.properties);
+      return true;
+    });
+    left = count - encoder.count();
+    if (left <= 0) break;
+  }
+}
+
+Response get_feature(Context& c, const WfsRequest& req) {
+  const db::FeatureReader& reader = c.store.features();
+  FeaturePlan plan = plan_get_feature(c, req);
+  std::vector<Part>& parts = plan.parts;
   std::optional<CrsMapper> mapper;
-  if (out_crs->crs.epsg != 4326) mapper.emplace(out_crs->crs.epsg);
+  if (plan.out_crs->crs.epsg != 4326) mapper.emplace(plan.out_crs->crs.epsg);
   EncodeOptions eo;
   eo.format = req.format;
-  eo.srs_name = out_crs->srs_name;
-  eo.northing_first = out_crs->crs.northing_first;
+  eo.srs_name = plan.out_crs->srs_name;
+  eo.northing_first = plan.out_crs->crs.northing_first;
   eo.mapper = mapper ? &*mapper : nullptr;
   FeatureEncoder encoder(eo);
+  if (!req.stored_query_id.empty()) return feature_by_id(reader, req, parts, encoder);
+
   const std::string service_url = c.base_url + "/wfs";
-
-  if (by_id) {
-    std::optional<db::FeatureRow> row;
-    if (!parts.empty()) {
-      const auto id = parse_feature_id(req.feature_id);
-      row = reader.feature(id->first, id->second);
-      if (row && !req.session_id.empty()) {
-        // SESSION narrows GetFeatureById too: the row must belong to it.
-        db::FeatureQuery q = parts[0].query;
-        q.count = 1;
-        if (reader.count_features(q) == 0) row.reset();
-      }
-    }
-    if (!row) throw WfsException("NotFound", "ID", "ID: no feature '" + req.feature_id + "'", 404);
-    Response r;
-    r.content_type = mime_type(req.format);
-    if (req.version == WfsVersion::v2_0_0 && req.format != WfsFormat::gml311 &&
-        req.format != WfsFormat::gml2) {
-      encoder.add_bare(*parts[0].schema, *row, parts[0].properties);
-      r.body = bare_feature(req.format, encoder.members());
-    } else {
-      encoder.add(*parts[0].schema, *row, parts[0].properties);
-      CollectionInfo info;
-      info.matched = info.returned = 1;
-      info.timestamp = db::iso_utc(db::now_unix());
-      r.body = feature_collection(req.format, info, encoder.members());
-    }
-    return r;
-  }
-
   const std::int64_t count = std::min(req.count.value_or(kCountDefault), kCountDefault);
   CollectionInfo info;
   info.timestamp = db::iso_utc(db::now_unix());
@@ -216,74 +322,16 @@ Response get_feature(Context& c, const WfsRequest& req) {
     p.matched = reader.count_features(p.query);
     info.matched += p.matched;
   }
-  std::string types;
-  for (const auto t : schema_types) types += (types.empty() ? "" : ",") + type_name(t);
-  info.schema_location = service_url + "?SERVICE=WFS&VERSION=" + to_string(req.version) +
-                         "&REQUEST=DescribeFeatureType&" +
-                         (req.version == WfsVersion::v2_0_0 ? "TYPENAMES=" : "TYPENAME=") + types;
-  const auto page_links = [&](CollectionInfo& page) {
-    if (!req.from_kvp) return;
-    if (req.start_index + page.returned < page.matched && page.returned > 0)
-      page.next = wfs_page_url(service_url, req.kvp, req.start_index + count, count);
-    if (req.start_index > 0)
-      page.previous = wfs_page_url(service_url, req.kvp,
-                                   std::max<std::int64_t>(0, req.start_index - count), count);
-  };
+  info.schema_location = schema_location(service_url, req, plan.schema_types);
   if (!req.hits && parts.size() == 1 &&
       worth_streaming(
           *parts[0].schema,
-          std::min(count, parts[0].matched - std::min(req.start_index, parts[0].matched)))) {
-    // Written as it is read; the count in the document is the cursor's, from the snapshot
-    // its rows come from.
-    struct Encoding {  // what the rows are encoded with, for as long as the body lasts
-      std::optional<CrsMapper> mapper;
-      std::optional<FeatureEncoder> encoder;
-    };
-    auto enc = std::make_shared<Encoding>();
-    if (mapper) enc->mapper.emplace(out_crs->crs.epsg);
-    eo.mapper = enc->mapper ? &*enc->mapper : nullptr;
-    enc->encoder.emplace(eo);
-    db::FeatureQuery q = parts[0].query;
-    q.start_index = req.start_index;
-    q.count = count;
-    auto cursor = reader.open_features(q);
-    info.matched = cursor->matched();
-    info.returned = std::clamp<std::int64_t>(info.matched - req.start_index, 0, count);
-    page_links(info);
-    Response r;
-    r.content_type = mime_type(req.format);
-    r.stream = page_body(
-        collection_head(req.format, info, info.returned == 0), std::move(cursor),
-        [enc, schema = parts[0].schema, properties = parts[0].properties](
-            std::string& out, const db::FeatureRow& row) {
-          // The encoder appends to the server's buffer, which keeps its capacity.
-          std::string& members = enc->encoder->members();
-          members.swap(out);
-          enc->encoder->add(*schema, row, properties);
-          members.swap(out);
-        },
-        [format = req.format](std::string& out) { out += collection_tail(format); });
-    return r;
-  }
+          std::min(count, parts[0].matched - std::min(req.start_index, parts[0].matched))))
+    return streamed_page(reader, req, parts[0], eo, count, info, service_url);
   if (!req.hits) {
-    std::int64_t before = 0, left = count;
-    for (Part& p : parts) {
-      const std::int64_t skip = std::clamp<std::int64_t>(req.start_index - before, 0, p.matched);
-      before += p.matched;
-      const std::int64_t take = std::min(p.matched - skip, left);
-      if (take <= 0) continue;
-      p.query.start_index = skip;
-      p.query.count = take;
-      if (encoder.count() == 0) encoder.members().reserve(static_cast<std::size_t>(count) * 900);
-      reader.read_features(p.query, [&](const db::FeatureRow& row) {
-        encoder.add(*p.schema, row, p.properties);
-        return true;
-      });
-      left = count - encoder.count();
-      if (left <= 0) break;
-    }
+    read_page(reader, req, parts, count, encoder);
     info.returned = encoder.count();
-    page_links(info);
+    link_pages(service_url, req, count, info);
   }
   Response r;
   r.content_type = mime_type(req.format);

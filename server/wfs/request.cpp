@@ -298,30 +298,189 @@ void count_parts(std::size_t& parts, const WfsQuery& q, const std::string& locat
                            " queries (one per type named) in one GetFeature; ask in several");
 }
 
-}  // namespace
-
-WfsRequest parse_kvp_request(const std::vector<std::pair<std::string, std::string>>& query) {
-  std::map<std::string, std::string> p;  // lower-case names, first value wins
-  for (const auto& [k, v] : query) p.emplace(base::lower(k), v);
-  auto get = [&](const char* name) -> const std::string* {
-    const auto it = p.find(name);
-    return it == p.end() ? nullptr : &it->second;
-  };
-  auto get_any = [&](std::initializer_list<const char*> names) -> const std::string* {
+// The parameters of a KVP request: names lower-case, the first value of each.
+class KvpParams {
+ public:
+  explicit KvpParams(const std::vector<std::pair<std::string, std::string>>& query) {
+    for (const auto& [k, v] : query) p_.emplace(base::lower(k), v);
+  }
+  const std::string* get(const char* name) const {
+    const auto it = p_.find(name);
+    return it == p_.end() ? nullptr : &it->second;
+  }
+  const std::string* get_any(std::initializer_list<const char*> names) const {
     for (const char* n : names)
       if (const std::string* v = get(n)) return v;
     return nullptr;
-  };
+  }
+
+ private:
+  std::map<std::string, std::string> p_;
+};
+
+// The ad hoc queries of a KVP GetFeature: one per TYPENAMES group "(a,b)(c)", each with its
+// FILTER and PROPERTYNAME list (one for all, or one per group) and the shared BBOX,
+// RESOURCEID, SORTBY and SRSNAME. `names`: TYPENAMES (or TYPENAME), read at `names_locator`.
+void kvp_queries(WfsRequest& r, const KvpParams& p, const std::string* names,
+                 const std::string& names_locator, const std::string& srs) {
+  const std::string* ids = p.get_any({"resourceid", "featureid"});
+  const std::string* property_names = p.get("propertyname");
+  if (!names && !ids)
+    throw WfsException("MissingParameterValue", "typeNames",
+                       "typeNames: missing; expected e.g. TYPENAMES=traverse:steps (or "
+                       "RESOURCEID=steps.1)");
+  std::vector<std::string> groups = names ? parenthesised(*names) : std::vector<std::string>{""};
+  const std::string* filter = p.get("filter");
+  const std::vector<std::string> filters =
+      filter ? parenthesised(*filter) : std::vector<std::string>{};
+  if (filter && filters.size() != groups.size() && filters.size() != 1)
+    throw WfsException("InvalidParameterValue", "filter",
+                       "filter: " + std::to_string(filters.size()) + " filters for " +
+                           std::to_string(groups.size()) + " typeNames groups");
+  const std::vector<std::vector<std::string>> property_lists =
+      property_names ? property_name_lists(*property_names, groups.size())
+                     : std::vector<std::vector<std::string>>{};
+  std::size_t parts = 0;
+  for (std::size_t i = 0; i < groups.size(); ++i) {
+    WfsQuery q;
+    q.tables = tables_of(groups[i], names_locator);
+    count_parts(parts, q, names_locator);
+    q.srs_name = srs;
+    if (const std::string* b = p.get("bbox")) q.bbox = base::trim(*b, base::kXmlSpace);
+    if (ids) q.resource_ids = split(*ids, ',');
+    if (const std::string* s = p.get("sortby")) q.sort_by = *s;
+    if (!property_lists.empty())
+      set_property_names(q, property_lists[property_lists.size() == 1 ? 0 : i]);
+    if (!filters.empty())
+      q.filter = parse_request_xml(filters.size() == 1 ? filters[0] : filters[i], "filter");
+    r.queries.push_back(std::move(q));
+  }
+}
+
+// A KVP GetFeature: its paging, format and result type, then GetFeatureById's one query (a
+// stored query) or the ad hoc ones.
+void kvp_get_feature(WfsRequest& r, const KvpParams& p, const std::string& request,
+                     const std::string* names, const std::string& names_locator) {
+  set_format(r, p.get("outputformat"));
+  set_result_type(r, p.get("resulttype"));
+  if (const std::string* c = p.get_any({"count", "maxfeatures"}))
+    r.count = non_negative(*c, p.get("count") ? "count" : "maxFeatures");
+  if (const std::string* s = p.get("startindex")) r.start_index = non_negative(*s, "startIndex");
+  if (const std::string* s = p.get("session")) r.session_id = base::trim(*s, base::kXmlSpace);
+  if (const std::string* s = p.get("storedquery_id"))
+    r.stored_query_id = base::trim(*s, base::kXmlSpace);
+  if (const std::string* s = p.get("id")) r.feature_id = base::trim(*s, base::kXmlSpace);
+  if (base::lower(base::trim(request, base::kXmlSpace)) == "getfeaturebyid" &&
+      r.stored_query_id.empty())
+    r.stored_query_id = kGetFeatureById;
+  check_stored_query(r);
+  const std::string srs = p.get("srsname")
+                              ? std::string(base::trim(*p.get("srsname"), base::kXmlSpace))
+                              : std::string();
+  if (r.stored_query_id.empty()) return kvp_queries(r, p, names, names_locator, srs);
+  const std::string* property_names = p.get("propertyname");
+  WfsQuery q;
+  q.resource_ids = {r.feature_id};
+  q.srs_name = srs;
+  if (property_names) set_property_names(q, property_name_lists(*property_names, 1).at(0));
+  r.queries.push_back(std::move(q));
+}
+
+// A GetFeature's wfs:StoredQuery (GetFeatureById): its id and ID parameter, as one query.
+void xml_stored_query(WfsRequest& r, const XmlElement& c, std::size_t& parts) {
+  r.stored_query_id = c.attribute("id")
+                          ? std::string(base::trim(*c.attribute("id"), base::kXmlSpace))
+                          : std::string();
+  for (const XmlElement& p : c.children)
+    if (p.name == "Parameter" && p.attribute("name") && base::lower(*p.attribute("name")) == "id")
+      r.feature_id = p.text;
+  check_stored_query(r);
+  WfsQuery q;
+  q.resource_ids = {r.feature_id};
+  count_parts(parts, q, "StoredQuery");
+  r.queries.push_back(std::move(q));
+}
+
+// The fes:SortBy of a wfs:Query as SORTBY's text: "name ORDER,…".
+std::string xml_sort_by(const XmlElement& sort) {
+  std::string sort_by;
+  for (const XmlElement& sp : sort.children) {
+    if (sp.name != "SortProperty") continue;
+    const XmlElement* n = sp.child("ValueReference");
+    if (!n) n = sp.child("PropertyName");
+    if (!n)
+      throw WfsException(
+          "InvalidParameterValue", "SortBy",
+          "SortBy (line " + std::to_string(sp.line) + "): SortProperty without ValueReference");
+    const XmlElement* order = sp.child("SortOrder");
+    sort_by +=
+        (sort_by.empty() ? "" : ",") + n->text + " " + (order ? order->text : std::string("ASC"));
+  }
+  return sort_by;
+}
+
+// A wfs:Query: its types, srsName, filter, properties and order.
+WfsQuery xml_query(const XmlElement& c, std::size_t& parts) {
+  WfsQuery q;
+  const std::string* names = c.attribute("typeNames");
+  if (!names) names = c.attribute("typeName");
+  if (!names) names = c.attribute("typenames");  // OWSLib's 2.0 POST writes it so
+  if (!names)
+    throw WfsException("MissingParameterValue", "typeNames",
+                       "Query (line " + std::to_string(c.line) + "): missing typeNames");
+  q.tables = tables_of(*names, "typeNames");
+  count_parts(parts, q, "typeNames");
+  if (const std::string* s = c.attribute("srsName")) q.srs_name = base::trim(*s, base::kXmlSpace);
+  if (const XmlElement* f = c.child("Filter")) q.filter = *f;
+  // wfs:PropertyName (2.0, 1.1) or ogc:PropertyName (1.0), one per property.
+  bool star = false;
+  for (const XmlElement& pn : c.children) {
+    if (pn.name != "PropertyName") continue;
+    std::string name = checked_property_name(pn.text, q.tables, "PropertyName",
+                                             "PropertyName (line " + std::to_string(pn.line) + ")");
+    star = star || name == "*";
+    q.property_names.push_back(std::move(name));
+  }
+  if (star) q.property_names.clear();
+  if (const XmlElement* sort = c.child("SortBy")) q.sort_by = xml_sort_by(*sort);
+  return q;
+}
+
+// An XML GetFeature: its paging, format and result type, and its queries and stored queries.
+void xml_get_feature(WfsRequest& r, const XmlElement& root) {
+  set_format(r, root.attribute("outputFormat"));
+  set_result_type(r, root.attribute("resultType"));
+  if (const std::string* c = root.attribute("count")) r.count = non_negative(*c, "count");
+  if (const std::string* c = root.attribute("maxFeatures"))
+    r.count = non_negative(*c, "maxFeatures");
+  if (const std::string* s = root.attribute("startIndex"))
+    r.start_index = non_negative(*s, "startIndex");
+  std::size_t parts = 0;
+  for (const XmlElement& c : root.children) {
+    if (c.name == "StoredQuery")
+      xml_stored_query(r, c, parts);
+    else if (c.name == "Query")
+      r.queries.push_back(xml_query(c, parts));
+  }
+  if (r.queries.empty())
+    throw WfsException("MissingParameterValue", "Query",
+                       "GetFeature: expected a Query or a StoredQuery element");
+}
+
+}  // namespace
+
+WfsRequest parse_kvp_request(const std::vector<std::pair<std::string, std::string>>& query) {
+  const KvpParams p(query);
   WfsRequest r;
   r.kvp = query;
-  const std::string* request = get("request");
+  const std::string* request = p.get("request");
   // The version first: errors are then answered in the client's version.
   if (request && operation_of(*request) == WfsOperation::get_capabilities) {
-    r.version = negotiate(get("acceptversions"), get("version"));
+    r.version = negotiate(p.get("acceptversions"), p.get("version"));
   } else {
-    r.version = operation_version(get("version"));
+    r.version = operation_version(p.get("version"));
   }
-  check_service(get("service"), r.version);
+  check_service(p.get("service"), r.version);
   if (!request)
     throw WfsException("MissingParameterValue", "request",
                        "request: missing; expected GetCapabilities, DescribeFeatureType, "
@@ -333,8 +492,8 @@ WfsRequest parse_kvp_request(const std::vector<std::pair<std::string, std::strin
                            "GetCapabilities, DescribeFeatureType, GetFeature, ListStoredQueries, "
                            "DescribeStoredQueries)");
   r.operation = *op;
-  const std::string* names = get_any({"typenames", "typename"});
-  const std::string names_locator = get("typenames") ? "typeNames" : "typeName";
+  const std::string* names = p.get_any({"typenames", "typename"});
+  const std::string names_locator = p.get("typenames") ? "typeNames" : "typeName";
   switch (r.operation) {
     case WfsOperation::get_capabilities:
     case WfsOperation::list_stored_queries:
@@ -343,71 +502,14 @@ WfsRequest parse_kvp_request(const std::vector<std::pair<std::string, std::strin
       if (names)
         for (const std::string& group : parenthesised(*names))
           for (auto t : tables_of(group, names_locator)) r.types.push_back(t);
-      set_format(r, get("outputformat"));
+      set_format(r, p.get("outputformat"));
       break;
     case WfsOperation::describe_stored_queries:
-      if (const std::string* ids = get("storedquery_id")) r.stored_query_ids = split(*ids, ',');
+      if (const std::string* ids = p.get("storedquery_id")) r.stored_query_ids = split(*ids, ',');
       break;
-    case WfsOperation::get_feature: {
-      set_format(r, get("outputformat"));
-      set_result_type(r, get("resulttype"));
-      if (const std::string* c = get_any({"count", "maxfeatures"}))
-        r.count = non_negative(*c, get("count") ? "count" : "maxFeatures");
-      if (const std::string* s = get("startindex")) r.start_index = non_negative(*s, "startIndex");
-      if (const std::string* s = get("session")) r.session_id = base::trim(*s, base::kXmlSpace);
-      if (const std::string* s = get("storedquery_id"))
-        r.stored_query_id = base::trim(*s, base::kXmlSpace);
-      if (const std::string* s = get("id")) r.feature_id = base::trim(*s, base::kXmlSpace);
-      if (base::lower(base::trim(*request, base::kXmlSpace)) == "getfeaturebyid" &&
-          r.stored_query_id.empty())
-        r.stored_query_id = kGetFeatureById;
-      check_stored_query(r);
-      const std::string srs = get("srsname")
-                                  ? std::string(base::trim(*get("srsname"), base::kXmlSpace))
-                                  : std::string();
-      const std::string* ids = get_any({"resourceid", "featureid"});
-      const std::string* property_names = get("propertyname");
-      if (!r.stored_query_id.empty()) {
-        WfsQuery q;
-        q.resource_ids = {r.feature_id};
-        q.srs_name = srs;
-        if (property_names) set_property_names(q, property_name_lists(*property_names, 1).at(0));
-        r.queries.push_back(std::move(q));
-        break;
-      }
-      if (!names && !ids)
-        throw WfsException("MissingParameterValue", "typeNames",
-                           "typeNames: missing; expected e.g. TYPENAMES=traverse:steps (or "
-                           "RESOURCEID=steps.1)");
-      std::vector<std::string> groups =
-          names ? parenthesised(*names) : std::vector<std::string>{""};
-      const std::string* filter = get("filter");
-      const std::vector<std::string> filters =
-          filter ? parenthesised(*filter) : std::vector<std::string>{};
-      if (filter && filters.size() != groups.size() && filters.size() != 1)
-        throw WfsException("InvalidParameterValue", "filter",
-                           "filter: " + std::to_string(filters.size()) + " filters for " +
-                               std::to_string(groups.size()) + " typeNames groups");
-      const std::vector<std::vector<std::string>> property_lists =
-          property_names ? property_name_lists(*property_names, groups.size())
-                         : std::vector<std::vector<std::string>>{};
-      std::size_t parts = 0;
-      for (std::size_t i = 0; i < groups.size(); ++i) {
-        WfsQuery q;
-        q.tables = tables_of(groups[i], names_locator);
-        count_parts(parts, q, names_locator);
-        q.srs_name = srs;
-        if (const std::string* b = get("bbox")) q.bbox = base::trim(*b, base::kXmlSpace);
-        if (ids) q.resource_ids = split(*ids, ',');
-        if (const std::string* s = get("sortby")) q.sort_by = *s;
-        if (!property_lists.empty())
-          set_property_names(q, property_lists[property_lists.size() == 1 ? 0 : i]);
-        if (!filters.empty())
-          q.filter = parse_request_xml(filters.size() == 1 ? filters[0] : filters[i], "filter");
-        r.queries.push_back(std::move(q));
-      }
+    case WfsOperation::get_feature:
+      kvp_get_feature(r, p, *request, names, names_locator);
       break;
-    }
   }
   return r;
 }
@@ -448,76 +550,9 @@ WfsRequest parse_xml_request(std::string_view body) {
       for (const XmlElement& c : root.children)
         if (c.name == "StoredQueryId") r.stored_query_ids.push_back(c.text);
       break;
-    case WfsOperation::get_feature: {
-      set_format(r, root.attribute("outputFormat"));
-      set_result_type(r, root.attribute("resultType"));
-      if (const std::string* c = root.attribute("count")) r.count = non_negative(*c, "count");
-      if (const std::string* c = root.attribute("maxFeatures"))
-        r.count = non_negative(*c, "maxFeatures");
-      if (const std::string* s = root.attribute("startIndex"))
-        r.start_index = non_negative(*s, "startIndex");
-      std::size_t parts = 0;
-      for (const XmlElement& c : root.children) {
-        if (c.name == "StoredQuery") {
-          r.stored_query_id = c.attribute("id")
-                                  ? std::string(base::trim(*c.attribute("id"), base::kXmlSpace))
-                                  : std::string();
-          for (const XmlElement& p : c.children)
-            if (p.name == "Parameter" && p.attribute("name") &&
-                base::lower(*p.attribute("name")) == "id")
-              r.feature_id = p.text;
-          check_stored_query(r);
-          WfsQuery q;
-          q.resource_ids = {r.feature_id};
-          count_parts(parts, q, "StoredQuery");
-          r.queries.push_back(std::move(q));
-          continue;
-        }
-        if (c.name != "Query") continue;
-        WfsQuery q;
-        const std::string* names = c.attribute("typeNames");
-        if (!names) names = c.attribute("typeName");
-        if (!names) names = c.attribute("typenames");  // OWSLib's 2.0 POST writes it so
-        if (!names)
-          throw WfsException("MissingParameterValue", "typeNames",
-                             "Query (line " + std::to_string(c.line) + "): missing typeNames");
-        q.tables = tables_of(*names, "typeNames");
-        count_parts(parts, q, "typeNames");
-        if (const std::string* s = c.attribute("srsName"))
-          q.srs_name = base::trim(*s, base::kXmlSpace);
-        if (const XmlElement* f = c.child("Filter")) q.filter = *f;
-        // wfs:PropertyName (2.0, 1.1) or ogc:PropertyName (1.0), one per property.
-        bool star = false;
-        for (const XmlElement& pn : c.children) {
-          if (pn.name != "PropertyName") continue;
-          std::string name =
-              checked_property_name(pn.text, q.tables, "PropertyName",
-                                    "PropertyName (line " + std::to_string(pn.line) + ")");
-          star = star || name == "*";
-          q.property_names.push_back(std::move(name));
-        }
-        if (star) q.property_names.clear();
-        if (const XmlElement* sort = c.child("SortBy")) {
-          for (const XmlElement& sp : sort->children) {
-            if (sp.name != "SortProperty") continue;
-            const XmlElement* n = sp.child("ValueReference");
-            if (!n) n = sp.child("PropertyName");
-            if (!n)
-              throw WfsException("InvalidParameterValue", "SortBy",
-                                 "SortBy (line " + std::to_string(sp.line) +
-                                     "): SortProperty without ValueReference");
-            const XmlElement* order = sp.child("SortOrder");
-            q.sort_by += (q.sort_by.empty() ? "" : ",") + n->text + " " +
-                         (order ? order->text : std::string("ASC"));
-          }
-        }
-        r.queries.push_back(std::move(q));
-      }
-      if (r.queries.empty())
-        throw WfsException("MissingParameterValue", "Query",
-                           "GetFeature: expected a Query or a StoredQuery element");
+    case WfsOperation::get_feature:
+      xml_get_feature(r, root);
       break;
-    }
   }
   return r;
 }
