@@ -10,9 +10,9 @@
 #include <set>
 #include <span>
 
-#include "api/json_errors.hpp"
-#include "api/json_limits.hpp"
 #include "api/native_session.hpp"
+#include "api/on_demand.hpp"
+#include "api/parse_error.hpp"
 #include "base/ascii.hpp"
 #include "base/utc_time.hpp"
 #include "engine/step_length.hpp"
@@ -24,10 +24,6 @@ namespace od = simdjson::ondemand;
 using simdjson::error_code;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-std::string malformed(error_code e) {
-  return json_error_text(e, "object");
-}
 
 std::string join(std::span<const std::string_view> names) {
   std::string out;
@@ -52,34 +48,17 @@ struct Column {
   const char* at = nullptr;
 };
 
-class Reader {
+class Reader : OnDemandReader {
  public:
-  Reader(std::string_view original, const simdjson::padded_string& padded, od::document& doc)
-      : original_(original), base_(padded.data()), doc_(doc) {}
+  using OnDemandReader::OnDemandReader;
 
   ParsedSession read();
 
  private:
-  std::string_view original_;
-  const char* base_;
-  od::document& doc_;
   ParsedSession out_;
   std::set<std::string> ignored_;
 
   // --- errors --------------------------------------------------------------------------------
-  [[noreturn]] void fail(const char* at, std::string field, std::string detail) const {
-    throw ParseError(location_in(original_, base_, at, std::move(field)), std::move(detail));
-  }
-
-  // A structural error: the document iterator knows where it stopped.
-  [[noreturn]] void fail_malformed(error_code e, std::string field) const {
-    const char* at = nullptr;
-    if (e == simdjson::INCOMPLETE_ARRAY_OR_OBJECT)
-      at = base_ + original_.size();  // the input ends too early
-    else if (doc_.current_location().get(at) != simdjson::SUCCESS)
-      at = nullptr;
-    fail(at, std::move(field), malformed(e));
-  }
 
   static std::string found(od::value& v) {
     od::json_type t;
@@ -582,14 +561,7 @@ ParsedSession Reader::read() {
 }  // namespace
 
 ParsedSession parse_native_session(std::string_view bytes) {
-  const simdjson::padded_string padded(bytes);
-  od::parser parser;
-  od::document doc;
-  if (auto e = parser.iterate(padded).get(doc)) throw stage1_error(bytes, e, "object");
-  // simdjson's On-Demand front end does not bound nesting; its first pass has checked the
-  // strings, so the depth scan sees the structure right.
-  if (auto deep = json_too_deep(bytes)) throw std::move(*deep);
-  return Reader(bytes, padded, doc).read();
+  return read_on_demand<Reader>(bytes, "object");
 }
 
 }  // namespace traverse::api

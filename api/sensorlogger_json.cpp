@@ -4,30 +4,23 @@
 
 #include <map>
 
-#include "api/json_errors.hpp"
-#include "api/json_limits.hpp"
+#include "api/on_demand.hpp"
+#include "api/parse_error.hpp"
 #include "api/sensorlogger.hpp"
+#include "api/sensorlogger_members.hpp"
 #include "api/sensorlogger_records.hpp"
 
 namespace traverse::api {
 namespace {
 
 namespace od = simdjson::ondemand;
+using sensorlogger::Member;
 using sensorlogger::Recording;
 using sensorlogger::StreamInfo;
 
-struct Member {
-  std::string_view key;
-  std::string_view text;  // a string's contents or a number's token; empty for null
-  const char* at = nullptr;
-  bool scalar = true;  // false for objects, arrays, booleans
-  bool null = false;
-};
-
-class Reader {
+class Reader : OnDemandReader {
  public:
-  Reader(std::string_view original, const simdjson::padded_string& padded, od::document& doc)
-      : original_(original), base_(padded.data()), doc_(doc) {}
+  using OnDemandReader::OnDemandReader;
 
   ParsedSession read() {
     od::array records;
@@ -55,9 +48,6 @@ class Reader {
   }
 
  private:
-  std::string_view original_;
-  const char* base_;
-  od::document& doc_;
   Recording rec_;
   std::map<std::string, std::size_t> unused_counts_;
   std::vector<Member> members_;
@@ -72,19 +62,6 @@ class Reader {
     std::string p = "[" + std::to_string(index) + "]";
     if (!member.empty()) p += "." + std::string(member);
     return p;
-  }
-
-  [[noreturn]] void fail(const char* at, std::string field, std::string detail) const {
-    throw ParseError(location_in(original_, base_, at, std::move(field)), std::move(detail));
-  }
-
-  [[noreturn]] void fail_malformed(simdjson::error_code e, std::string field) const {
-    const char* at = nullptr;
-    if (e == simdjson::INCOMPLETE_ARRAY_OR_OBJECT)
-      at = base_ + original_.size();
-    else if (doc_.current_location().get(at) != simdjson::SUCCESS)
-      at = nullptr;
-    fail(at, std::move(field), json_error_text(e, "array"));
   }
 
   void read_record(od::value& v, std::size_t index) {
@@ -106,19 +83,7 @@ class Reader {
       od::json_type type;
       if (auto e = value.type().get(type)) fail_malformed(e, path(index, m.key));
       m.at = value.raw_json_token().data();
-      switch (type) {
-        case od::json_type::string:
-          if (auto e = value.get_string().get(m.text)) fail_malformed(e, path(index, m.key));
-          break;
-        case od::json_type::number:
-          m.text = sensorlogger::number_token_text(value.raw_json_token());
-          break;
-        case od::json_type::null:
-          m.null = true;
-          break;
-        default:
-          m.scalar = false;
-      }
+      sensorlogger::read_member_value(*this, value, type, m, path(index, m.key));
       members_.push_back(m);
     }
     const Member* sensor = find("sensor");
@@ -142,9 +107,7 @@ class Reader {
   }
 
   const Member* find(std::string_view key) const {
-    for (const auto& m : members_)
-      if (m.key == key) return &m;
-    return nullptr;
+    return sensorlogger::find_member(members_, key);
   }
 
   void read_sample(const StreamInfo& info, std::size_t index) {
@@ -161,31 +124,14 @@ class Reader {
                (time->scalar ? quote_excerpt(time->text)
                              : std::string("a value that is neither a number nor a string")));
     double values[8];
-    const std::size_t width = info.columns.size();
-    for (std::size_t k = 0; k < width; ++k) {
-      const auto& column = info.columns[k];
-      const Member* m = find(column.name);
-      if (m == nullptr || m->null || (m->scalar && m->text.empty())) {
-        if (column.required)
-          fail(m ? m->at : time->at, path(index, column.name) + tag,
-               m ? "expected a number, found an empty value"
-                 : "expected a member \"" + std::string(column.name) + "\", found none");
-        values[k] = kNaN;
-        continue;
-      }
-      if (!m->scalar || !sensorlogger::parse_number(m->text, values[k]))
-        fail(m->at, path(index, column.name) + tag,
-             "expected a number, found " +
-                 (m->scalar ? quote_excerpt(m->text)
-                            : std::string("a value that is neither a number nor a string")));
+    if (const auto bad = sensorlogger::read_columns(info, members_, values)) {
+      const std::string_view column = info.columns[bad->column].name;
+      fail(bad->member ? bad->member->at : time->at, path(index, column) + tag,
+           bad->member ? bad->detail
+                       : "expected a member \"" + std::string(column) + "\", found none");
     }
-    std::size_t bad = 0;
-    if (const std::string why = sensorlogger::check_record(info.stream, {values, width}, bad);
-        !why.empty())
-      fail(find(info.columns[bad].name)->at, path(index, info.columns[bad].name) + tag,
-           why + ", found " + std::string(find(info.columns[bad].name)->text));
     out.time.push_back(t);
-    out.values.insert(out.values.end(), values, values + width);
+    out.values.insert(out.values.end(), values, values + info.columns.size());
   }
 };
 
@@ -193,14 +139,7 @@ class Reader {
 
 ParsedSession parse_sensorlogger_json(std::string_view bytes) {
   if (bytes.starts_with("\xef\xbb\xbf")) bytes.remove_prefix(3);
-  const simdjson::padded_string padded(bytes);
-  od::parser parser;
-  od::document doc;
-  if (auto e = parser.iterate(padded).get(doc)) throw stage1_error(bytes, e, "array");
-  // simdjson's On-Demand front end does not bound nesting; its first pass has checked the
-  // strings, so the depth scan sees the structure right.
-  if (auto deep = json_too_deep(bytes)) throw std::move(*deep);
-  return Reader(bytes, padded, doc).read();
+  return read_on_demand<Reader>(bytes, "array");
 }
 
 }  // namespace traverse::api
