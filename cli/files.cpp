@@ -43,6 +43,15 @@ void write_file(const std::string& path, std::string_view bytes) {
   }
 }
 
+bool asks_for_help(const std::string& arg) {
+  return arg == "-h" || arg == "--help";
+}
+
+int print_help(std::string_view help) {
+  std::fwrite(help.data(), 1, help.size(), stdout);
+  return kExitOk;
+}
+
 bool take_option(const Args& args, std::size_t& i, const std::string& name, std::string& value) {
   const std::string& a = args[i];
   if (a == name) {

@@ -38,7 +38,7 @@ int main(int argc, char** argv) {
   const std::string cmd = argv[1];
   Args args(argv + 2, argv + argc);
   try {
-    if (cmd == "--help" || cmd == "-h" || cmd == "help") {
+    if (asks_for_help(cmd) || cmd == "help") {
       if (cmd == "help" && !args.empty()) {
         Args h{"--help"};
         if (args[0] == "reconstruct") return reconstruct_main(h);

@@ -116,10 +116,8 @@ int reconstruct_main(const Args& args) {
   try {
     for (std::size_t i = 0; i < args.size(); ++i) {
       const std::string& a = args[i];
-      if (a == "-h" || a == "--help") {
-        std::fputs(kHelp, stdout);
-        return kExitOk;
-      } else if (a == "-q" || a == "--quiet") {
+      if (asks_for_help(a)) return print_help(kHelp);
+      if (a == "-q" || a == "--quiet") {
         quiet = true;
       } else if (take_option(args, i, "--format", value)) {
         if (value != "auto" && value != "native" && value != "getsensordata" &&

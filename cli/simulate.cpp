@@ -54,10 +54,8 @@ int simulate_main(const Args& args) {
   try {
     for (std::size_t i = 0; i < args.size(); ++i) {
       const std::string& a = args[i];
-      if (a == "-h" || a == "--help") {
-        std::fputs(help_text().c_str(), stdout);
-        return kExitOk;
-      } else if (take_option(args, i, "-o", value) || take_option(args, i, "--output", value)) {
+      if (asks_for_help(a)) return print_help(help_text());
+      if (take_option(args, i, "-o", value) || take_option(args, i, "--output", value)) {
         output = value;
       } else if (take_option(args, i, "--truth", value)) {
         truth = value;

@@ -34,10 +34,8 @@ int token_main(const Args& args) {
   try {
     for (std::size_t i = 0; i < args.size(); ++i) {
       const std::string& a = args[i];
-      if (a == "-h" || a == "--help") {
-        std::fputs(kHelp, stdout);
-        return kExitOk;
-      } else if (take_option(args, i, "--data", value)) {
+      if (asks_for_help(a)) return print_help(kHelp);
+      if (take_option(args, i, "--data", value)) {
         data = value;
       } else if (take_option(args, i, "--name", value)) {
         name = value;
