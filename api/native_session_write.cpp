@@ -39,6 +39,25 @@ class Writer {
     out += ':';
   }
 
+  // ,\n"key":{ — a section of the document after its first member.
+  void open_section(std::string_view key, char bracket = '{') {
+    out += ",\n";
+    member(key);
+    out += bracket;
+  }
+
+  // ,"key":value — a member after the first of its object.
+  void next_string(std::string_view key, std::string_view value) {
+    out += ',';
+    member(key);
+    string(value);
+  }
+  void next_number(std::string_view key, double value, std::string_view path) {
+    out += ',';
+    member(key);
+    number(value, path);
+  }
+
   // "name":[v,v,…]; NaN → null when nullable (optional GNSS fields).
   void column(std::string_view name, const std::vector<double>& values, bool nullable,
               std::string_view stream) {
@@ -109,19 +128,7 @@ void check_one_of(const std::string& value, std::initializer_list<std::string_vi
                               "\" is not a value traverse-session/1 allows");
 }
 
-}  // namespace
-
-std::string write_native_session(const Session& s) {
-  check_one_of(s.device.placement, {"belt", "hand", "pocket", "bag", "chest", "ear", "unknown"},
-               "device.placement");
-  check_one_of(s.device.forward_axis, {"+x", "-x", "+y", "-y", "+z", "-z"}, "device.forward_axis");
-
-  Writer w;
-  std::size_t samples = s.barometer.size() * 2 + s.gnss.size() * 8;
-  for (const Vec3Series* v : {&s.accelerometer, &s.gyroscope, &s.magnetometer})
-    samples += v->size() * 4;
-  w.out.reserve(4096 + samples * 20);
-
+void write_head(Writer& w, const Session& s) {
   w.raw("{");
   w.member("format");
   w.string(kNativeFormat);
@@ -135,42 +142,31 @@ std::string write_native_session(const Session& s) {
     w.member("t0");
     w.string(base::format_iso8601_utc(*s.t0_unix));
   }
-  w.raw(",\n");
-  w.member("device");
-  w.raw("{");
-  w.member("id");
-  w.string(s.device.id);
-  w.raw(",");
-  w.member("model");
-  w.string(s.device.model);
-  w.raw(",");
-  w.member("placement");
-  w.string(s.device.placement);
-  w.raw(",");
-  w.member("forward_axis");
-  w.string(s.device.forward_axis);
-  w.raw("}");
+}
 
-  w.raw(",\n");
-  w.member("subject");
-  w.raw("{");
+void write_device(Writer& w, const Device& d) {
+  w.open_section("device");
   w.member("id");
-  w.string(s.subject.id);
-  if (!std::isnan(s.subject.height_m)) {
-    w.raw(",");
-    w.member("height_m");
-    w.number(s.subject.height_m, "subject.height_m");
-  }
-  if (!std::isnan(s.subject.leg_length_m)) {
-    w.raw(",");
-    w.member("leg_length_m");
-    w.number(s.subject.leg_length_m, "subject.leg_length_m");
-  }
+  w.string(d.id);
+  w.next_string("model", d.model);
+  w.next_string("placement", d.placement);
+  w.next_string("forward_axis", d.forward_axis);
   w.raw("}");
+}
 
-  w.raw(",\n");
-  w.member("streams");
-  w.raw("{");
+void write_subject(Writer& w, const Subject& subject) {
+  w.open_section("subject");
+  w.member("id");
+  w.string(subject.id);
+  if (!std::isnan(subject.height_m))
+    w.next_number("height_m", subject.height_m, "subject.height_m");
+  if (!std::isnan(subject.leg_length_m))
+    w.next_number("leg_length_m", subject.leg_length_m, "subject.leg_length_m");
+  w.raw("}");
+}
+
+void write_streams(Writer& w, const Session& s) {
+  w.open_section("streams");
   bool first = true;
   const auto vec3 = [&](std::string_view name, const Vec3Series& v, bool required) {
     if (v.empty() && !required) return;
@@ -196,97 +192,102 @@ std::string write_native_session(const Session& s) {
                  first);
   }
   w.raw("}");
+}
 
-  if (!s.control_points.empty()) {
-    w.raw(",\n");
-    w.member("control_points");
+void write_control_points(Writer& w, const std::vector<ControlPoint>& points) {
+  if (points.empty()) return;
+  w.open_section("control_points", '[');
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const ControlPoint& cp = points[i];
+    const std::string path = element("control_points", i);
+    w.raw(i == 0 ? "\n{" : ",\n{");
+    w.member("t");
+    w.number(cp.t, path + ".t");
+    w.next_number("lat", cp.lat, path + ".lat");
+    w.next_number("lon", cp.lon, path + ".lon");
+    if (!std::isnan(cp.alt)) w.next_number("alt", cp.alt, path + ".alt");
+    w.next_number("sigma_m", cp.sigma_m, path + ".sigma_m");
+    if (cp.floor) {
+      w.raw(",");
+      w.member("floor");
+      w.raw(std::to_string(*cp.floor));
+    }
+    if (!cp.name.empty()) w.next_string("name", cp.name);
+    w.raw("}");
+  }
+  w.raw("]");
+}
+
+void write_calibration(Writer& w, const StoredCalibration& c, bool gyroscope_bias_removed) {
+  if (!c.mag_offset_ut && !c.mag_soft_iron && !c.gyro_bias_rad_s && !gyroscope_bias_removed &&
+      !c.declination_deg && !c.misalignment_deg)
+    return;
+  w.open_section("calibration");
+  bool first_member = true;
+  const auto next = [&](std::string_view key) {
+    if (!first_member) w.raw(",");
+    first_member = false;
+    w.member(key);
+  };
+  const auto numbers = [&](const double* v, std::size_t n, const std::string& path) {
     w.raw("[");
-    for (std::size_t i = 0; i < s.control_points.size(); ++i) {
-      const ControlPoint& cp = s.control_points[i];
-      const std::string path = element("control_points", i);
-      w.raw(i == 0 ? "\n{" : ",\n{");
-      w.member("t");
-      w.number(cp.t, path + ".t");
-      w.raw(",");
-      w.member("lat");
-      w.number(cp.lat, path + ".lat");
-      w.raw(",");
-      w.member("lon");
-      w.number(cp.lon, path + ".lon");
-      if (!std::isnan(cp.alt)) {
-        w.raw(",");
-        w.member("alt");
-        w.number(cp.alt, path + ".alt");
-      }
-      w.raw(",");
-      w.member("sigma_m");
-      w.number(cp.sigma_m, path + ".sigma_m");
-      if (cp.floor) {
-        w.raw(",");
-        w.member("floor");
-        w.raw(std::to_string(*cp.floor));
-      }
-      if (!cp.name.empty()) {
-        w.raw(",");
-        w.member("name");
-        w.string(cp.name);
-      }
-      w.raw("}");
+    for (std::size_t i = 0; i < n; ++i) {
+      if (i > 0) w.raw(",");
+      w.number(v[i], element(path, i));
+    }
+    w.raw("]");
+  };
+  if (c.mag_offset_ut) {
+    next("mag_offset_ut");
+    numbers(c.mag_offset_ut->data(), 3, "calibration.mag_offset_ut");
+  }
+  if (c.mag_soft_iron) {
+    next("mag_soft_iron");
+    w.raw("[");
+    for (std::size_t row = 0; row < 3; ++row) {
+      if (row > 0) w.raw(",");
+      numbers(c.mag_soft_iron->data() + row * 3, 3, element("calibration.mag_soft_iron", row));
     }
     w.raw("]");
   }
-
-  const StoredCalibration& c = s.calibration;
-  if (c.mag_offset_ut || c.mag_soft_iron || c.gyro_bias_rad_s || s.gyroscope_bias_removed ||
-      c.declination_deg || c.misalignment_deg) {
-    w.raw(",\n");
-    w.member("calibration");
-    w.raw("{");
-    bool first_member = true;
-    const auto next = [&](std::string_view key) {
-      if (!first_member) w.raw(",");
-      first_member = false;
-      w.member(key);
-    };
-    const auto numbers = [&](const double* v, std::size_t n, const std::string& path) {
-      w.raw("[");
-      for (std::size_t i = 0; i < n; ++i) {
-        if (i > 0) w.raw(",");
-        w.number(v[i], element(path, i));
-      }
-      w.raw("]");
-    };
-    if (c.mag_offset_ut) {
-      next("mag_offset_ut");
-      numbers(c.mag_offset_ut->data(), 3, "calibration.mag_offset_ut");
-    }
-    if (c.mag_soft_iron) {
-      next("mag_soft_iron");
-      w.raw("[");
-      for (std::size_t row = 0; row < 3; ++row) {
-        if (row > 0) w.raw(",");
-        numbers(c.mag_soft_iron->data() + row * 3, 3, element("calibration.mag_soft_iron", row));
-      }
-      w.raw("]");
-    }
-    if (c.gyro_bias_rad_s) {
-      next("gyro_bias_rad_s");
-      numbers(c.gyro_bias_rad_s->data(), 3, "calibration.gyro_bias_rad_s");
-    }
-    if (s.gyroscope_bias_removed) {  // a GetSensorData or Sensor Logger session keeps it
-      next("gyro_bias_removed");
-      w.raw("true");
-    }
-    if (c.declination_deg) {
-      next("declination_deg");
-      w.number(*c.declination_deg, "calibration.declination_deg");
-    }
-    if (c.misalignment_deg) {
-      next("misalignment_deg");
-      w.number(*c.misalignment_deg, "calibration.misalignment_deg");
-    }
-    w.raw("}");
+  if (c.gyro_bias_rad_s) {
+    next("gyro_bias_rad_s");
+    numbers(c.gyro_bias_rad_s->data(), 3, "calibration.gyro_bias_rad_s");
   }
+  if (gyroscope_bias_removed) {  // a GetSensorData or Sensor Logger session keeps it
+    next("gyro_bias_removed");
+    w.raw("true");
+  }
+  if (c.declination_deg) {
+    next("declination_deg");
+    w.number(*c.declination_deg, "calibration.declination_deg");
+  }
+  if (c.misalignment_deg) {
+    next("misalignment_deg");
+    w.number(*c.misalignment_deg, "calibration.misalignment_deg");
+  }
+  w.raw("}");
+}
+
+}  // namespace
+
+std::string write_native_session(const Session& s) {
+  check_one_of(s.device.placement, {"belt", "hand", "pocket", "bag", "chest", "ear", "unknown"},
+               "device.placement");
+  check_one_of(s.device.forward_axis, {"+x", "-x", "+y", "-y", "+z", "-z"}, "device.forward_axis");
+
+  Writer w;
+  std::size_t samples = s.barometer.size() * 2 + s.gnss.size() * 8;
+  for (const Vec3Series* v : {&s.accelerometer, &s.gyroscope, &s.magnetometer})
+    samples += v->size() * 4;
+  w.out.reserve(4096 + samples * 20);
+
+  write_head(w, s);
+  write_device(w, s.device);
+  write_subject(w, s.subject);
+  write_streams(w, s);
+  write_control_points(w, s.control_points);
+  write_calibration(w, s.calibration, s.gyroscope_bias_removed);
   w.raw("}\n");
   return std::move(w.out);
 }
