@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -38,15 +39,15 @@ void coords(JsonWriter& w, const geo::PlacedPoint& p, bool geographic, double z)
 }
 
 void point(JsonWriter& w, const geo::PlacedPoint& p, bool geographic, double z) {
-  w.key("geometry");
-  w.open('{');
-  w.field("type", "Point");
-  w.key("coordinates");
-  coords(w, p, geographic, z);
-  w.close('}');
+  w.object("geometry", [&] {
+    w.field("type", "Point");
+    w.key("coordinates");
+    coords(w, p, geographic, z);
+  });
 }
 
-void summary_properties(JsonWriter& w, const TrajectoryInfo& in) {
+// Who walked, what was read, how far and when.
+void session_properties(JsonWriter& w, const TrajectoryInfo& in) {
   const EngineSummary& s = *in.summary;
   const Session& ses = *in.session;
   w.field("kind", "trajectory");
@@ -67,38 +68,34 @@ void summary_properties(JsonWriter& w, const TrajectoryInfo& in) {
     w.field("end_time", base::format_iso8601_utc(*ses.t0_unix + s.t_last));
   }
   w.field("disturbed_steps", s.disturbed_steps);
-  w.key("steps_by_azimuth_source");
-  w.open('{');
-  for (const AzimuthSource a :
-       {AzimuthSource::compass, AzimuthSource::gyro, AzimuthSource::fused, AzimuthSource::held})
-    w.field(to_string(a), s.steps_by_source[a]);
-  w.close('}');
+  w.object("steps_by_azimuth_source", [&] {
+    for (const AzimuthSource a :
+         {AzimuthSource::compass, AzimuthSource::gyro, AzimuthSource::fused, AzimuthSource::held})
+      w.field(to_string(a), s.steps_by_source[a]);
+  });
   w.field("georeferenced", in.placement->georeferenced);
   w.field("crs", in.placement->crs);
-  w.key("start");
-  w.open('{');
-  w.field("kind", to_string(s.anchor.kind));
-  if (s.anchor.kind != Anchor::Kind::none) {
-    w.field("name", s.anchor.name);
-    w.field("t", s.anchor.t);
-    w.field("lat", s.anchor.lat);
-    w.field("lon", s.anchor.lon);
-    w.field("sigma_m", s.anchor.sigma_m);
-  }
-  w.close('}');
+  w.object("start", [&] {
+    w.field("kind", to_string(s.anchor.kind));
+    if (s.anchor.kind != Anchor::Kind::none) {
+      w.field("name", s.anchor.name);
+      w.field("t", s.anchor.t);
+      w.field("lat", s.anchor.lat);
+      w.field("lon", s.anchor.lon);
+      w.field("sigma_m", s.anchor.sigma_m);
+    }
+  });
+}
 
-  w.key("calibration");
-  w.open('{');
-  w.key("gyro_bias");
-  w.open('{');
+void gyro_bias_properties(JsonWriter& w, const EngineSummary& s) {
   w.field("source", s.gyro_bias_source);
   const double bias[3] = {s.gyro_bias_rad_s.x, s.gyro_bias_rad_s.y, s.gyro_bias_rad_s.z};
   w.numbers("rad_s", bias);
   w.field("still_periods", s.still_periods);
   w.field("residual_vertical_deg_s", s.heading_bias_residual_deg_s);
-  w.close('}');
-  w.key("magnetometer");
-  w.open('{');
+}
+
+void magnetometer_properties(JsonWriter& w, const EngineSummary& s) {
   w.field("method", s.mag_calibration);
   w.field("orientation_coverage", s.mag_coverage);
   w.field("restarts", s.mag_calibration_restarts);
@@ -118,38 +115,36 @@ void summary_properties(JsonWriter& w, const TrajectoryInfo& in) {
     w.field("x0_ut", s.horizontal->x0);
     w.field("y0_ut", s.horizontal->y0);
   }
-  w.close('}');
-  w.key("declination");
-  w.open('{');
-  w.field("deg", s.declination_deg);
-  w.field("source", s.declination_source);
-  w.close('}');
-  w.key("misalignment");
-  w.open('{');
-  w.field("deg", s.misalignment_deg);
-  w.field("source", s.misalignment_source);
-  w.field("estimate_deg", s.misalignment_estimate_deg);
-  w.field("axis_ratio", s.misalignment_axis_ratio);
-  w.close('}');
-  if (std::isfinite(s.grid_azimuth_deg)) {
-    w.key("building_grid");
-    w.open('{');
-    w.field("azimuth_deg", s.grid_azimuth_deg);
-    w.field("aligned_steps", s.grid_aligned_steps);
-    w.field("source", s.grid_learnt_sessions > 0 ? "learnt" : "given");
-    if (s.grid_learnt_sessions > 0) w.field("learnt_from_sessions", s.grid_learnt_sessions);
-    w.close('}');
-  }
-  if (s.walls) {
-    w.key("walls");
-    w.open('{');
-    w.field("azimuth_deg", s.walls->azimuth_deg());
-    w.field("concentration", s.walls->concentration());
-    w.field("straight_m", s.walls->straight_m);
-    w.close('}');
-  }
-  w.key("gnss");
-  w.open('{');
+}
+
+// The heading's references: declination, misalignment, the building's grid and walls.
+void heading_reference_properties(JsonWriter& w, const EngineSummary& s) {
+  w.object("declination", [&] {
+    w.field("deg", s.declination_deg);
+    w.field("source", s.declination_source);
+  });
+  w.object("misalignment", [&] {
+    w.field("deg", s.misalignment_deg);
+    w.field("source", s.misalignment_source);
+    w.field("estimate_deg", s.misalignment_estimate_deg);
+    w.field("axis_ratio", s.misalignment_axis_ratio);
+  });
+  if (std::isfinite(s.grid_azimuth_deg))
+    w.object("building_grid", [&] {
+      w.field("azimuth_deg", s.grid_azimuth_deg);
+      w.field("aligned_steps", s.grid_aligned_steps);
+      w.field("source", s.grid_learnt_sessions > 0 ? "learnt" : "given");
+      if (s.grid_learnt_sessions > 0) w.field("learnt_from_sessions", s.grid_learnt_sessions);
+    });
+  if (s.walls)
+    w.object("walls", [&] {
+      w.field("azimuth_deg", s.walls->azimuth_deg());
+      w.field("concentration", s.walls->concentration());
+      w.field("straight_m", s.walls->straight_m);
+    });
+}
+
+void gnss_properties(JsonWriter& w, const EngineSummary& s, const std::vector<ScreenedFix>* fixes) {
   w.field("seen", s.fixes);
   w.field("accepted", s.fixes_accepted);
   w.field("position_updates", s.position_updates);
@@ -159,99 +154,87 @@ void summary_properties(JsonWriter& w, const TrajectoryInfo& in) {
   w.field("heading_offset_sigma_deg", s.gnss_heading_offset_sigma_deg);
   w.field("heading_drift_deg_s", s.gnss_heading_drift_deg_s);
   w.field("heading_drift_sigma_deg_s", s.gnss_heading_drift_sigma_deg_s);
-  if (in.fixes) {
-    w.key("fixes");
-    w.open('[');
-    for (const auto& f : *in.fixes) {
-      w.open('{');
-      w.field("t", f.fix.t);
-      w.field("lat", f.fix.lat);
-      w.field("lon", f.fix.lon);
-      w.field("h_acc_m", f.fix.h_acc_m);
-      w.field("accepted", f.accepted);
-      w.field("reason", f.reason);
-      w.field("innovation_m", f.innovation_m);
-      w.close('}');
-    }
-    w.close(']');
-  }
-  w.close('}');
-  w.key("altitude");
-  w.open('{');
+  if (!fixes) return;
+  w.objects("fixes", *fixes, [&](const ScreenedFix& f) {
+    w.field("t", f.fix.t);
+    w.field("lat", f.fix.lat);
+    w.field("lon", f.fix.lon);
+    w.field("h_acc_m", f.fix.h_acc_m);
+    w.field("accepted", f.accepted);
+    w.field("reason", f.reason);
+    w.field("innovation_m", f.innovation_m);
+  });
+}
+
+void altitude_properties(JsonWriter& w, const EngineSummary& s) {
   w.field("barometer", s.barometer);
   w.field("storey_height_m", s.storey_height_m);
   w.field("start_height_m", s.start_height_m);
   w.field("steps_during_rides", s.steps_during_rides);
-  w.key("elevator_rides");
-  w.open('[');
-  for (const auto& ride : s.elevator_rides) {
-    w.open('{');
+  w.objects("elevator_rides", s.elevator_rides, [&](const ElevatorRide& ride) {
     w.field("t_start", ride.t_start);
     w.field("t_end", ride.t_end);
     w.field("height_m", ride.height_m);
-    w.close('}');
-  }
-  w.close(']');
-  w.close('}');
-  w.key("step_model");
-  w.open('{');
-  w.field("a_m", s.step_model.a_m);
-  w.field("b_m_per_hz", s.step_model.b_m_per_hz);
-  w.field("sigma_k", s.step_model.sigma_k);
-  w.field("source", s.step_model_source);
-  w.close('}');
-  w.close('}');
+  });
+}
 
-  w.key("issues");
-  w.open('[');
-  for (const auto& i : s.issues) {
-    w.open('{');
+// What was calibrated and learnt: the sensors, the heading's references, the GNSS, the altitude
+// and the step model.
+void calibration_properties(JsonWriter& w, const TrajectoryInfo& in) {
+  const EngineSummary& s = *in.summary;
+  w.object("calibration", [&] {
+    w.object("gyro_bias", [&] { gyro_bias_properties(w, s); });
+    w.object("magnetometer", [&] { magnetometer_properties(w, s); });
+    heading_reference_properties(w, s);
+    w.object("gnss", [&] { gnss_properties(w, s, in.fixes); });
+    w.object("altitude", [&] { altitude_properties(w, s); });
+    w.object("step_model", [&] {
+      w.field("a_m", s.step_model.a_m);
+      w.field("b_m_per_hz", s.step_model.b_m_per_hz);
+      w.field("sigma_k", s.step_model.sigma_k);
+      w.field("source", s.step_model_source);
+    });
+  });
+}
+
+void issue_properties(JsonWriter& w, const EngineSummary& s) {
+  w.objects("issues", s.issues, [&](const ValidationIssue& i) {
     w.field("severity", i.severity == Severity::error ? "error" : "warning");
     w.field("stream", i.stream);
     w.field("index", i.index);
     w.field("kind", i.kind);
     w.field("count", i.count);
     w.field("message", i.message);
-    w.close('}');
-  }
-  w.close(']');
+  });
 }
 
-}  // namespace
+void summary_properties(JsonWriter& w, const TrajectoryInfo& in) {
+  session_properties(w, in);
+  calibration_properties(w, in);
+  issue_properties(w, *in.summary);
+}
 
-std::string write_trajectory_geojson(const TrajectoryInfo& in) {
-  const auto& steps = *in.steps;
-  const auto& pl = *in.placement;
-  const bool geographic =
-      pl.georeferenced && (pl.crs == "EPSG:4326" || pl.crs == "OGC:CRS84" || pl.epsg == 4326);
-  JsonWriter w;
-  w.out().reserve(512 + steps.size() * 420);
-  w.open('{');
-  w.field("type", "FeatureCollection");
-  if (!pl.georeferenced || pl.crs != "EPSG:4326") {
-    w.key("crs");
-    w.open('{');
+// A CRS other than RFC 7946's, named the pre-RFC way.
+void crs_member(JsonWriter& w, const geo::Placement& pl) {
+  if (pl.georeferenced && pl.crs == "EPSG:4326") return;
+  w.object("crs", [&] {
     w.field("type", "name");
-    w.key("properties");
-    w.open('{');
-    w.field("name", pl.epsg > 0 ? "urn:ogc:def:crs:EPSG::" + std::to_string(pl.epsg) : pl.crs);
-    w.field("description", pl.crs_name);
-    w.close('}');
-    w.close('}');
-  }
-  w.key("features");
-  w.open('[');
-  for (std::size_t i = 0; i < steps.size(); ++i) {
-    const Step& s = steps[i];
-    const geo::PlacedPoint& p = pl.steps[i];
-    w.open('{');
-    w.field("type", "Feature");
-    point(w, p, geographic, s.altitude_m);
-    w.key("properties");
-    w.open('{');
+    w.object("properties", [&] {
+      w.field("name", pl.epsg > 0 ? "urn:ogc:def:crs:EPSG::" + std::to_string(pl.epsg) : pl.crs);
+      w.field("description", pl.crs_name);
+    });
+  });
+}
+
+void step_feature(JsonWriter& w, const Step& s, const geo::PlacedPoint& p, bool geographic,
+                  const std::optional<double>& t0_unix) {
+  w.open('{');
+  w.field("type", "Feature");
+  point(w, p, geographic, s.altitude_m);
+  w.object("properties", [&] {
     w.field("index", s.index);
     w.field("t", s.t);
-    if (in.session->t0_unix) w.field("time", base::format_iso8601_utc(*in.session->t0_unix + s.t));
+    if (t0_unix) w.field("time", base::format_iso8601_utc(*t0_unix + s.t));
     w.field("length_m", s.length_m);
     w.field("frequency_hz", s.frequency_hz);
     w.field("azimuth_deg", p.azimuth_deg);
@@ -275,29 +258,49 @@ std::string write_trajectory_geojson(const TrajectoryInfo& in) {
       w.value(*s.floor);
     else
       w.raw_value("null");
-    w.close('}');
-    w.close('}');
-  }
+  });
+  w.close('}');
+}
+
+// The LineString of the whole walk, its start included, with the summary as its properties.
+void walk_feature(JsonWriter& w, const TrajectoryInfo& in, bool geographic) {
+  const auto& steps = *in.steps;
+  const auto& pl = *in.placement;
   w.open('{');
   w.field("type", "Feature");
-  w.key("geometry");
+  w.object("geometry", [&] {
+    w.field("type", "LineString");
+    w.key("coordinates");
+    w.open('[');
+    const double z0 = steps.empty() ? 0.0 : steps.front().altitude_m;
+    coords(w, pl.start, geographic, z0);
+    // A LineString needs two positions: a walk that never left its start repeats it.
+    if (pl.steps.empty()) coords(w, pl.start, geographic, z0);
+    for (std::size_t i = 0; i < pl.steps.size(); ++i)
+      coords(w, pl.steps[i], geographic, steps[i].altitude_m);
+    w.close(']');
+  });
+  w.object("properties", [&] { summary_properties(w, in); });
+  w.close('}');
+}
+
+}  // namespace
+
+std::string write_trajectory_geojson(const TrajectoryInfo& in) {
+  const auto& steps = *in.steps;
+  const auto& pl = *in.placement;
+  const bool geographic =
+      pl.georeferenced && (pl.crs == "EPSG:4326" || pl.crs == "OGC:CRS84" || pl.epsg == 4326);
+  JsonWriter w;
+  w.out().reserve(512 + steps.size() * 420);
   w.open('{');
-  w.field("type", "LineString");
-  w.key("coordinates");
+  w.field("type", "FeatureCollection");
+  crs_member(w, pl);
+  w.key("features");
   w.open('[');
-  const double z0 = steps.empty() ? 0.0 : steps.front().altitude_m;
-  coords(w, pl.start, geographic, z0);
-  // A LineString needs two positions: a walk that never left its start repeats it.
-  if (pl.steps.empty()) coords(w, pl.start, geographic, z0);
-  for (std::size_t i = 0; i < pl.steps.size(); ++i)
-    coords(w, pl.steps[i], geographic, steps[i].altitude_m);
-  w.close(']');
-  w.close('}');
-  w.key("properties");
-  w.open('{');
-  summary_properties(w, in);
-  w.close('}');
-  w.close('}');
+  for (std::size_t i = 0; i < steps.size(); ++i)
+    step_feature(w, steps[i], pl.steps[i], geographic, in.session->t0_unix);
+  walk_feature(w, in, geographic);
   w.close(']');
   w.close('}');
   w.out() += '\n';

@@ -39,6 +39,28 @@ class JsonWriter {
     close(']');
   }
 
+  // "k":{…} with the members `members()` writes.
+  template <class F>
+  void object(std::string_view k, F&& members) {
+    key(k);
+    open('{');
+    members();
+    close('}');
+  }
+
+  // "k":[{…}, …]: an object for each item, with the members `members(item)` writes.
+  template <class Range, class F>
+  void objects(std::string_view k, const Range& items, F&& members) {
+    key(k);
+    open('[');
+    for (const auto& item : items) {
+      open('{');
+      members(item);
+      close('}');
+    }
+    close(']');
+  }
+
   std::string& out() { return out_; }
   std::string take() { return std::move(out_); }
 

@@ -37,12 +37,11 @@ std::string truth_to_json(const Truth& t) {
   w.field("lon0", t.lon0);
   w.field("h0", t.h0);
   w.field("t0_unix", t.t0_unix);
-  w.key("field");
-  w.open('{');
-  w.field("north_nt", t.field.north_nt);
-  w.field("east_nt", t.field.east_nt);
-  w.field("down_nt", t.field.down_nt);
-  w.close('}');
+  w.object("field", [&] {
+    w.field("north_nt", t.field.north_nt);
+    w.field("east_nt", t.field.east_nt);
+    w.field("down_nt", t.field.down_nt);
+  });
   w.field("placement", t.placement);
   w.field("forward_axis", t.forward_axis);
   w.field("misalignment_deg", t.misalignment_deg);
@@ -61,24 +60,22 @@ std::string truth_to_json(const Truth& t) {
   intervals(w, "disturbed", t.disturbed);
   intervals(w, "gnss_outages", t.gnss_outages);
   intervals(w, "still", t.still);
-  w.key("steps");  // columnar, like the session streams
-  w.open('{');
-  column(w, "t", t.steps, [](const TruthStep& s) { return s.t; });
-  column(w, "e_m", t.steps, [](const TruthStep& s) { return s.e_m; });
-  column(w, "n_m", t.steps, [](const TruthStep& s) { return s.n_m; });
-  column(w, "length_m", t.steps, [](const TruthStep& s) { return s.length_m; });
-  column(w, "azimuth_deg", t.steps, [](const TruthStep& s) { return s.azimuth_deg; });
-  column(w, "frequency_hz", t.steps, [](const TruthStep& s) { return s.frequency_hz; });
-  column(w, "motion", t.steps, [](const TruthStep& s) { return to_string(s.motion); });
-  w.close('}');
-  w.key("path");
-  w.open('{');
-  column(w, "t", t.path, [](const TruthSample& s) { return s.t; });
-  column(w, "e_m", t.path, [](const TruthSample& s) { return s.e_m; });
-  column(w, "n_m", t.path, [](const TruthSample& s) { return s.n_m; });
-  column(w, "u_m", t.path, [](const TruthSample& s) { return s.u_m; });
-  column(w, "heading_deg", t.path, [](const TruthSample& s) { return s.heading_deg; });
-  w.close('}');
+  w.object("steps", [&] {  // columnar, like the session streams
+    column(w, "t", t.steps, [](const TruthStep& s) { return s.t; });
+    column(w, "e_m", t.steps, [](const TruthStep& s) { return s.e_m; });
+    column(w, "n_m", t.steps, [](const TruthStep& s) { return s.n_m; });
+    column(w, "length_m", t.steps, [](const TruthStep& s) { return s.length_m; });
+    column(w, "azimuth_deg", t.steps, [](const TruthStep& s) { return s.azimuth_deg; });
+    column(w, "frequency_hz", t.steps, [](const TruthStep& s) { return s.frequency_hz; });
+    column(w, "motion", t.steps, [](const TruthStep& s) { return to_string(s.motion); });
+  });
+  w.object("path", [&] {
+    column(w, "t", t.path, [](const TruthSample& s) { return s.t; });
+    column(w, "e_m", t.path, [](const TruthSample& s) { return s.e_m; });
+    column(w, "n_m", t.path, [](const TruthSample& s) { return s.n_m; });
+    column(w, "u_m", t.path, [](const TruthSample& s) { return s.u_m; });
+    column(w, "heading_deg", t.path, [](const TruthSample& s) { return s.heading_deg; });
+  });
   w.close('}');
   return w.take();
 }
