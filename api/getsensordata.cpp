@@ -34,6 +34,9 @@ constexpr std::string_view kGnss[] = {"GNSS",  "AppTimestamp", "UTC_s",   "Latit
 constexpr std::string_view kPosi[] = {"POSI",      "Timestamp", "Counter",    "Latitude",
                                       "Longitude", "floor ID",  "Building ID"};
 
+constexpr std::string_view kLatitude = "a latitude in degrees between -90 and 90";
+constexpr std::string_view kLongitude = "a longitude in degrees between -180 and 180";
+
 // The fields of one record, split on ';' on demand.
 class Record {
  public:
@@ -69,6 +72,26 @@ class Record {
     const std::string_view text = field(i, last_needed);
     if (text.empty()) return kNaN;
     return number(i, last_needed);
+  }
+
+  // Field i as a number within [lo, hi]; `expected` says what it is.
+  double bounded(int i, int last_needed, double lo, double hi, std::string_view expected) {
+    const std::string_view text = field(i, last_needed);
+    const double d = number(i, last_needed);
+    if (d < lo || d > hi)
+      fail(i, "expected " + std::string(expected) + ", found " +
+                  quote_excerpt(base::trim(text, base::kLineSpace)));
+    return d;
+  }
+
+  // Field i as an integer (surrounding blanks allowed), or nullopt; its text in `text`.
+  std::optional<int> integer(int i, int last_needed, std::string_view& text) {
+    text = base::trim(field(i, last_needed), base::kLineSpace);
+    int n = 0;
+    const auto r = std::from_chars(text.data(), text.data() + text.size(), n);
+    if (text.empty() || r.ec != std::errc() || r.ptr != text.data() + text.size())
+      return std::nullopt;
+    return n;
   }
 
   [[noreturn]] void fail(int i, const std::string& detail) const {
@@ -181,6 +204,179 @@ void read_vec3(Record& r, Vec3Series& s) {
   s.z.push_back(z);
 }
 
+void read_pressure(Record& r, PressureSeries& b) {
+  const double t = r.number(1, 3), hpa = r.number(3, 3);
+  b.t.push_back(t);
+  b.pressure_hpa.push_back(hpa);
+}
+
+// A POSI record: a landmark the walker marked, at a known floor.
+ControlPoint read_landmark(Record& r) {
+  ControlPoint cp;
+  cp.t = r.number(1, 5);
+  std::string_view counter, floor;
+  if (!r.integer(2, 5, counter))
+    r.fail(2, "expected an integer landmark counter, found " + quote_excerpt(counter));
+  cp.lat = r.bounded(3, 5, -90, 90, kLatitude);
+  cp.lon = r.bounded(4, 5, -180, 180, kLongitude);
+  const std::optional<int> f = r.integer(5, 5, floor);
+  if (!f || *f < kLowestFloor || *f > kHighestFloor)
+    r.fail(5, "expected an integer floor between " + std::to_string(kLowestFloor) + " and " +
+                  std::to_string(kHighestFloor) + ", found " + quote_excerpt(floor));
+  cp.floor = *f;
+  cp.sigma_m = 0.5;
+  cp.name = "POSI " + std::string(counter);
+  return cp;
+}
+
+// The log read line by line into a session, and what is said of it besides.
+class LogReader {
+ public:
+  explicit LogReader(ParsedSession& parsed) : parsed_(parsed), s_(parsed.session) {}
+
+  void read(std::string_view text) {
+    std::size_t pos = 0, line_no = 0;
+    bool unterminated = false;  // the line being read is the last and has no newline
+    try {
+      while (pos < text.size()) {
+        ++line_no;
+        const std::size_t offset = pos;
+        const void* nl = std::memchr(text.data() + pos, '\n', text.size() - pos);
+        const std::size_t end =
+            nl ? static_cast<std::size_t>(static_cast<const char*>(nl) - text.data()) : text.size();
+        std::string_view line = text.substr(pos, end - pos);
+        pos = end + 1;
+        unterminated = nl == nullptr;
+        if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+        if (line.empty()) continue;
+        if (line[0] == '%')
+          read_comment(line);
+        else
+          read_record(line, line_no, offset);
+      }
+    } catch (const ParseError& e) {
+      // A last line with no newline, after others, is where the app stopped writing (killed,
+      // battery out): that one record, cut short, is dropped and said (a record that fails
+      // stores nothing, and every line before it was read). Anything earlier is an error.
+      if (!unterminated || line_no == 1) throw;
+      parsed_.notes.push_back(
+          std::string("dropped the last line, cut short with no newline after it: ") + e.what());
+    }
+  }
+
+  void say_what_was_left() {
+    if (!skipped_.empty()) {
+      std::string note = "skipped ";
+      for (const auto& [tag, count] : skipped_)
+        note += (note.size() > 8 ? ", " : "") + std::to_string(count) + " " + tag;
+      parsed_.notes.push_back(note + " records (not used by the engine)");
+    }
+    if (repeated_fixes_ > 0)
+      parsed_.notes.push_back("dropped " + std::to_string(repeated_fixes_) +
+                              " repeated GNSS records (the app logs each fix twice)");
+  }
+
+  // The fix's UTC stamp ties AppTimestamp to UTC; the creation date is whole seconds of the
+  // phone clock, a fallback.
+  void set_t0() {
+    std::string why;
+    if (!s_.gnss.empty() && first_fix_utc_ > 1e8 && first_fix_utc_ < 1e10) {
+      s_.t0_unix = first_fix_utc_ - first_fix_t_;
+      parsed_.notes.push_back("t0 from the first GNSS fix: " +
+                              base::format_iso8601_utc(*s_.t0_unix));
+    } else if (!creation_.empty()) {
+      s_.t0_unix = creation_date(creation_, why);
+      if (s_.t0_unix)
+        parsed_.notes.push_back("t0 from the header's creation date: " +
+                                base::format_iso8601_utc(*s_.t0_unix));
+      else
+        parsed_.notes.push_back("t0 unknown: the header's creation date is not readable: " + why);
+    } else {
+      parsed_.notes.push_back("t0 unknown: no GNSS fix and no \"% Date of creation\" header line");
+    }
+  }
+
+ private:
+  ParsedSession& parsed_;
+  Session& s_;
+  std::map<std::string, std::size_t, std::less<>> skipped_;
+  std::string_view previous_fix_;  // a GNSS line after its AppTimestamp
+  std::size_t repeated_fixes_ = 0;
+  double first_fix_utc_ = kNaN, first_fix_t_ = kNaN;
+  std::string_view creation_;
+
+  void read_comment(std::string_view line) {
+    const std::string_view body = base::trim(line.substr(1), base::kLineSpace);
+    if (body.starts_with("Model:"))
+      s_.device.model = std::string(base::trim(body.substr(6), base::kLineSpace));
+    if (body.starts_with("Date of creation:"))
+      creation_ = base::trim(body.substr(17), base::kLineSpace);
+  }
+
+  void read_record(std::string_view line, std::size_t line_no, std::size_t offset) {
+    const std::string_view tag = line.substr(0, std::min(line.find(';'), line.size()));
+    if (tag == "GYRO") {
+      Record r(line, line_no, offset, kGyro);
+      read_vec3(r, s_.gyroscope);
+    } else if (tag == "ACCE") {
+      Record r(line, line_no, offset, kAcce);
+      read_vec3(r, s_.accelerometer);
+    } else if (tag == "MAGN") {
+      Record r(line, line_no, offset, kMagn);
+      read_vec3(r, s_.magnetometer);
+    } else if (tag == "PRES") {
+      Record r(line, line_no, offset, kPres);
+      read_pressure(r, s_.barometer);
+    } else if (tag == "GNSS") {
+      Record r(line, line_no, offset, kGnss);
+      read_fix(r, line);
+    } else if (tag == "POSI") {
+      Record r(line, line_no, offset, kPosi);
+      s_.control_points.push_back(read_landmark(r));
+    } else if (is_tag(tag)) {
+      auto it = skipped_.find(tag);
+      if (it == skipped_.end()) it = skipped_.emplace(std::string(tag), 0).first;
+      ++it->second;
+    } else {
+      ParseLocation where;
+      where.line = line_no;
+      where.byte_offset = offset;
+      throw ParseError(std::move(where),
+                       "expected a record like \"ACCE;...\" or a \"%\" comment, found " +
+                           quote_excerpt(line, 32));
+    }
+  }
+
+  void read_fix(Record& r, std::string_view line) {
+    const double t = r.number(1, 8);
+    const std::string_view app_ts = r.field(1, 8);
+    const std::string_view fix =
+        line.substr(static_cast<std::size_t>(app_ts.data() - line.data()) + app_ts.size());
+    const double utc = r.number(2, 8);
+    const double lat = r.bounded(3, 8, -90, 90, kLatitude);
+    const double lon = r.bounded(4, 8, -180, 180, kLongitude);
+    const double alt = r.optional_number(5, 8);
+    const double bearing = r.optional_number(6, 8);
+    const double accuracy = r.optional_number(7, 8);
+    const double speed = r.optional_number(8, 8);
+    if (fix == previous_fix_) {
+      ++repeated_fixes_;
+      return;
+    }
+    previous_fix_ = fix;
+    if (s_.gnss.empty()) first_fix_utc_ = utc, first_fix_t_ = t;
+    GnssSeries& g = s_.gnss;
+    g.t.push_back(t);
+    g.lat.push_back(lat);
+    g.lon.push_back(lon);
+    g.alt.push_back(alt);
+    g.h_acc_m.push_back(accuracy);
+    g.v_acc_m.push_back(kNaN);
+    g.speed_mps.push_back(speed);
+    g.course_deg.push_back(bearing);
+  }
+};
+
 }  // namespace
 
 ParsedSession parse_getsensordata(std::string_view text) {
@@ -196,167 +392,12 @@ ParsedSession parse_getsensordata(std::string_view text) {
   for (Vec3Series* v : {&s.accelerometer, &s.gyroscope, &s.magnetometer})
     for (auto* c : {&v->t, &v->x, &v->y, &v->z}) c->reserve(guess);
 
-  std::map<std::string, std::size_t, std::less<>> skipped;
-  std::string_view previous_fix;  // a GNSS line after its AppTimestamp
-  std::size_t repeated_fixes = 0;
-  double first_fix_utc = kNaN, first_fix_t = kNaN;
-  std::string_view creation;
-
-  std::size_t pos = 0, line_no = 0;
-  bool unterminated = false;  // the line being read is the last and has no newline
-  try {
-    while (pos < text.size()) {
-      ++line_no;
-      const std::size_t offset = pos;
-      const void* nl = std::memchr(text.data() + pos, '\n', text.size() - pos);
-      const std::size_t end =
-          nl ? static_cast<std::size_t>(static_cast<const char*>(nl) - text.data()) : text.size();
-      std::string_view line = text.substr(pos, end - pos);
-      pos = end + 1;
-      unterminated = nl == nullptr;
-      if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-      if (line.empty()) continue;
-      if (line[0] == '%') {
-        const std::string_view body = base::trim(line.substr(1), base::kLineSpace);
-        if (body.starts_with("Model:"))
-          s.device.model = std::string(base::trim(body.substr(6), base::kLineSpace));
-        if (body.starts_with("Date of creation:"))
-          creation = base::trim(body.substr(17), base::kLineSpace);
-        continue;
-      }
-
-      const std::string_view tag = line.substr(0, std::min(line.find(';'), line.size()));
-      if (tag == "GYRO") {
-        Record r(line, line_no, offset, kGyro);
-        read_vec3(r, s.gyroscope);
-      } else if (tag == "ACCE") {
-        Record r(line, line_no, offset, kAcce);
-        read_vec3(r, s.accelerometer);
-      } else if (tag == "MAGN") {
-        Record r(line, line_no, offset, kMagn);
-        read_vec3(r, s.magnetometer);
-      } else if (tag == "PRES") {
-        Record r(line, line_no, offset, kPres);
-        const double t = r.number(1, 3), hpa = r.number(3, 3);
-        s.barometer.t.push_back(t);
-        s.barometer.pressure_hpa.push_back(hpa);
-      } else if (tag == "GNSS") {
-        Record r(line, line_no, offset, kGnss);
-        const double t = r.number(1, 8);
-        const std::string_view app_ts = r.field(1, 8);
-        const std::string_view fix =
-            line.substr(static_cast<std::size_t>(app_ts.data() - line.data()) + app_ts.size());
-        const double utc = r.number(2, 8);
-        const std::string_view lat_text = r.field(3, 8);
-        const double lat = r.number(3, 8);
-        if (lat < -90 || lat > 90)
-          r.fail(3, "expected a latitude in degrees between -90 and 90, found " +
-                        quote_excerpt(base::trim(lat_text, base::kLineSpace)));
-        const std::string_view lon_text = r.field(4, 8);
-        const double lon = r.number(4, 8);
-        if (lon < -180 || lon > 180)
-          r.fail(4, "expected a longitude in degrees between -180 and 180, found " +
-                        quote_excerpt(base::trim(lon_text, base::kLineSpace)));
-        const double alt = r.optional_number(5, 8);
-        const double bearing = r.optional_number(6, 8);
-        const double accuracy = r.optional_number(7, 8);
-        const double speed = r.optional_number(8, 8);
-        if (fix == previous_fix) {
-          ++repeated_fixes;
-          continue;
-        }
-        previous_fix = fix;
-        if (s.gnss.empty()) first_fix_utc = utc, first_fix_t = t;
-        GnssSeries& g = s.gnss;
-        g.t.push_back(t);
-        g.lat.push_back(lat);
-        g.lon.push_back(lon);
-        g.alt.push_back(alt);
-        g.h_acc_m.push_back(accuracy);
-        g.v_acc_m.push_back(kNaN);
-        g.speed_mps.push_back(speed);
-        g.course_deg.push_back(bearing);
-      } else if (tag == "POSI") {
-        Record r(line, line_no, offset, kPosi);
-        ControlPoint cp;
-        cp.t = r.number(1, 5);
-        const std::string_view counter = base::trim(r.field(2, 5), base::kLineSpace);
-        int n = 0;
-        const auto c = std::from_chars(counter.data(), counter.data() + counter.size(), n);
-        if (counter.empty() || c.ec != std::errc() || c.ptr != counter.data() + counter.size())
-          r.fail(2, "expected an integer landmark counter, found " + quote_excerpt(counter));
-        const std::string_view lat_text = r.field(3, 5);
-        cp.lat = r.number(3, 5);
-        if (cp.lat < -90 || cp.lat > 90)
-          r.fail(3, "expected a latitude in degrees between -90 and 90, found " +
-                        quote_excerpt(base::trim(lat_text, base::kLineSpace)));
-        const std::string_view lon_text = r.field(4, 5);
-        cp.lon = r.number(4, 5);
-        if (cp.lon < -180 || cp.lon > 180)
-          r.fail(4, "expected a longitude in degrees between -180 and 180, found " +
-                        quote_excerpt(base::trim(lon_text, base::kLineSpace)));
-        const std::string_view floor = base::trim(r.field(5, 5), base::kLineSpace);
-        int f = 0;
-        const auto fr = std::from_chars(floor.data(), floor.data() + floor.size(), f);
-        if (floor.empty() || fr.ec != std::errc() || fr.ptr != floor.data() + floor.size() ||
-            f < kLowestFloor || f > kHighestFloor)
-          r.fail(5, "expected an integer floor between " + std::to_string(kLowestFloor) + " and " +
-                        std::to_string(kHighestFloor) + ", found " + quote_excerpt(floor));
-        cp.floor = f;
-        cp.sigma_m = 0.5;
-        cp.name = "POSI " + std::string(counter);
-        s.control_points.push_back(std::move(cp));
-      } else if (is_tag(tag)) {
-        auto it = skipped.find(tag);
-        if (it == skipped.end()) it = skipped.emplace(std::string(tag), 0).first;
-        ++it->second;
-      } else {
-        ParseLocation where;
-        where.line = line_no;
-        where.byte_offset = offset;
-        throw ParseError(std::move(where),
-                         "expected a record like \"ACCE;...\" or a \"%\" comment, found " +
-                             quote_excerpt(line, 32));
-      }
-    }
-  } catch (const ParseError& e) {
-    // A last line with no newline, after others, is where the app stopped writing (killed,
-    // battery out): that one record, cut short, is dropped and said (a record that fails stores
-    // nothing, and every line before it was read). Anything earlier is an error.
-    if (!unterminated || line_no == 1) throw;
-    parsed.notes.push_back(
-        std::string("dropped the last line, cut short with no newline after it: ") + e.what());
-  }
-
+  LogReader log(parsed);
+  log.read(text);
   if (s.accelerometer.empty())
     throw ParseError({}, "no ACCE records: a GetSensorData log needs the accelerometer");
-
-  if (!skipped.empty()) {
-    std::string note = "skipped ";
-    for (const auto& [tag, count] : skipped)
-      note += (note.size() > 8 ? ", " : "") + std::to_string(count) + " " + tag;
-    parsed.notes.push_back(note + " records (not used by the engine)");
-  }
-  if (repeated_fixes > 0)
-    parsed.notes.push_back("dropped " + std::to_string(repeated_fixes) +
-                           " repeated GNSS records (the app logs each fix twice)");
-
-  // The fix's UTC stamp ties AppTimestamp to UTC; the creation date is whole seconds of the
-  // phone clock, a fallback.
-  std::string why;
-  if (!s.gnss.empty() && first_fix_utc > 1e8 && first_fix_utc < 1e10) {
-    s.t0_unix = first_fix_utc - first_fix_t;
-    parsed.notes.push_back("t0 from the first GNSS fix: " + base::format_iso8601_utc(*s.t0_unix));
-  } else if (!creation.empty()) {
-    s.t0_unix = creation_date(creation, why);
-    if (s.t0_unix)
-      parsed.notes.push_back("t0 from the header's creation date: " +
-                             base::format_iso8601_utc(*s.t0_unix));
-    else
-      parsed.notes.push_back("t0 unknown: the header's creation date is not readable: " + why);
-  } else {
-    parsed.notes.push_back("t0 unknown: no GNSS fix and no \"% Date of creation\" header line");
-  }
+  log.say_what_was_left();
+  log.set_t0();
   return parsed;
 }
 
