@@ -110,6 +110,10 @@ class PushAssembler {
 
  private:
   std::vector<SensorSample> release(bool everything);
+  std::vector<const PushMessage*> next_messages(bool everything);
+  bool admit(const PushSample& p);
+  bool to_sensor_sample(const std::vector<const PushSample*>& samples, std::size_t i,
+                        SensorSample& s);
   ParsedSession assemble_all() const;
 
   PushAssemblerOptions options_;

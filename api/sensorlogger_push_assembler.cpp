@@ -24,6 +24,18 @@ int rank(std::string_view name) {
   return name == "gravity" ? 0 : 1;
 }
 
+// The messages' samples merged by time.
+std::vector<const PushSample*> by_time(const std::vector<const PushMessage*>& batch) {
+  std::vector<const PushSample*> samples;
+  for (const PushMessage* m : batch)
+    for (const PushSample& s : m->payload) samples.push_back(&s);
+  std::stable_sort(samples.begin(), samples.end(), [](const PushSample* a, const PushSample* b) {
+    if (a->time_ns != b->time_ns) return a->time_ns < b->time_ns;
+    return rank(a->name) < rank(b->name);
+  });
+  return samples;
+}
+
 }  // namespace
 
 PushAssembler::PushAssembler(PushAssemblerOptions options)
@@ -58,9 +70,9 @@ std::vector<SensorSample> PushAssembler::take_rest() {
   return release(true);
 }
 
-std::vector<SensorSample> PushAssembler::release(bool everything) {
-  // Which messages go now: any that arrived after their id was given up (their samples are
-  // mostly late), then the run of consecutive ids, skipping a gap once it has been waited out.
+// Which messages go now: any that arrived after their id was given up (their samples are
+// mostly late), then the run of consecutive ids, skipping a gap once it has been waited out.
+std::vector<const PushMessage*> PushAssembler::next_messages(bool everything) {
   std::vector<const PushMessage*> batch;
   while (!waiting_.empty() && *waiting_.begin() < next_id_) {
     batch.push_back(&by_id_.at(*waiting_.begin()));
@@ -79,78 +91,88 @@ std::vector<SensorSample> PushAssembler::release(bool everything) {
       break;
     }
   }
+  return batch;
+}
 
-  std::vector<const PushSample*> samples;
-  for (const PushMessage* m : batch)
-    for (const PushSample& s : m->payload) samples.push_back(&s);
-  std::stable_sort(samples.begin(), samples.end(), [](const PushSample* a, const PushSample* b) {
-    if (a->time_ns != b->time_ns) return a->time_ns < b->time_ns;
-    return rank(a->name) < rank(b->name);
-  });
-  if (!released_any_ && !samples.empty()) t0_ns_ = samples.front()->time_ns;
+// False for a sample older than one released already (counted) or a repeat of its stream's
+// last time; otherwise it is the newest released.
+bool PushAssembler::admit(const PushSample& p) {
+  if (released_any_ && p.time_ns < last_released_ns_) {
+    ++late_samples_;
+    return false;
+  }
+  auto& last_of_name = last_time_[p.name];
+  if (last_of_name.first && last_of_name.second == p.time_ns) return false;  // a repeat
+  last_of_name = {true, p.time_ns};
+  released_any_ = true;
+  last_released_ns_ = p.time_ns;
+  return true;
+}
 
+// samples[i] as the engine takes it; false when it gives nothing of its own: gravity (kept for
+// the accelerometer), an accelerometer sample with no gravity yet, a placeholder fix, a stream
+// not used.
+bool PushAssembler::to_sensor_sample(const std::vector<const PushSample*>& samples, std::size_t i,
+                                     SensorSample& s) {
+  const PushSample& p = *samples[i];
   const double sign = options_.ios_frames ? -1.0 : 1.0;
+  s.time_ns = p.time_ns;
+  s.t = static_cast<double>(p.time_ns - t0_ns_) * 1e-9;
+  if (p.name == "gravity") {
+    have_gravity_ = true;
+    gravity_[0] = p.x, gravity_[1] = p.y, gravity_[2] = p.z;
+    return false;
+  }
+  if (p.name == "totalacceleration" || (p.name == "accelerometer" && !total_seen_)) {
+    s.kind = SensorSample::Kind::accelerometer;
+    s.x = sign * p.x, s.y = sign * p.y, s.z = sign * p.z;
+    if (p.name == "accelerometer") {
+      if (!have_gravity_) {
+        // No gravity released yet: borrow the first one further on in this batch.
+        for (std::size_t j = i + 1; j < samples.size() && !have_gravity_; ++j)
+          if (samples[j]->name == "gravity") {
+            have_gravity_ = true;
+            gravity_[0] = samples[j]->x, gravity_[1] = samples[j]->y, gravity_[2] = samples[j]->z;
+          }
+        if (!have_gravity_) {
+          ++unmatched_samples_;
+          return false;
+        }
+      }
+      s.x += sign * gravity_[0], s.y += sign * gravity_[1], s.z += sign * gravity_[2];
+    }
+  } else if (p.name == "gyroscope") {
+    s.kind = SensorSample::Kind::gyroscope;
+    s.x = p.x, s.y = p.y, s.z = p.z;
+  } else if (p.name == "magnetometer") {
+    s.kind = SensorSample::Kind::magnetometer;
+    s.x = p.x, s.y = p.y, s.z = p.z;
+  } else if (p.name == "barometer") {
+    s.kind = SensorSample::Kind::barometer;
+    s.pressure_hpa = p.pressure_hpa;
+  } else if (p.name == "location") {
+    if (p.latitude == 0 && p.longitude == 0) return false;  // no fix yet
+    s.kind = SensorSample::Kind::gnss;
+    s.lat = p.latitude, s.lon = p.longitude, s.alt = p.altitude;
+    s.h_acc_m = valid_or_nan(p.horizontal_accuracy);
+    s.v_acc_m = valid_or_nan(p.vertical_accuracy);
+    s.speed_mps = valid_or_nan(p.speed);
+    s.course_deg = valid_or_nan(p.bearing);
+  } else {
+    return false;  // uncalibrated variants and accelerometer when totalacceleration is there
+  }
+  return true;
+}
+
+std::vector<SensorSample> PushAssembler::release(bool everything) {
+  const std::vector<const PushSample*> samples = by_time(next_messages(everything));
+  if (!released_any_ && !samples.empty()) t0_ns_ = samples.front()->time_ns;
   std::vector<SensorSample> out;
   out.reserve(samples.size());
   for (std::size_t i = 0; i < samples.size(); ++i) {
-    const PushSample& p = *samples[i];
-    if (released_any_ && p.time_ns < last_released_ns_) {
-      ++late_samples_;
-      continue;
-    }
-    auto& last_of_name = last_time_[p.name];
-    if (last_of_name.first && last_of_name.second == p.time_ns) continue;  // a repeat
-    last_of_name = {true, p.time_ns};
-    released_any_ = true;
-    last_released_ns_ = p.time_ns;
-
+    if (!admit(*samples[i])) continue;
     SensorSample s;
-    s.time_ns = p.time_ns;
-    s.t = static_cast<double>(p.time_ns - t0_ns_) * 1e-9;
-    if (p.name == "gravity") {
-      have_gravity_ = true;
-      gravity_[0] = p.x, gravity_[1] = p.y, gravity_[2] = p.z;
-      continue;
-    }
-    if (p.name == "totalacceleration" || (p.name == "accelerometer" && !total_seen_)) {
-      s.kind = SensorSample::Kind::accelerometer;
-      s.x = sign * p.x, s.y = sign * p.y, s.z = sign * p.z;
-      if (p.name == "accelerometer") {
-        if (!have_gravity_) {
-          // No gravity released yet: borrow the first one further on in this batch.
-          for (std::size_t j = i + 1; j < samples.size() && !have_gravity_; ++j)
-            if (samples[j]->name == "gravity") {
-              have_gravity_ = true;
-              gravity_[0] = samples[j]->x, gravity_[1] = samples[j]->y, gravity_[2] = samples[j]->z;
-            }
-          if (!have_gravity_) {
-            ++unmatched_samples_;
-            continue;
-          }
-        }
-        s.x += sign * gravity_[0], s.y += sign * gravity_[1], s.z += sign * gravity_[2];
-      }
-    } else if (p.name == "gyroscope") {
-      s.kind = SensorSample::Kind::gyroscope;
-      s.x = p.x, s.y = p.y, s.z = p.z;
-    } else if (p.name == "magnetometer") {
-      s.kind = SensorSample::Kind::magnetometer;
-      s.x = p.x, s.y = p.y, s.z = p.z;
-    } else if (p.name == "barometer") {
-      s.kind = SensorSample::Kind::barometer;
-      s.pressure_hpa = p.pressure_hpa;
-    } else if (p.name == "location") {
-      if (p.latitude == 0 && p.longitude == 0) continue;  // no fix yet
-      s.kind = SensorSample::Kind::gnss;
-      s.lat = p.latitude, s.lon = p.longitude, s.alt = p.altitude;
-      s.h_acc_m = valid_or_nan(p.horizontal_accuracy);
-      s.v_acc_m = valid_or_nan(p.vertical_accuracy);
-      s.speed_mps = valid_or_nan(p.speed);
-      s.course_deg = valid_or_nan(p.bearing);
-    } else {
-      continue;  // uncalibrated variants and accelerometer when totalacceleration is there
-    }
-    out.push_back(s);
+    if (to_sensor_sample(samples, i, s)) out.push_back(s);
   }
   return out;
 }

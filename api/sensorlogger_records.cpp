@@ -233,51 +233,152 @@ void apply_metadata(std::span<const std::string_view> names,
   }
 }
 
+namespace {
+
+bool has(const Recording& rec, Stream s) {
+  return !rec[s].time.empty();
+}
+
+// Leaves a stream out, saying why in rec.unused when it had records.
+void skip(Recording& rec, Stream s, const std::string& why) {
+  if (has(rec, s))
+    rec.unused[rec[s].source] = "(" + std::to_string(rec[s].time.size()) + " records, " + why + ")";
+  rec[s].time.clear();
+  rec[s].values.clear();
+}
+
+// Which streams give acceleration with gravity (the first is the accelerometer's clock); the
+// others are left out. Throws when none does.
+std::vector<Stream> choose_acceleration(Recording& rec) {
+  if (has(rec, Stream::total_acceleration)) {
+    skip(rec, Stream::accelerometer, "TotalAcceleration used");
+    skip(rec, Stream::gravity, "TotalAcceleration used");
+    skip(rec, Stream::accelerometer_uncalibrated, "TotalAcceleration used");
+    return {Stream::total_acceleration};
+  }
+  if (has(rec, Stream::accelerometer) && has(rec, Stream::gravity)) {
+    skip(rec, Stream::accelerometer_uncalibrated, "Accelerometer + Gravity used");
+    return {Stream::accelerometer, Stream::gravity};
+  }
+  if (has(rec, Stream::accelerometer_uncalibrated)) {
+    skip(rec, Stream::accelerometer, "AccelerometerUncalibrated used: it includes gravity");
+    skip(rec, Stream::gravity, "AccelerometerUncalibrated used: it includes gravity");
+    return {Stream::accelerometer_uncalibrated};
+  }
+  if (has(rec, Stream::accelerometer))
+    throw ParseError({}, rec[Stream::accelerometer].source +
+                             " is acceleration without gravity: expected Gravity or "
+                             "TotalAcceleration beside it, found neither");
+  std::string found;
+  for (std::size_t k = 0; k < kStreams; ++k)
+    if (!rec.streams[k].time.empty()) found += (found.empty() ? "" : ", ") + rec.streams[k].source;
+  for (const auto& [name, what] : rec.unused) found += (found.empty() ? "" : ", ") + name;
+  throw ParseError({},
+                   "no accelerometer: expected Accelerometer with Gravity, or "
+                   "TotalAcceleration, with at least one record; found " +
+                       (found.empty() ? std::string("nothing") : found));
+}
+
+// iOS acceleration and gravity point the other way (see the top of this file): the sign that
+// brings them into Android's convention, said in a note.
+double acceleration_sign(const Recording& rec, std::vector<std::string>& notes) {
+  const bool ios = rec.platform == "ios";
+  const bool flip = ios && !rec.standardised.value_or(false);
+  if (rec.platform.empty())
+    notes.push_back("platform unknown (no Metadata): Android's axis conventions assumed");
+  else if (flip)
+    notes.push_back("platform iOS without \"Standardise Units & Frames\"" +
+                    std::string(rec.standardised ? "" : " (as far as Metadata tells)") +
+                    ": acceleration and gravity negated into Android's convention");
+  else if (ios)
+    notes.push_back(
+        "platform iOS with \"Standardise Units & Frames\": Android's conventions already");
+  return flip ? -1.0 : 1.0;
+}
+
+void fill_barometer(PressureSeries& out, const RawSeries& b, std::int64_t t0) {
+  out.t.reserve(b.time.size());
+  for (std::size_t i = 0; i < b.time.size(); ++i) {
+    out.t.push_back(seconds_between(b.time[i], t0));
+    out.pressure_hpa.push_back(b.values[i]);
+  }
+}
+
+// Location records as fixes: the app's placeholder before a first fix is dropped, negative
+// (invalid) accuracies, speeds and bearings become NaN; each is said in a note.
+void fill_gnss(GnssSeries& g, const RawSeries& l, std::int64_t t0,
+               std::vector<std::string>& notes) {
+  std::size_t bad_h = 0, bad_v = 0, bad_speed = 0, bad_bearing = 0, null_island = 0;
+  auto valid = [](double v, std::size_t& bad) {
+    if (std::isnan(v)) return kNaN;
+    if (v < 0) return ++bad, kNaN;
+    return v;
+  };
+  for (std::size_t i = 0; i < l.time.size(); ++i) {
+    const double* v = &l.values[i * std::size(kLocation)];
+    if (v[kLat] == 0 && v[kLon] == 0) {  // the app's placeholder before a first fix
+      ++null_island;
+      continue;
+    }
+    g.t.push_back(seconds_between(l.time[i], t0));
+    g.lat.push_back(v[kLat]);
+    g.lon.push_back(v[kLon]);
+    g.alt.push_back(v[kAlt]);
+    g.h_acc_m.push_back(valid(v[kHAcc], bad_h));
+    g.v_acc_m.push_back(valid(v[kVAcc], bad_v));
+    g.speed_mps.push_back(valid(v[kSpeed], bad_speed));
+    g.course_deg.push_back(valid(v[kBearing], bad_bearing));
+  }
+  if (null_island > 0)
+    notes.push_back(l.source + ": dropped " + std::to_string(null_island) +
+                    " fixes at exactly 0°, 0° (no position yet)");
+  if (bad_h > 0)
+    notes.push_back(l.source + ": " + std::to_string(bad_h) +
+                    " fixes with a negative horizontalAccuracy (invalid): accuracy unknown (NaN)");
+  std::string invalid;
+  if (bad_v > 0) invalid += std::to_string(bad_v) + " verticalAccuracy";
+  if (bad_speed > 0)
+    invalid += (invalid.empty() ? "" : ", ") + std::to_string(bad_speed) + " speed";
+  if (bad_bearing > 0)
+    invalid += (invalid.empty() ? "" : ", ") + std::to_string(bad_bearing) + " bearing";
+  if (!invalid.empty())
+    notes.push_back(l.source + ": negative (invalid) values set to NaN: " + invalid);
+}
+
+// A stream recorded on another clock than the accelerometer shows as a disjoint time span.
+void check_clock(const Vec3Series& acc, const std::vector<double>& t, const std::string& source,
+                 std::vector<std::string>& notes) {
+  if (t.empty()) return;
+  const double acc_first = acc.t.front(), acc_last = acc.t.back();
+  constexpr double kMargin = 60;
+  if (t.front() > acc_last + kMargin || t.back() < acc_first - kMargin)
+    notes.push_back(source + ": its samples (" + seconds_text(t.front()) + " to " +
+                    seconds_text(t.back()) + " s) do not overlap the accelerometer's (" +
+                    seconds_text(acc_first) + " to " + seconds_text(acc_last) +
+                    " s): its clock seems to differ; kept as recorded");
+}
+
+std::string unused_note(const std::map<std::string, std::string>& unused) {
+  std::string note = "not used: ";
+  bool first = true;
+  for (const auto& [name, what] : unused) {
+    note += (first ? "" : ", ") + name + (what.empty() ? "" : " " + what);
+    first = false;
+  }
+  return note;
+}
+
+}  // namespace
+
 ParsedSession assemble(Recording rec, std::string_view format) {
   ParsedSession parsed;
   auto& notes = parsed.notes;
   notes.insert(notes.end(), rec.notes.begin(), rec.notes.end());
   for (std::size_t k = 0; k < kStreams; ++k) tidy(rec.streams[k], kInfo[k].columns.size(), notes);
 
-  auto has = [&](Stream s) { return !rec[s].time.empty(); };
-  auto skip = [&](Stream s, std::string why) {
-    if (has(s))
-      rec.unused[rec[s].source] =
-          "(" + std::to_string(rec[s].time.size()) + " records, " + why + ")";
-    rec[s].time.clear();
-    rec[s].values.clear();
-  };
-
-  // Which streams give acceleration with gravity.
-  std::vector<Stream> acc_sources;
-  if (has(Stream::total_acceleration)) {
-    acc_sources = {Stream::total_acceleration};
-    skip(Stream::accelerometer, "TotalAcceleration used");
-    skip(Stream::gravity, "TotalAcceleration used");
-    skip(Stream::accelerometer_uncalibrated, "TotalAcceleration used");
-  } else if (has(Stream::accelerometer) && has(Stream::gravity)) {
-    acc_sources = {Stream::accelerometer, Stream::gravity};
-    skip(Stream::accelerometer_uncalibrated, "Accelerometer + Gravity used");
-  } else if (has(Stream::accelerometer_uncalibrated)) {
-    acc_sources = {Stream::accelerometer_uncalibrated};
-    skip(Stream::accelerometer, "AccelerometerUncalibrated used: it includes gravity");
-    skip(Stream::gravity, "AccelerometerUncalibrated used: it includes gravity");
-  } else if (has(Stream::accelerometer)) {
-    throw ParseError({}, rec[Stream::accelerometer].source +
-                             " is acceleration without gravity: expected Gravity or "
-                             "TotalAcceleration beside it, found neither");
-  } else {
-    std::string found;
-    for (std::size_t k = 0; k < kStreams; ++k)
-      if (!rec.streams[k].time.empty())
-        found += (found.empty() ? "" : ", ") + rec.streams[k].source;
-    for (const auto& [name, what] : rec.unused) found += (found.empty() ? "" : ", ") + name;
-    throw ParseError({},
-                     "no accelerometer: expected Accelerometer with Gravity, or "
-                     "TotalAcceleration, with at least one record; found " +
-                         (found.empty() ? std::string("nothing") : found));
-  }
-  if (has(Stream::magnetometer)) skip(Stream::magnetometer_uncalibrated, "Magnetometer used");
+  const std::vector<Stream> acc_sources = choose_acceleration(rec);
+  if (has(rec, Stream::magnetometer))
+    skip(rec, Stream::magnetometer_uncalibrated, "Magnetometer used");
 
   // t0: the earliest time of every stream used.
   std::int64_t t0 = std::numeric_limits<std::int64_t>::max();
@@ -297,23 +398,11 @@ ParsedSession assemble(Recording rec, std::string_view format) {
   notes.push_back("t0 from the earliest sample: " + base::format_iso8601_utc(*s.t0_unix) +
                   "; placement assumed hand-held, forward +y (Sensor Logger does not record it)");
 
-  // iOS acceleration and gravity point the other way (see the top of this file).
-  const bool ios = rec.platform == "ios";
-  const bool flip = ios && !rec.standardised.value_or(false);
-  if (rec.platform.empty())
-    notes.push_back("platform unknown (no Metadata): Android's axis conventions assumed");
-  else if (flip)
-    notes.push_back("platform iOS without \"Standardise Units & Frames\"" +
-                    std::string(rec.standardised ? "" : " (as far as Metadata tells)") +
-                    ": acceleration and gravity negated into Android's convention");
-  else if (ios)
-    notes.push_back(
-        "platform iOS with \"Standardise Units & Frames\": Android's conventions already");
-  const double sign = flip ? -1.0 : 1.0;
-
+  const double sign = acceleration_sign(rec, notes);
   const Stream main = acc_sources.front();
   double scale = sign;
-  if (main == Stream::accelerometer_uncalibrated && ios && !rec.standardised.value_or(false))
+  if (main == Stream::accelerometer_uncalibrated && rec.platform == "ios" &&
+      !rec.standardised.value_or(false))
     scale = -kStandardGravity;  // iOS raw acceleration is in g (and the iOS sign)
   fill_vec3(s.accelerometer, rec[main], t0, scale);
   if (main == Stream::accelerometer) {
@@ -322,86 +411,21 @@ ParsedSession assemble(Recording rec, std::string_view format) {
                     rec[Stream::gravity].source + " (acceleration with gravity)");
   }
 
-  if (has(Stream::gyroscope)) fill_vec3(s.gyroscope, rec[Stream::gyroscope], t0, 1.0);
+  if (has(rec, Stream::gyroscope)) fill_vec3(s.gyroscope, rec[Stream::gyroscope], t0, 1.0);
   const Stream mag =
-      has(Stream::magnetometer) ? Stream::magnetometer : Stream::magnetometer_uncalibrated;
-  if (has(mag)) fill_vec3(s.magnetometer, rec[mag], t0, 1.0);
-  if (mag == Stream::magnetometer_uncalibrated && has(mag))
+      has(rec, Stream::magnetometer) ? Stream::magnetometer : Stream::magnetometer_uncalibrated;
+  if (has(rec, mag)) fill_vec3(s.magnetometer, rec[mag], t0, 1.0);
+  if (mag == Stream::magnetometer_uncalibrated && has(rec, mag))
     notes.push_back("magnetometer from " + rec[mag].source + " (no calibrated Magnetometer)");
+  if (has(rec, Stream::barometer)) fill_barometer(s.barometer, rec[Stream::barometer], t0);
+  if (has(rec, Stream::location)) fill_gnss(s.gnss, rec[Stream::location], t0, notes);
 
-  if (const RawSeries& b = rec[Stream::barometer]; !b.time.empty()) {
-    s.barometer.t.reserve(b.time.size());
-    for (std::size_t i = 0; i < b.time.size(); ++i) {
-      s.barometer.t.push_back(seconds_between(b.time[i], t0));
-      s.barometer.pressure_hpa.push_back(b.values[i]);
-    }
-  }
+  check_clock(s.accelerometer, s.gyroscope.t, rec[Stream::gyroscope].source, notes);
+  check_clock(s.accelerometer, s.magnetometer.t, rec[mag].source, notes);
+  check_clock(s.accelerometer, s.barometer.t, rec[Stream::barometer].source, notes);
+  check_clock(s.accelerometer, s.gnss.t, rec[Stream::location].source, notes);
 
-  if (const RawSeries& l = rec[Stream::location]; !l.time.empty()) {
-    GnssSeries& g = s.gnss;
-    std::size_t bad_h = 0, bad_v = 0, bad_speed = 0, bad_bearing = 0, null_island = 0;
-    auto valid = [](double v, std::size_t& bad) {
-      if (std::isnan(v)) return kNaN;
-      if (v < 0) return ++bad, kNaN;
-      return v;
-    };
-    for (std::size_t i = 0; i < l.time.size(); ++i) {
-      const double* v = &l.values[i * std::size(kLocation)];
-      if (v[kLat] == 0 && v[kLon] == 0) {  // the app's placeholder before a first fix
-        ++null_island;
-        continue;
-      }
-      g.t.push_back(seconds_between(l.time[i], t0));
-      g.lat.push_back(v[kLat]);
-      g.lon.push_back(v[kLon]);
-      g.alt.push_back(v[kAlt]);
-      g.h_acc_m.push_back(valid(v[kHAcc], bad_h));
-      g.v_acc_m.push_back(valid(v[kVAcc], bad_v));
-      g.speed_mps.push_back(valid(v[kSpeed], bad_speed));
-      g.course_deg.push_back(valid(v[kBearing], bad_bearing));
-    }
-    if (null_island > 0)
-      notes.push_back(l.source + ": dropped " + std::to_string(null_island) +
-                      " fixes at exactly 0°, 0° (no position yet)");
-    if (bad_h > 0)
-      notes.push_back(
-          l.source + ": " + std::to_string(bad_h) +
-          " fixes with a negative horizontalAccuracy (invalid): accuracy unknown (NaN)");
-    std::string invalid;
-    if (bad_v > 0) invalid += std::to_string(bad_v) + " verticalAccuracy";
-    if (bad_speed > 0)
-      invalid += (invalid.empty() ? "" : ", ") + std::to_string(bad_speed) + " speed";
-    if (bad_bearing > 0)
-      invalid += (invalid.empty() ? "" : ", ") + std::to_string(bad_bearing) + " bearing";
-    if (!invalid.empty())
-      notes.push_back(l.source + ": negative (invalid) values set to NaN: " + invalid);
-  }
-
-  // A stream recorded on another clock than the accelerometer shows as a disjoint time span.
-  const double acc_first = s.accelerometer.t.front(), acc_last = s.accelerometer.t.back();
-  auto check_clock = [&](const std::vector<double>& t, const std::string& source) {
-    if (t.empty()) return;
-    constexpr double kMargin = 60;
-    if (t.front() > acc_last + kMargin || t.back() < acc_first - kMargin)
-      notes.push_back(source + ": its samples (" + seconds_text(t.front()) + " to " +
-                      seconds_text(t.back()) + " s) do not overlap the accelerometer's (" +
-                      seconds_text(acc_first) + " to " + seconds_text(acc_last) +
-                      " s): its clock seems to differ; kept as recorded");
-  };
-  check_clock(s.gyroscope.t, rec[Stream::gyroscope].source);
-  check_clock(s.magnetometer.t, rec[mag].source);
-  check_clock(s.barometer.t, rec[Stream::barometer].source);
-  check_clock(s.gnss.t, rec[Stream::location].source);
-
-  if (!rec.unused.empty()) {
-    std::string note = "not used: ";
-    bool first = true;
-    for (const auto& [name, what] : rec.unused) {
-      note += (first ? "" : ", ") + name + (what.empty() ? "" : " " + what);
-      first = false;
-    }
-    notes.push_back(std::move(note));
-  }
+  if (!rec.unused.empty()) notes.push_back(unused_note(rec.unused));
   return parsed;
 }
 
