@@ -87,22 +87,8 @@ std::uint64_t extra_bytes(zip_t* archive, zip_uint64_t i, zip_flags_t where,
   return bytes;
 }
 
-}  // namespace
-
-bool looks_like_zip(std::string_view bytes) {
-  return bytes.starts_with("PK\x03\x04") || bytes.starts_with("PK\x05\x06");
-}
-
-void ZipReader::Discard::operator()(zip* archive) const {
-  zip_discard(archive);
-}
-
-ZipReader::~ZipReader() = default;
-ZipReader::ZipReader(ZipReader&&) noexcept = default;
-ZipReader& ZipReader::operator=(ZipReader&&) noexcept = default;
-
-ZipReader::ZipReader(std::string_view bytes, std::uint64_t max_entry_bytes, InflateBudget budget)
-    : max_entry_bytes_(max_entry_bytes), budget_(std::move(budget)) {
+// The archive over `bytes` (which it does not copy), or a ParseError saying why there is none.
+zip_t* open_archive(std::string_view bytes) {
   if (bytes.size() < kEndSize)
     fail("truncated: " + std::to_string(bytes.size()) +
          " bytes cannot hold the end-of-central-directory record (22 bytes)");
@@ -127,20 +113,24 @@ ZipReader::ZipReader(std::string_view bytes, std::uint64_t max_entry_bytes, Infl
     fail("corrupt: libzip says \"" + libzip_says + "\"");
   }
   zip_error_fini(&error);
-  archive_.reset(opened);
+  return opened;
+}
 
-  const zip_int64_t count = zip_get_num_entries(opened, 0);
-  entries_.reserve(static_cast<std::size_t>(count));
+// The central directory's entries, into `entries`; the directory's size in bytes, its end
+// record included.
+std::uint64_t read_directory(zip_t* archive, std::vector<ZipEntry>& entries) {
+  const zip_int64_t count = zip_get_num_entries(archive, 0);
+  entries.reserve(static_cast<std::size_t>(count));
   int comment_bytes = 0;
-  zip_get_archive_comment(opened, &comment_bytes, ZIP_FL_ENC_RAW);
+  zip_get_archive_comment(archive, &comment_bytes, ZIP_FL_ENC_RAW);
   std::uint64_t directory = kEndSize + static_cast<std::uint64_t>(comment_bytes);
   for (zip_int64_t i = 0; i < count; ++i) {
     const auto at = static_cast<zip_uint64_t>(i);
     zip_stat_t st;
     zip_stat_init(&st);
-    if (zip_stat_index(opened, at, ZIP_FL_ENC_RAW, &st) != 0)
-      fail(problem(zip_get_error(opened), "central directory entry " + std::to_string(i + 1) +
-                                              " of " + std::to_string(count)));
+    if (zip_stat_index(archive, at, ZIP_FL_ENC_RAW, &st) != 0)
+      fail(problem(zip_get_error(archive), "central directory entry " + std::to_string(i + 1) +
+                                               " of " + std::to_string(count)));
     constexpr zip_uint64_t kNeed = ZIP_STAT_NAME | ZIP_STAT_SIZE | ZIP_STAT_COMP_SIZE |
                                    ZIP_STAT_CRC | ZIP_STAT_COMP_METHOD | ZIP_STAT_ENCRYPTION_METHOD;
     if ((st.valid & kNeed) != kNeed)
@@ -155,24 +145,28 @@ ZipReader::ZipReader(std::string_view bytes, std::uint64_t max_entry_bytes, Infl
     e.uncompressed_size = st.size;
     e.index = at;
     zip_uint32_t comment = 0;
-    zip_file_get_comment(opened, at, &comment, ZIP_FL_ENC_RAW);
+    zip_file_get_comment(archive, at, &comment, ZIP_FL_ENC_RAW);
     directory +=
-        kCentralSize + e.name.size() + extra_bytes(opened, at, ZIP_FL_CENTRAL, e.name) + comment;
-    entries_.push_back(std::move(e));
+        kCentralSize + e.name.size() + extra_bytes(archive, at, ZIP_FL_CENTRAL, e.name) + comment;
+    entries.push_back(std::move(e));
   }
+  return directory;
+}
 
-  // Each entry's bytes (local header through compressed data) must be its own: entries sharing
-  // a deflate stream cost one inflation each for a single copy of the bytes (a 258 kB archive
-  // of 1,000 entries naming one 200 MB stream took 13 minutes of CPU), and data inside the
-  // central directory is not data. libzip gives no entry's offset, so the test is by size:
-  // headers and data that are apart from each other and from the directory fit in the bytes
-  // before it, and whatever fits there inflates to at most ~1100 times the input.
-  const std::uint64_t room = bytes.size() > directory ? bytes.size() - directory : 0;
+// Each entry's bytes (local header through compressed data) must be its own: entries sharing
+// a deflate stream cost one inflation each for a single copy of the bytes (a 258 kB archive
+// of 1,000 entries naming one 200 MB stream took 13 minutes of CPU), and data inside the
+// central directory is not data. libzip gives no entry's offset, so the test is by size:
+// headers and data that are apart from each other and from the directory fit in the bytes
+// before it, and whatever fits there inflates to at most ~1100 times the input.
+void check_entries_apart(zip_t* archive, const std::vector<ZipEntry>& entries,
+                         std::uint64_t archive_bytes, std::uint64_t directory) {
+  const std::uint64_t room = archive_bytes > directory ? archive_bytes - directory : 0;
   std::uint64_t used = 0;
-  for (std::size_t k = 0; k < entries_.size(); ++k) {
-    const ZipEntry& e = entries_[k];
+  for (std::size_t k = 0; k < entries.size(); ++k) {
+    const ZipEntry& e = entries[k];
     const std::uint64_t span = saturating_add(
-        kLocalSize + e.name.size() + extra_bytes(opened, e.index, ZIP_FL_LOCAL, e.name),
+        kLocalSize + e.name.size() + extra_bytes(archive, e.index, ZIP_FL_LOCAL, e.name),
         e.compressed_size);
     const std::uint64_t total = saturating_add(used, span);
     if (total <= room) {
@@ -193,6 +187,27 @@ ZipReader::ZipReader(std::string_view bytes, std::uint64_t max_entry_bytes, Infl
              "entry to have a header and data of its own",
          e.name);
   }
+}
+
+}  // namespace
+
+bool looks_like_zip(std::string_view bytes) {
+  return bytes.starts_with("PK\x03\x04") || bytes.starts_with("PK\x05\x06");
+}
+
+void ZipReader::Discard::operator()(zip* archive) const {
+  zip_discard(archive);
+}
+
+ZipReader::~ZipReader() = default;
+ZipReader::ZipReader(ZipReader&&) noexcept = default;
+ZipReader& ZipReader::operator=(ZipReader&&) noexcept = default;
+
+ZipReader::ZipReader(std::string_view bytes, std::uint64_t max_entry_bytes, InflateBudget budget)
+    : max_entry_bytes_(max_entry_bytes), budget_(std::move(budget)) {
+  archive_.reset(open_archive(bytes));
+  const std::uint64_t directory = read_directory(archive_.get(), entries_);
+  check_entries_apart(archive_.get(), entries_, bytes.size(), directory);
 }
 
 std::string ZipReader::read(const ZipEntry& e) const {
