@@ -42,6 +42,22 @@ double mean_dr_variance(const DrState& dr) {
 
 }  // namespace
 
+template <class Skip>
+GnssScreener::OffsetSums GnssScreener::offsets_to_dr(const std::vector<Trusted>& fixes,
+                                                     double dr_var, Skip skip) {
+  OffsetSums o;
+  for (const Trusted& p : fixes) {
+    if (skip(p)) continue;
+    if (p.dr_var > dr_var + 1e-9) o.dr_moved = true;
+    o.de += p.e - p.dr_e;
+    o.dn += p.n - p.dr_n;
+    o.hh += p.h * p.h;
+    o.oldest_var = std::min(o.oldest_var, p.dr_var);
+    ++o.count;
+  }
+  return o;
+}
+
 // The track of the recent accepted fixes, carried to the new fix's time. With DR the recent
 // fixes' mean offset to DR moves with DR (its relative error over 30 s is small, whatever its
 // absolute drift); DR's covariance only grows between updates, so one that shrank means the
@@ -51,21 +67,13 @@ double mean_dr_variance(const DrState& dr) {
 std::optional<bool> GnssScreener::jumps(const LocalFix& f, const DrState& dr) const {
   const double h2 = f.h_acc_m * f.h_acc_m;
   if (dr.valid) {
-    int k = 0;
-    double de = 0, dn = 0, hh = 0, oldest_var = INFINITY;
-    bool dr_moved = false;
-    for (const Trusted& p : track_) {
-      if (f.t - p.t > settings.track_horizon_s || !p.dr_valid) continue;
-      if (p.dr_var > mean_dr_variance(dr) + 1e-9) dr_moved = true;
-      de += p.e - p.dr_e;
-      dn += p.n - p.dr_n;
-      hh += p.h * p.h;
-      oldest_var = std::min(oldest_var, p.dr_var);
-      ++k;
-    }
-    if (k >= 2 && !dr_moved) {
-      const double re = (f.e_m - dr.e) - de / k, rn = (f.n_m - dr.n) - dn / k;
-      const double v = h2 + hh / k + std::max(0.0, mean_dr_variance(dr) - oldest_var);
+    const OffsetSums o = offsets_to_dr(track_, mean_dr_variance(dr), [&](const Trusted& p) {
+      return f.t - p.t > settings.track_horizon_s || !p.dr_valid;
+    });
+    const int k = o.count;
+    if (k >= 2 && !o.dr_moved) {
+      const double re = (f.e_m - dr.e) - o.de / k, rn = (f.n_m - dr.n) - o.dn / k;
+      const double v = h2 + o.hh / k + std::max(0.0, mean_dr_variance(dr) - o.oldest_var);
       return (re * re + rn * rn) / v > settings.jump_gate;
     }
   }
@@ -127,71 +135,87 @@ void GnssScreener::dr_updated(const DrState& after) {
   last_dr_ = after;
 }
 
-FixVerdict GnssScreener::screen(const LocalFix& f, const DrState& dr) {
-  FixVerdict v;
-  if (!std::isfinite(f.t) || !std::isfinite(f.e_m) || !std::isfinite(f.n_m) ||
-      !std::isfinite(f.h_acc_m) || f.h_acc_m <= 0 || f.h_acc_m > settings.max_h_acc_m) {
-    v.reason = FixReason::accuracy;
-    return v;
-  }
+namespace {
 
-  // A record not newer than the previous one, or the same position a few ms later.
-  if (have_screened_) {
-    const double dt = f.t - last_screened_.t;
-    const double d = std::hypot(f.e_m - last_screened_.e_m, f.n_m - last_screened_.n_m);
-    if (dt <= 0 || (dt <= settings.same_epoch_s && d <= settings.same_position_m)) {
-      v.reason = FixReason::duplicate;
-      return v;
-    }
-  }
-  // The run of epochs at one position starts where the position last changed; DR's walk is
-  // measured from there (a slow walker covers less than a metre between two epochs).
+FixVerdict rejected(FixReason why) {
+  FixVerdict v;
+  v.reason = why;
+  return v;
+}
+
+FixVerdict accepted(FixReason why) {
+  FixVerdict v;
+  v.accepted = true;
+  v.reason = why;
+  return v;
+}
+
+}  // namespace
+
+bool GnssScreener::duplicate(const LocalFix& f) const {
+  if (!have_screened_) return false;
+  const double dt = f.t - last_screened_.t;
+  const double d = std::hypot(f.e_m - last_screened_.e_m, f.n_m - last_screened_.n_m);
+  return dt <= 0 || (dt <= settings.same_epoch_s && d <= settings.same_position_m);
+}
+
+// The run of epochs at one position starts where the position last changed; DR's walk is
+// measured from there (a slow walker covers less than a metre between two epochs).
+bool GnssScreener::frozen(const LocalFix& f, const DrState& dr) {
   const bool same_position =
       have_screened_ && std::hypot(f.e_m - last_screened_.e_m, f.n_m - last_screened_.n_m) <=
                             settings.frozen_position_m;
   if (!same_position) frozen_from_ = dr;
-  const bool frozen =
+  const bool dr_walked_on =
       same_position && dr.valid && frozen_from_.valid &&
       std::hypot(dr.e - frozen_from_.e, dr.n - frozen_from_.n) >= settings.frozen_walked_m;
   have_screened_ = true;
   last_screened_ = f;
   last_dr_ = dr;
-  if (frozen) {
-    v.reason = FixReason::frozen;
-    return v;
-  }
+  return dr_walked_on;
+}
+
+// The reported speed, or, with no track to judge the fix by, the speed needed to reach it.
+bool GnssScreener::too_fast(const LocalFix& f, const std::optional<bool>& jump) const {
+  if (std::isfinite(f.speed_m_s) && f.speed_m_s > settings.max_reported_speed_m_s) return true;
+  if (!have_accepted_ || jump) return false;
+  const double dt = f.t - last_accepted_.t;
+  const double d = std::hypot(f.e_m - last_accepted_.e_m, f.n_m - last_accepted_.n_m);
+  const double h = std::hypot(f.h_acc_m, last_accepted_.h_acc_m);
+  return d > settings.max_speed_m_s * dt + settings.speed_allowance_sigma * h;
+}
+
+FixVerdict GnssScreener::screen(const LocalFix& f, const DrState& dr) {
+  if (!std::isfinite(f.t) || !std::isfinite(f.e_m) || !std::isfinite(f.n_m) ||
+      !std::isfinite(f.h_acc_m) || f.h_acc_m <= 0 || f.h_acc_m > settings.max_h_acc_m)
+    return rejected(FixReason::accuracy);
+  // A record not newer than the previous one, or the same position a few ms later.
+  if (duplicate(f)) return rejected(FixReason::duplicate);
+  if (frozen(f, dr)) return rejected(FixReason::frozen);
 
   const std::optional<bool> jump = jumps(f, dr);
-  bool too_fast = std::isfinite(f.speed_m_s) && f.speed_m_s > settings.max_reported_speed_m_s;
-  if (!too_fast && have_accepted_ && !jump) {
-    const double dt = f.t - last_accepted_.t;
-    const double d = std::hypot(f.e_m - last_accepted_.e_m, f.n_m - last_accepted_.n_m);
-    const double h = std::hypot(f.h_acc_m, last_accepted_.h_acc_m);
-    too_fast = d > settings.max_speed_m_s * dt + settings.speed_allowance_sigma * h;
-  }
-  if (too_fast) {
+  if (too_fast(f, jump)) {
     run_.clear();
-    v.reason = FixReason::speed;
-    return v;
+    return rejected(FixReason::speed);
   }
   if (jump.value_or(false)) {
     run_.clear();
-    v.reason = FixReason::jump;
-    return v;
+    return rejected(FixReason::jump);
   }
-
   if (!dr.valid) {
     accept(f, dr);
-    v.accepted = true;
-    v.reason = FixReason::accepted;
-    return v;
+    return accepted(FixReason::accepted);
   }
+  return against_dr(f, dr);
+}
 
-  // Innovation against DR: S = P_DR + h² I (seed §5: the fix and the traverse, each with its
-  // own covariance). First against DR itself: if it agrees, any re-acquired offset is over.
+// Innovation against DR: S = P_DR + h² I (seed §5: the fix and the traverse, each with its
+// own covariance). First against DR itself: if it agrees, any re-acquired offset is over.
+FixVerdict GnssScreener::against_dr(const LocalFix& f, const DrState& dr) {
   const double h2 = f.h_acc_m * f.h_acc_m;
   const double re = f.e_m - dr.e, rn = f.n_m - dr.n;
   const double m2 = mahalanobis2(re, rn, dr.var_e + h2, dr.var_n + h2, dr.cov_en);
+  FixVerdict v;
   v.innovation_e_m = re;
   v.innovation_n_m = rn;
   v.innovation_m = std::hypot(re, rn);
@@ -225,51 +249,44 @@ FixVerdict GnssScreener::screen(const LocalFix& f, const DrState& dr) {
       return v;
     }
   }
-
-  // Rejected: does it agree with the run of rejected fixes before it (their offsets to DR)?
-  const Trusted here{f.t, f.e_m, f.n_m, f.h_acc_m, dr.e, dr.n, mean_dr_variance(dr), true};
-  if (!run_.empty()) {
-    double de = 0, dn = 0, hh = 0, oldest_var = INFINITY;
-    bool dr_moved = false;
-    for (const Trusted& p : run_) {
-      de += p.e - p.dr_e;
-      dn += p.n - p.dr_n;
-      hh += p.h * p.h;
-      oldest_var = std::min(oldest_var, p.dr_var);
-      if (p.dr_var > here.dr_var + 1e-9) dr_moved = true;
-    }
-    const double k = static_cast<double>(run_.size());
-    const double ce = re - de / k, cn = rn - dn / k;
-    const double var = h2 + hh / k + std::max(0.0, here.dr_var - oldest_var);
-    if (dr_moved || (ce * ce + cn * cn) / var > settings.innovation_gate) run_.clear();
-  }
-  run_.push_back(here);
-  if (static_cast<int>(run_.size()) < std::max(settings.reacquire_fixes, 1)) {
+  if (!reacquired(f, dr, re, rn)) {
     v.reason = FixReason::innovation;
     return v;
   }
+  v.accepted = true;
+  v.reason = FixReason::reacquired;
+  return v;
+}
 
-  // Re-acquired: DR has drifted by the run's mean offset; believe the fixes again.
-  double de = 0, dn = 0, hh = 0;
-  for (const Trusted& p : run_) {
-    de += p.e - p.dr_e;
-    dn += p.n - p.dr_n;
-    hh += p.h * p.h;
+// Rejected against DR: does it agree with the run of rejected fixes before it (their offsets to
+// DR)? Once the run is long enough, DR has drifted by the run's mean offset: the fixes are
+// believed again, and the offset is learnt.
+bool GnssScreener::reacquired(const LocalFix& f, const DrState& dr, double re, double rn) {
+  const double h2 = f.h_acc_m * f.h_acc_m;
+  const Trusted here{f.t, f.e_m, f.n_m, f.h_acc_m, dr.e, dr.n, mean_dr_variance(dr), true};
+  if (!run_.empty()) {
+    const OffsetSums o = offsets_to_dr(run_, here.dr_var, [](const Trusted&) { return false; });
+    const double k = static_cast<double>(run_.size());
+    const double ce = re - o.de / k, cn = rn - o.dn / k;
+    const double var = h2 + o.hh / k + std::max(0.0, here.dr_var - o.oldest_var);
+    if (o.dr_moved || (ce * ce + cn * cn) / var > settings.innovation_gate) run_.clear();
   }
+  run_.push_back(here);
+  if (static_cast<int>(run_.size()) < std::max(settings.reacquire_fixes, 1)) return false;
+
+  const OffsetSums o = offsets_to_dr(run_, here.dr_var, [](const Trusted&) { return false; });
   const double k = static_cast<double>(run_.size());
   offset_valid_ = true;
-  offset_e_ = de / k;
-  offset_n_ = dn / k;
-  offset_var_ = hh / k / k;
+  offset_e_ = o.de / k;
+  offset_n_ = o.dn / k;
+  offset_var_ = o.hh / k / k;
   offset_t_ = f.t;
   std::vector<Trusted> run = std::move(run_);
   accept(f, dr);
   track_.assign(
       run.end() - std::min<long>(static_cast<long>(run.size()), std::max(settings.track_fixes, 1)),
       run.end());
-  v.accepted = true;
-  v.reason = FixReason::reacquired;
-  return v;
+  return true;
 }
 
 }  // namespace traverse

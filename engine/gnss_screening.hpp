@@ -19,6 +19,7 @@
 //
 // Coordinates are a local east/north plane in metres. h_acc is taken as the σ of each axis,
 // which for Android's 68 % radius is conservative by about 1.5×.
+#include <cmath>
 #include <optional>
 #include <string_view>
 #include <vector>
@@ -106,7 +107,23 @@ struct GnssScreener {
     double dr_e, dr_n, dr_var;  // dr_var: mean of DR's two variances
     bool dr_valid;
   };
+  // The fixes' offsets to DR summed, with the smallest DR variance among them; dr_moved when
+  // DR's variance (now dr_var) is below one of theirs: DR has been moved since.
+  struct OffsetSums {
+    int count = 0;
+    double de = 0, dn = 0, hh = 0, oldest_var = INFINITY;
+    bool dr_moved = false;
+  };
+  template <class Skip>
+  static OffsetSums offsets_to_dr(const std::vector<Trusted>& fixes, double dr_var, Skip skip);
+
+  // The tests, in order (see the top of this file).
+  bool duplicate(const LocalFix& f) const;
+  bool frozen(const LocalFix& f, const DrState& dr);  // remembers f as the last screened
   std::optional<bool> jumps(const LocalFix& f, const DrState& dr) const;  // none: no track
+  bool too_fast(const LocalFix& f, const std::optional<bool>& jump) const;
+  FixVerdict against_dr(const LocalFix& f, const DrState& dr);
+  bool reacquired(const LocalFix& f, const DrState& dr, double re, double rn);
   void accept(const LocalFix& f, const DrState& dr);
 
   DrState last_dr_{};           // the DR given with the last screened fix
