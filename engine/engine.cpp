@@ -192,22 +192,96 @@ void Engine::Impl::walking_frame_sample(double t, Vec3 f) {
 
 // ---- per step ---------------------------------------------------------------------------------
 
-void Engine::Impl::on_step(const StepEvent& ev) {
-  // Seed §6: what the accelerometer takes for steps during an elevator ride is not walking.
+// Seed §6: what the accelerometer takes for steps during an elevator ride is not walking.
+// A device turned over in the hand (a calibration gesture, a phone taken out of a pocket)
+// makes the accelerometer swing like steps; its azimuth and rhythm say nothing of walking,
+// and what the heading filter learnt from them (a bias fitted to a waved compass) would
+// mislead the walk after: the filter starts again at the first step walked. A limb swinging
+// the device at the stride rhythm is walking (handling.hpp).
+bool Engine::Impl::walked(const StepEvent& ev) {
   if (altitude.riding_at(ev.t)) {
     ++sum.steps_during_rides;
-    return;
+    return false;
   }
-  // A device turned over in the hand (a calibration gesture, a phone taken out of a pocket)
-  // makes the accelerometer swing like steps; its azimuth and rhythm say nothing of walking,
-  // and what the heading filter learnt from them (a bias fitted to a waved compass) would
-  // mislead the walk after: the filter starts again at the first step walked. A limb swinging
-  // the device at the stride rhythm is walking (handling.hpp).
   if (gravity.gyro_seen && handling.handled(ev.t_start, ev.t)) {
     ++sum.steps_while_handled;
     heading.restart();
-    return;
+    return false;
   }
+  return true;
+}
+
+// The walking direction: the forward axis's azimuth turned by the misalignment.
+void Engine::Impl::adopt_misalignment_estimate() {
+  if (!config.calibration.misalignment_deg &&
+      (misalignment.confident() || (estimate_misalignment_freely && misalignment.estimate_rad()))) {
+    misalignment_rad = *misalignment.estimate_rad();
+    sum.misalignment_source = "estimated";
+  }
+}
+
+// Seed §5: the walker's step model and the heading offset as the GNSS has taught them. The
+// correction (the offset and its drift since the first baseline) is applied once it is
+// significant (three times its σ: it is tested again at every step): a small, uncertain one
+// would only add its own noise to an azimuth the compass and gyroscope already hold.
+double Engine::Impl::adopt_gnss_learning(double t) {
+  const auto learnt = gnss.adaptation.counts();
+  if (learnt.length_updates > 0) {
+    step_model = gnss.adaptation.step_model();
+    sum.step_model_adapted = true;
+  }
+  const double offset = gnss.adaptation.heading_correction_rad(t);
+  return learnt.heading_updates > 0 &&
+                 std::abs(offset) > 3 * gnss.adaptation.heading_correction_sigma_rad(t)
+             ? offset
+             : 0.0;
+}
+
+// Seed §2: the pattern of the step tells how the walker moved; the azimuth is where the device
+// faces. (The altitude filter's own stairs decision lags a flight's first steps, so its rise is
+// not given to the classifier: the acceleration pattern tells stairs at once.) The step's turn
+// about the vertical is the gyro azimuth's change over it (ψ_g turns clockwise, the
+// classifier's yaw counter-clockwise).
+MotionType Engine::Impl::classify_motion(const StepEvent& ev, const StepAltitude& alt) {
+  const MotionResult classified =
+      config.motion_patterns
+          ? motion.classify_turned(ev.t_start, ev.t, -(psi_at(ev.t) - psi_at(ev.t_start)))
+          : MotionResult{};
+  std::optional<VerticalEvidence> vertical;
+  if (altitude.has_barometer())
+    vertical = VerticalEvidence{alt.mode == VerticalMode::stairs, alt.rise_m,
+                                altitude.barometric_rate(ev.t)};
+  return motion_gate.update(classified.type, classified.confidence, classified.rms_mps2, vertical);
+}
+
+// What the heading filter said at the step, for post-processing.
+void Engine::Impl::save_heading(HeadingRecord& rec, double psi_g, double gnss_offset,
+                                double motion_offset) {
+  if (gravity.gyro_seen && heading.initialised) {
+    rec.valid = true;
+    rec.psi_g = psi_g;
+    rec.offset = misalignment_rad + gnss_offset + motion_offset;
+    heading.save(rec.o, rec.b, rec.c, rec.p);
+    if (!rec_predicted) {  // the filter started at this step: nothing was predicted
+      heading.save(rec.o_pred, rec.b_pred, rec.c_pred, rec.p_pred);
+      rec.starts = true;
+    }
+  }
+  rec_predicted = false;
+  records.push_back(rec);
+}
+
+void Engine::Impl::count_step(const StepEvent& ev, const HeadingDecision& h) {
+  ++sum.steps;
+  sum.distance_m = traverse.distance_m;
+  if (!std::isfinite(sum.t_first)) sum.t_first = ev.t_start;
+  sum.t_last = ev.t;
+  sum.disturbed_steps += h.disturbed;
+  ++sum.steps_by_source[h.source];
+}
+
+void Engine::Impl::on_step(const StepEvent& ev) {
+  if (!walked(ev)) return;
   const Window w = window(ev.t_start, ev.t);
   HeadingRecord rec;
   const double psi_g = w.psi_g;
@@ -216,31 +290,11 @@ void Engine::Impl::on_step(const StepEvent& ev) {
   const double dt = std::isfinite(last_step_t) ? ev.t - last_step_t : 0;
   last_step_t = ev.t;
 
-  // The walking direction: the forward axis's azimuth turned by the misalignment.
-  if (!config.calibration.misalignment_deg &&
-      (misalignment.confident() || (estimate_misalignment_freely && misalignment.estimate_rad()))) {
-    misalignment_rad = *misalignment.estimate_rad();
-    sum.misalignment_source = "estimated";
-  }
+  adopt_misalignment_estimate();
   const HeadingDecision heading_at_step = decide_heading(w, dt, rec);
   double azimuth = heading_at_step.azimuth_rad, sigma = heading_at_step.sigma_rad;
-
   const double raw_azimuth = azimuth + misalignment_rad;
-  // Seed §5: the walker's step model and the heading offset as the GNSS has taught them.
-  const auto learnt = gnss.adaptation.counts();
-  if (learnt.length_updates > 0) {
-    step_model = gnss.adaptation.step_model();
-    sum.step_model_adapted = true;
-  }
-  // The correction (the offset and its drift since the first baseline) is applied once it is
-  // significant (three times its σ: it is tested again at every step): a small, uncertain one
-  // would only add its own noise to an azimuth the compass and gyroscope already hold.
-  const double offset = gnss.adaptation.heading_correction_rad(ev.t);
-  const double gnss_offset =
-      learnt.heading_updates > 0 &&
-              std::abs(offset) > 3 * gnss.adaptation.heading_correction_sigma_rad(ev.t)
-          ? offset
-          : 0.0;
+  const double gnss_offset = adopt_gnss_learning(ev.t);
   azimuth = raw_azimuth + gnss_offset;
   rec.gnss_offset = gnss_offset;  // post-processing learns its own from every fix at once
   // Without a compass the filter's σ is that of an azimuth aligned to nothing; once the
@@ -252,22 +306,7 @@ void Engine::Impl::on_step(const StepEvent& ev) {
   pass_control_points_before(ev.t);
   // Planimetry: a step on stairs or a slope covers less ground than its length.
   const StepAltitude alt = altitude.on_step(ev.t, len.length_m);
-  // Seed §2: the pattern of the step tells how the walker moved; the azimuth above is where
-  // the device faces.
-  // (The altitude filter's own stairs decision lags a flight's first steps, so its rise is not
-  // given to the classifier: the acceleration pattern tells stairs at once.)
-  // The step's turn about the vertical: the gyro azimuth's change over it (ψ_g turns
-  // clockwise, the classifier's yaw counter-clockwise).
-  const MotionResult classified =
-      config.motion_patterns
-          ? motion.classify_turned(ev.t_start, ev.t, -(psi_at(ev.t) - psi_at(ev.t_start)))
-          : MotionResult{};
-  std::optional<VerticalEvidence> vertical;
-  if (altitude.has_barometer())
-    vertical = VerticalEvidence{alt.mode == VerticalMode::stairs, alt.rise_m,
-                                altitude.barometric_rate(ev.t)};
-  const MotionType moved =
-      motion_gate.update(classified.type, classified.confidence, classified.rms_mps2, vertical);
+  const MotionType moved = classify_motion(ev, alt);
   const double motion_offset = azimuth_offset_rad(moved);
   const bool displaced = displaces(moved);
   azimuth += motion_offset;
@@ -299,25 +338,8 @@ void Engine::Impl::on_step(const StepEvent& ev) {
     s.gyro_azimuth_deg = wrap_2pi(psi_g + gyro_azimuth.alignment + misalignment_rad) / kDeg;
   traverse.store(s);
   out.push_back(s);
-  if (have_gyro && heading.initialised) {
-    rec.valid = true;
-    rec.psi_g = psi_g;
-    rec.offset = misalignment_rad + gnss_offset + motion_offset;
-    heading.save(rec.o, rec.b, rec.c, rec.p);
-    if (!rec_predicted) {  // the filter started at this step: nothing was predicted
-      heading.save(rec.o_pred, rec.b_pred, rec.c_pred, rec.p_pred);
-      rec.starts = true;
-    }
-  }
-  rec_predicted = false;
-  records.push_back(rec);
-
-  ++sum.steps;
-  sum.distance_m = traverse.distance_m;
-  if (!std::isfinite(sum.t_first)) sum.t_first = ev.t_start;
-  sum.t_last = ev.t;
-  sum.disturbed_steps += heading_at_step.disturbed;
-  ++sum.steps_by_source[heading_at_step.source];
+  save_heading(rec, psi_g, gnss_offset, motion_offset);
+  count_step(ev, heading_at_step);
 }
 
 // ---- what becomes known after the start -------------------------------------------------------

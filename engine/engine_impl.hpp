@@ -224,6 +224,12 @@ struct Engine::Impl {
   bool ensure_body();
   void walking_frame_sample(double t, Vec3 f);
   void on_step(const StepEvent& ev);
+  bool walked(const StepEvent& ev);
+  void adopt_misalignment_estimate();
+  double adopt_gnss_learning(double t);  // the heading correction to apply, rad
+  MotionType classify_motion(const StepEvent& ev, const StepAltitude& alt);
+  void save_heading(HeadingRecord& rec, double psi_g, double gnss_offset, double motion_offset);
+  void count_step(const StepEvent& ev, const HeadingDecision& h);
   void set_earth_field(double declination_deg, double strength_ut, double dip_deg);
   void set_grid(double azimuth_deg, int learnt_sessions);
 
