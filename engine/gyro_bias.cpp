@@ -5,36 +5,45 @@
 
 namespace traverse {
 
+namespace {
+
+double squared(double d) {
+  return d * d;
+}
+double squared(const Vec3& d) {
+  return dot(d, d);
+}
+
+// One sample into a mean and variance smoothed over tau_s. The first sample starts the mean,
+// with the variance at (2σ)²: stillness is shown by the samples that follow, not assumed.
+template <class V>
+void smooth(bool& seen, V& mean, double& var, const V& x, double dt, double tau_s, double sigma) {
+  if (!seen) {
+    seen = true;
+    mean = x;
+    var = sigma * sigma * 4;
+    return;
+  }
+  const double k = dt / (tau_s + dt);
+  const V d = x - mean;
+  mean = mean + k * d;
+  var += k * (squared(d) - var);
+}
+
+}  // namespace
+
 void StillDetector::update_accel(double t, Vec3 f) {
   const double m = norm(f);
   const double dt = std::clamp(t - t_accel, 0.0, 0.5);
   t_accel = t;
-  if (!accel_seen) {
-    accel_seen = true;
-    accel_mean = m;
-    accel_var = settings.accel_sigma_mps2 * settings.accel_sigma_mps2 * 4;
-  } else {
-    const double k = dt / (settings.tau_s + dt);
-    const double d = m - accel_mean;
-    accel_mean += k * d;
-    accel_var += k * (d * d - accel_var);
-  }
+  smooth(accel_seen, accel_mean, accel_var, m, dt, settings.tau_s, settings.accel_sigma_mps2);
   judge(t);
 }
 
 void StillDetector::update_gyro(double t, Vec3 w) {
   const double dt = std::clamp(t - t_gyro, 0.0, 0.5);
   t_gyro = t;
-  if (!gyro_seen) {
-    gyro_seen = true;
-    gyro_mean = w;
-    gyro_var = settings.gyro_sigma_rad_s * settings.gyro_sigma_rad_s * 4;
-  } else {
-    const double k = dt / (settings.tau_s + dt);
-    const Vec3 d = w - gyro_mean;
-    gyro_mean = gyro_mean + k * d;
-    gyro_var += k * (dot(d, d) - gyro_var);
-  }
+  smooth(gyro_seen, gyro_mean, gyro_var, w, dt, settings.tau_s, settings.gyro_sigma_rad_s);
   judge(t);
 }
 
