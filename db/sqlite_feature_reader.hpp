@@ -9,6 +9,7 @@
 #include <unordered_map>
 
 #include "db/feature_reader.hpp"
+#include "db/feature_sql.hpp"
 #include "db/read_pool.hpp"
 
 namespace traverse::db {
@@ -35,13 +36,5 @@ class SqliteFeatureReader final : public FeatureReader {
   mutable std::mutex count_mu_;
   mutable std::unordered_map<std::string, std::pair<std::uint64_t, std::int64_t>> counts_;
 };
-
-// The SQL a query runs as (for tests and EXPLAIN in the benchmark); throws QueryError.
-struct FeatureSql {
-  std::string sql;
-  std::vector<std::variant<std::int64_t, double, std::string>> args;
-};
-FeatureSql feature_select_sql(const FeatureQuery& q);
-FeatureSql feature_count_sql(const FeatureQuery& q);
 
 }  // namespace traverse::db
