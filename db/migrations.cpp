@@ -5,11 +5,9 @@
 namespace traverse::db {
 namespace {
 
-// Version 1: the GeoPackage, the four feature tables and the catalogue.
-std::string initial_schema() {
-  std::string s = gpkg_core_sql();
-
-  s += feature_table_sql({"steps", "POINT", true, R"(
+// The four feature tables: what a reconstruction places on the map.
+std::string feature_tables_sql() {
+  std::string s = feature_table_sql({"steps", "POINT", true, R"(
   session_id TEXT NOT NULL REFERENCES sessions(id) ON DELETE CASCADE,
   "index" INTEGER NOT NULL,
   t REAL NOT NULL,
@@ -26,7 +24,7 @@ std::string initial_schema() {
   altitude_m REAL,
   vertical_mode TEXT,
   floor INTEGER)",
-                          "One point per step of a reconstructed walk (altitude as Z)"});
+                                     "One point per step of a reconstructed walk (altitude as Z)"});
   s += "CREATE INDEX steps_session ON steps(session_id, \"index\");\n";
 
   s += feature_table_sql({"trajectories", "LINESTRING", true, R"(
@@ -64,10 +62,14 @@ std::string initial_schema() {
   alt REAL)",
                           "Known points passed during each session"});
   s += "CREATE INDEX control_points_session ON control_points(session_id, t);\n";
+  return s;
+}
 
-  // Attribute tables carry an INTEGER PRIMARY KEY AUTOINCREMENT (GeoPackage requirement) and
-  // their own text keys as UNIQUE columns.
-  s += attributes_table_sql("sessions", R"(
+// The catalogue: sessions and their documents. Attribute tables, here and below, carry an
+// INTEGER PRIMARY KEY AUTOINCREMENT (GeoPackage requirement) and their own text keys as UNIQUE
+// columns.
+std::string session_tables_sql() {
+  std::string s = attributes_table_sql("sessions", R"(
   fid INTEGER PRIMARY KEY AUTOINCREMENT NOT NULL,
   id TEXT NOT NULL UNIQUE,
   client_id TEXT NOT NULL DEFAULT '',
@@ -94,7 +96,7 @@ std::string initial_schema() {
   summary TEXT NOT NULL DEFAULT '{}',
   params TEXT NOT NULL DEFAULT '{}',
   last_message_at DATETIME)",
-                            "Uploaded sessions: status, raw upload, summary");
+                                       "Uploaded sessions: status, raw upload, summary");
   // The client's own id (for a push session: Sensor Logger's sessionId) is unique per device.
   s += "CREATE UNIQUE INDEX sessions_client_key ON sessions(device_id, client_id) "
        "WHERE client_id <> '';\n"
@@ -108,8 +110,11 @@ std::string initial_schema() {
   trajectory_geojson TEXT NOT NULL
 );
 )";
+  return s;
+}
 
-  s += attributes_table_sql("jobs", R"(
+std::string job_queue_sql() {
+  return attributes_table_sql("jobs", R"(
   id INTEGER PRIMARY KEY AUTOINCREMENT NOT NULL,
   session_id TEXT NOT NULL REFERENCES sessions(id) ON DELETE CASCADE,
   kind TEXT NOT NULL,
@@ -119,11 +124,14 @@ std::string initial_schema() {
   created_at DATETIME NOT NULL,
   started_at DATETIME,
   finished_at DATETIME)",
-                            "Reconstruction job queue");
-  s += "CREATE INDEX jobs_queue ON jobs(status, id);\n"
-       "CREATE INDEX jobs_session ON jobs(session_id);\n";
+                              "Reconstruction job queue") +
+         "CREATE INDEX jobs_queue ON jobs(status, id);\n"
+         "CREATE INDEX jobs_session ON jobs(session_id);\n";
+}
 
-  s += attributes_table_sql("push_messages", R"(
+// The raw store's index of the push messages a live session was sent.
+std::string push_messages_sql() {
+  return attributes_table_sql("push_messages", R"(
   fid INTEGER PRIMARY KEY AUTOINCREMENT NOT NULL,
   session_id TEXT NOT NULL REFERENCES sessions(id) ON DELETE CASCADE,
   message_id INTEGER NOT NULL,
@@ -131,10 +139,13 @@ std::string initial_schema() {
   raw_bytes INTEGER NOT NULL,
   received_at DATETIME NOT NULL,
   UNIQUE (session_id, message_id))",
-                            "Sensor Logger push messages, each kept raw");
-  s += "CREATE INDEX push_messages_raw ON push_messages(raw_sha256);\n";
+                              "Sensor Logger push messages, each kept raw") +
+         "CREATE INDEX push_messages_raw ON push_messages(raw_sha256);\n";
+}
 
-  s += attributes_table_sql("devices", R"(
+// The accounts: devices, subjects (walkers) and API tokens.
+std::string account_tables_sql() {
+  std::string s = attributes_table_sql("devices", R"(
   fid INTEGER PRIMARY KEY AUTOINCREMENT NOT NULL,
   id TEXT NOT NULL UNIQUE,
   model TEXT NOT NULL DEFAULT '',
@@ -142,7 +153,7 @@ std::string initial_schema() {
   forward_axis TEXT NOT NULL DEFAULT '',
   calibration TEXT NOT NULL DEFAULT '{}',
   last_seen DATETIME)",
-                            "Recording devices");
+                                       "Recording devices");
 
   s += attributes_table_sql("subjects", R"(
   fid INTEGER PRIMARY KEY AUTOINCREMENT NOT NULL,
@@ -165,6 +176,12 @@ std::string initial_schema() {
   revoked BOOLEAN NOT NULL DEFAULT 0)",
                             "API tokens (only their SHA-256 is kept)");
   return s;
+}
+
+// Version 1: the GeoPackage, the four feature tables and the catalogue.
+std::string initial_schema() {
+  return gpkg_core_sql() + feature_tables_sql() + session_tables_sql() + job_queue_sql() +
+         push_messages_sql() + account_tables_sql();
 }
 
 }  // namespace
