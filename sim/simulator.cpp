@@ -59,6 +59,28 @@ Mat3 inverse(const Mat3& a) {
   return inv;
 }
 
+// The planned steps as the truth reports them: where each ends, its length and azimuth.
+std::vector<TruthStep> truth_steps(const WalkPlan& plan) {
+  std::vector<TruthStep> steps;
+  for (const PlannedStep& p : plan.steps)
+    steps.push_back({p.t_end, p.e1_m, p.n1_m, p.length_m, wrap_degrees(p.azimuth_rad),
+                     p.frequency_hz, p.motion});
+  return steps;
+}
+
+// The walked path at 10 Hz, from 0 to `end` s.
+std::vector<TruthSample> truth_path(const Motion& motion, double end) {
+  const auto samples = static_cast<std::size_t>(std::floor(end * 10 + 1e-9)) + 1;
+  std::vector<TruthSample> path;
+  path.reserve(samples);
+  for (std::size_t k = 0; k < samples; ++k) {
+    const double at = 0.1 * static_cast<double>(k);
+    const Vec3 p = motion.position(at);
+    path.push_back({at, p[0], p[1], p[2], wrap_degrees(motion.heading(at))});
+  }
+  return path;
+}
+
 }  // namespace
 
 std::vector<ScenarioName> scenarios() {
@@ -141,41 +163,32 @@ Simulation simulate(std::string_view scenario, const ScenarioOptions& options) {
     s.calibration.gyro_bias_rad_s = errors.gyroscope_bias_rad_s;
   }
 
-  Truth& t = sim.truth;
-  t.scenario = script.name;
-  t.lat0 = options.lat0;
-  t.lon0 = options.lon0;
-  t.h0 = options.h0;
-  t.t0_unix = options.t0_unix;
-  t.field = options.field;
-  for (const PlannedStep& p : motion.plan().steps)
-    t.steps.push_back({p.t_end, p.e1_m, p.n1_m, p.length_m, wrap_degrees(p.azimuth_rad),
-                       p.frequency_hz, p.motion});
-  const auto samples = static_cast<std::size_t>(std::floor(end * 10 + 1e-9)) + 1;
-  t.path.reserve(samples);
-  for (std::size_t k = 0; k < samples; ++k) {
-    const double at = 0.1 * static_cast<double>(k);
-    const Vec3 p = motion.position(at);
-    t.path.push_back({at, p[0], p[1], p[2], wrap_degrees(motion.heading(at))});
-  }
-  t.disturbed = std::move(mag.disturbed);
-  t.gnss_outages = std::move(fixes.outages);
-  t.still = motion.plan().still;
-  t.gyro_bias_rad_s = errors.gyroscope_bias_rad_s;
-  t.accel_bias_m_s2 = errors.accelerometer_bias_m_s2;
-  t.hard_iron_ut = errors.hard_iron_ut;
-  t.soft_iron = errors.soft_iron.m;
-  t.step_a = model.a_m;
-  t.step_b = model.b_m_per_hz;
-  t.step_sigma_m = model.sigma_ref_m;
-  t.height_m = options.height_m;
-  t.placement = placement.name;
-  t.forward_axis = placement.forward_axis;
-  t.misalignment_deg = options.misalignment_deg;
-  t.device_height_m = placement.device_height_m;
-  t.gravity_m_s2 = gravity;
-  t.duration_s = end;
-  t.distance_m = motion.plan().distance_m;
+  sim.truth = {.scenario = script.name,
+               .lat0 = options.lat0,
+               .lon0 = options.lon0,
+               .h0 = options.h0,
+               .t0_unix = options.t0_unix,
+               .field = options.field,
+               .steps = truth_steps(motion.plan()),
+               .path = truth_path(motion, end),
+               .disturbed = std::move(mag.disturbed),
+               .gnss_outages = std::move(fixes.outages),
+               .still = motion.plan().still,
+               .gyro_bias_rad_s = errors.gyroscope_bias_rad_s,
+               .accel_bias_m_s2 = errors.accelerometer_bias_m_s2,
+               .hard_iron_ut = errors.hard_iron_ut,
+               .soft_iron = errors.soft_iron.m,
+               .step_a = model.a_m,
+               .step_b = model.b_m_per_hz,
+               .step_sigma_m = model.sigma_ref_m,
+               .height_m = options.height_m,
+               .placement = placement.name,
+               .forward_axis = placement.forward_axis,
+               .misalignment_deg = options.misalignment_deg,
+               .device_height_m = placement.device_height_m,
+               .gravity_m_s2 = gravity,
+               .duration_s = end,
+               .distance_m = motion.plan().distance_m};
   return sim;
 }
 
