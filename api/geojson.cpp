@@ -47,8 +47,8 @@ void point(JsonWriter& w, const geo::PlacedPoint& p, bool geographic, double z) 
 }
 
 void summary_properties(JsonWriter& w, const TrajectoryInfo& in) {
-  const EngineSummary& s = *in.summary;
-  const Session& ses = *in.session;
+  const engine::EngineSummary& s = *in.summary;
+  const engine::Session& ses = *in.session;
   w.field("kind", "trajectory");
   if (!ses.id.empty()) w.field("session_id", ses.id);
   if (!ses.device.id.empty()) w.field("device_id", ses.device.id);
@@ -69,8 +69,8 @@ void summary_properties(JsonWriter& w, const TrajectoryInfo& in) {
   w.field("disturbed_steps", s.disturbed_steps);
   w.key("steps_by_azimuth_source");
   w.open('{');
-  for (const AzimuthSource a :
-       {AzimuthSource::compass, AzimuthSource::gyro, AzimuthSource::fused, AzimuthSource::held})
+  for (const engine::AzimuthSource a : {engine::AzimuthSource::compass, engine::AzimuthSource::gyro,
+                                        engine::AzimuthSource::fused, engine::AzimuthSource::held})
     w.field(to_string(a), s.steps_by_source[a]);
   w.close('}');
   w.field("georeferenced", in.placement->georeferenced);
@@ -78,7 +78,7 @@ void summary_properties(JsonWriter& w, const TrajectoryInfo& in) {
   w.key("start");
   w.open('{');
   w.field("kind", to_string(s.anchor.kind));
-  if (s.anchor.kind != Anchor::Kind::none) {
+  if (s.anchor.kind != engine::Anchor::Kind::none) {
     w.field("name", s.anchor.name);
     w.field("t", s.anchor.t);
     w.field("lat", s.anchor.lat);
@@ -206,7 +206,7 @@ void summary_properties(JsonWriter& w, const TrajectoryInfo& in) {
   w.open('[');
   for (const auto& i : s.issues) {
     w.open('{');
-    w.field("severity", i.severity == Severity::error ? "error" : "warning");
+    w.field("severity", i.severity == engine::Severity::error ? "error" : "warning");
     w.field("stream", i.stream);
     w.field("index", i.index);
     w.field("kind", i.kind);
@@ -242,7 +242,7 @@ std::string write_trajectory_geojson(const TrajectoryInfo& in) {
   w.key("features");
   w.open('[');
   for (std::size_t i = 0; i < steps.size(); ++i) {
-    const Step& s = steps[i];
+    const engine::Step& s = steps[i];
     const geo::PlacedPoint& p = pl.steps[i];
     w.open('{');
     w.field("type", "Feature");

@@ -12,14 +12,14 @@
 namespace traverse::api {
 
 struct TrajectoryInfo {
-  const Session* session = nullptr;  // metadata (ids, t0)
-  const EngineSummary* summary = nullptr;
-  const std::vector<Step>* steps = nullptr;
+  const engine::Session* session = nullptr;  // metadata (ids, t0)
+  const engine::EngineSummary* summary = nullptr;
+  const std::vector<engine::Step>* steps = nullptr;
   const geo::Placement* placement = nullptr;
-  Mode mode = Mode::post;
+  engine::Mode mode = engine::Mode::post;
   // Every GNSS fix with its verdict (seed §5: rejected fixes are reported, not dropped), in the
   // LineString's properties: the only Points of the collection are the steps.
-  const std::vector<ScreenedFix>* fixes = nullptr;
+  const std::vector<engine::ScreenedFix>* fixes = nullptr;
 };
 
 std::string write_trajectory_geojson(const TrajectoryInfo& info);

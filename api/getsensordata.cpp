@@ -67,7 +67,7 @@ class Record {
   // Empty → NaN: the app leaves fields it has no value for empty.
   double optional_number(int i, int last_needed) {
     const std::string_view text = field(i, last_needed);
-    if (text.empty()) return kNaN;
+    if (text.empty()) return engine::kNaN;
     return number(i, last_needed);
   }
 
@@ -173,7 +173,7 @@ bool is_tag(std::string_view tag) {
 }
 
 // Every field is read before anything is stored, so a record that fails leaves no trace.
-void read_vec3(Record& r, Vec3Series& s) {
+void read_vec3(Record& r, engine::Vec3Series& s) {
   const double t = r.number(1, 5), x = r.number(3, 5), y = r.number(4, 5), z = r.number(5, 5);
   s.t.push_back(t);
   s.x.push_back(x);
@@ -185,7 +185,7 @@ void read_vec3(Record& r, Vec3Series& s) {
 
 ParsedSession parse_getsensordata(std::string_view text) {
   ParsedSession parsed;
-  Session& s = parsed.session;
+  engine::Session& s = parsed.session;
   s.format = "getsensordata";
   s.gyroscope_bias_removed = true;  // GYRO is Android's calibrated gyroscope
   s.device.placement = "hand";
@@ -193,13 +193,13 @@ ParsedSession parse_getsensordata(std::string_view text) {
 
   // A typical log is ~55 bytes a record, a quarter of them accelerometer samples.
   const std::size_t guess = text.size() / 55 / 4;
-  for (Vec3Series* v : {&s.accelerometer, &s.gyroscope, &s.magnetometer})
+  for (engine::Vec3Series* v : {&s.accelerometer, &s.gyroscope, &s.magnetometer})
     for (auto* c : {&v->t, &v->x, &v->y, &v->z}) c->reserve(guess);
 
   std::map<std::string, std::size_t, std::less<>> skipped;
   std::string_view previous_fix;  // a GNSS line after its AppTimestamp
   std::size_t repeated_fixes = 0;
-  double first_fix_utc = kNaN, first_fix_t = kNaN;
+  double first_fix_utc = engine::kNaN, first_fix_t = engine::kNaN;
   std::string_view creation;
 
   std::size_t pos = 0, line_no = 0;
@@ -267,18 +267,18 @@ ParsedSession parse_getsensordata(std::string_view text) {
         }
         previous_fix = fix;
         if (s.gnss.empty()) first_fix_utc = utc, first_fix_t = t;
-        GnssSeries& g = s.gnss;
+        engine::GnssSeries& g = s.gnss;
         g.t.push_back(t);
         g.lat.push_back(lat);
         g.lon.push_back(lon);
         g.alt.push_back(alt);
         g.h_acc_m.push_back(accuracy);
-        g.v_acc_m.push_back(kNaN);
+        g.v_acc_m.push_back(engine::kNaN);
         g.speed_mps.push_back(speed);
         g.course_deg.push_back(bearing);
       } else if (tag == "POSI") {
         Record r(line, line_no, offset, kPosi);
-        ControlPoint cp;
+        engine::ControlPoint cp;
         cp.t = r.number(1, 5);
         const std::string_view counter = base::trim(r.field(2, 5), base::kLineSpace);
         int n = 0;
@@ -299,9 +299,10 @@ ParsedSession parse_getsensordata(std::string_view text) {
         int f = 0;
         const auto fr = std::from_chars(floor.data(), floor.data() + floor.size(), f);
         if (floor.empty() || fr.ec != std::errc() || fr.ptr != floor.data() + floor.size() ||
-            f < kLowestFloor || f > kHighestFloor)
-          r.fail(5, "expected an integer floor between " + std::to_string(kLowestFloor) + " and " +
-                        std::to_string(kHighestFloor) + ", found " + quote_excerpt(floor));
+            f < engine::kLowestFloor || f > engine::kHighestFloor)
+          r.fail(5, "expected an integer floor between " + std::to_string(engine::kLowestFloor) +
+                        " and " + std::to_string(engine::kHighestFloor) + ", found " +
+                        quote_excerpt(floor));
         cp.floor = f;
         cp.sigma_m = 0.5;
         cp.name = "POSI " + std::string(counter);

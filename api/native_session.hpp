@@ -20,6 +20,6 @@ ParsedSession parse_native_session(std::string_view bytes);
 // doubles; NaN in optional GNSS fields as null). Throws std::invalid_argument for what the
 // format cannot carry: columns of unequal length, NaN or infinity in a required field, an
 // unknown placement or forward axis.
-std::string write_native_session(const Session& session);
+std::string write_native_session(const engine::Session& session);
 
 }  // namespace traverse::api

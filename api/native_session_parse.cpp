@@ -219,7 +219,7 @@ class Reader {
       bool null = false;
       if (auto e = v.is_null().get(null))
         fail_malformed(e, column_path(stream, c.name, out.size()));
-      double d = kNaN;
+      double d = engine::kNaN;
       if (!null) {
         if (auto e = v.get_double().get(d))
           fail_value(v, column_path(stream, c.name, out.size()), "a number or null", e);
@@ -272,7 +272,7 @@ class Reader {
              "missing field \"" + std::string(c.name) + "\" (expected " + join(names) + ")");
     for (Column& c : columns) {
       if (!c.seen) {
-        c.values->assign(t.values->size(), kNaN);
+        c.values->assign(t.values->size(), engine::kNaN);
       } else if (c.values->size() != t.values->size()) {
         fail(c.at, path,
              "t has " + std::to_string(t.values->size()) + " values, " + std::string(c.name) +
@@ -281,7 +281,7 @@ class Reader {
     }
   }
 
-  void read_vec3(od::value& v, std::string_view stream, Vec3Series& s) {
+  void read_vec3(od::value& v, std::string_view stream, engine::Vec3Series& s) {
     Column columns[] = {{"t", &s.t}, {"x", &s.x}, {"y", &s.y}, {"z", &s.z}};
     read_stream(v, stream, columns);
   }
@@ -292,7 +292,7 @@ class Reader {
     const char* at = v.raw_json_token().data();
     od::object obj = object_of(v, "streams");
     bool accelerometer = false;
-    Session& s = out_.session;
+    engine::Session& s = out_.session;
     members(obj, "streams", [&](std::string_view key, const char* key_at, od::value& stream) {
       if (key == "accelerometer") {
         accelerometer = true;
@@ -305,7 +305,7 @@ class Reader {
         Column columns[] = {{"t", &s.barometer.t}, {"pressure_hpa", &s.barometer.pressure_hpa}};
         read_stream(stream, key, columns);
       } else if (key == "gnss") {
-        GnssSeries& g = s.gnss;
+        engine::GnssSeries& g = s.gnss;
         Column columns[] = {{"t", &g.t},
                             {"lat", &g.lat, true, -90, 90, "a latitude in degrees"},
                             {"lon", &g.lon, true, -180, 180, "a longitude in degrees"},
@@ -338,7 +338,7 @@ class Reader {
                                                        "chest", "ear",  "unknown"};
     static constexpr std::string_view kAxes[] = {"+x", "-x", "+y", "-y", "+z", "-z"};
     od::object obj = object_of(v, "device");
-    Device& d = out_.session.device;
+    engine::Device& d = out_.session.device;
     members(obj, "device", [&](std::string_view key, const char*, od::value& m) {
       const std::string path = "device." + std::string(key);
       if (key == "id" || key == "model" || key == "placement" || key == "forward_axis") {
@@ -355,18 +355,19 @@ class Reader {
 
   void read_subject(od::value& v) {
     od::object obj = object_of(v, "subject");
-    Subject& s = out_.session.subject;
+    engine::Subject& s = out_.session.subject;
     members(obj, "subject", [&](std::string_view key, const char*, od::value& m) {
       const std::string path = "subject." + std::string(key);
       if (key == "id") {
         if (!is_null(m, path)) s.id = string_of(m, path);
       } else if (key == "height_m") {
         if (!is_null(m, path))
-          s.height_m = number_of(m, path, kMinHeightM, kMaxHeightM, "a body height in metres");
+          s.height_m = number_of(m, path, engine::kMinHeightM, engine::kMaxHeightM,
+                                 "a body height in metres");
       } else if (key == "leg_length_m") {
         if (!is_null(m, path))
-          s.leg_length_m =
-              number_of(m, path, kMinLegLengthM, kMaxLegLengthM, "a leg length in metres");
+          s.leg_length_m = number_of(m, path, engine::kMinLegLengthM, engine::kMaxLegLengthM,
+                                     "a leg length in metres");
       } else {
         ignore("subject", key);
       }
@@ -381,7 +382,7 @@ class Reader {
       od::value cp_value = value_of(std::move(element), path);
       const char* at = cp_value.raw_json_token().data();
       od::object obj = object_of(cp_value, path);
-      ControlPoint cp;
+      engine::ControlPoint cp;
       members(obj, path, [&](std::string_view key, const char*, od::value& m) {
         const std::string member = path + "." + std::string(key);
         if (key == "t") {
@@ -406,10 +407,11 @@ class Reader {
           std::int64_t floor;
           if (auto e = m.get_int64().get(floor))
             fail_value(m, member, "an integer floor number", e);
-          if (floor < kLowestFloor || floor > kHighestFloor)
+          if (floor < engine::kLowestFloor || floor > engine::kHighestFloor)
             fail(floor_at, member,
-                 "expected a floor number between " + std::to_string(kLowestFloor) + " and " +
-                     std::to_string(kHighestFloor) + ", found " + std::to_string(floor));
+                 "expected a floor number between " + std::to_string(engine::kLowestFloor) +
+                     " and " + std::to_string(engine::kHighestFloor) + ", found " +
+                     std::to_string(floor));
           cp.floor = static_cast<int>(floor);
         } else if (key == "name") {
           if (!is_null(m, member)) cp.name = string_of(m, member);
@@ -483,7 +485,7 @@ class Reader {
                                                   "gyro_bias_rad_s", "gyro_bias_removed",
                                                   "declination_deg", "misalignment_deg"};
     od::object obj = object_of(v, "calibration");
-    StoredCalibration& c = out_.session.calibration;
+    engine::StoredCalibration& c = out_.session.calibration;
     members(obj, "calibration", [&](std::string_view key, const char* key_at, od::value& m) {
       const std::string path = "calibration." + std::string(key);
       if (key == "mag_offset_ut") {
@@ -528,7 +530,7 @@ ParsedSession Reader::read() {
   }
   const char* root_at = base_;
   bool format = false, streams = false;
-  Session& s = out_.session;
+  engine::Session& s = out_.session;
   members(root, "", [&](std::string_view key, const char*, od::value& v) {
     if (key == "format") {
       const char* at = v.raw_json_token().data();

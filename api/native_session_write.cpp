@@ -111,14 +111,14 @@ void check_one_of(const std::string& value, std::initializer_list<std::string_vi
 
 }  // namespace
 
-std::string write_native_session(const Session& s) {
+std::string write_native_session(const engine::Session& s) {
   check_one_of(s.device.placement, {"belt", "hand", "pocket", "bag", "chest", "ear", "unknown"},
                "device.placement");
   check_one_of(s.device.forward_axis, {"+x", "-x", "+y", "-y", "+z", "-z"}, "device.forward_axis");
 
   Writer w;
   std::size_t samples = s.barometer.size() * 2 + s.gnss.size() * 8;
-  for (const Vec3Series* v : {&s.accelerometer, &s.gyroscope, &s.magnetometer})
+  for (const engine::Vec3Series* v : {&s.accelerometer, &s.gyroscope, &s.magnetometer})
     samples += v->size() * 4;
   w.out.reserve(4096 + samples * 20);
 
@@ -172,7 +172,7 @@ std::string write_native_session(const Session& s) {
   w.member("streams");
   w.raw("{");
   bool first = true;
-  const auto vec3 = [&](std::string_view name, const Vec3Series& v, bool required) {
+  const auto vec3 = [&](std::string_view name, const engine::Vec3Series& v, bool required) {
     if (v.empty() && !required) return;
     write_stream(w, name, {{"t", &v.t}, {"x", &v.x}, {"y", &v.y}, {"z", &v.z}}, first);
   };
@@ -183,7 +183,7 @@ std::string write_native_session(const Session& s) {
     write_stream(w, "barometer",
                  {{"t", &s.barometer.t}, {"pressure_hpa", &s.barometer.pressure_hpa}}, first);
   if (!s.gnss.empty()) {
-    const GnssSeries& g = s.gnss;
+    const engine::GnssSeries& g = s.gnss;
     write_stream(w, "gnss",
                  {{"t", &g.t},
                   {"lat", &g.lat},
@@ -202,7 +202,7 @@ std::string write_native_session(const Session& s) {
     w.member("control_points");
     w.raw("[");
     for (std::size_t i = 0; i < s.control_points.size(); ++i) {
-      const ControlPoint& cp = s.control_points[i];
+      const engine::ControlPoint& cp = s.control_points[i];
       const std::string path = element("control_points", i);
       w.raw(i == 0 ? "\n{" : ",\n{");
       w.member("t");
@@ -236,7 +236,7 @@ std::string write_native_session(const Session& s) {
     w.raw("]");
   }
 
-  const StoredCalibration& c = s.calibration;
+  const engine::StoredCalibration& c = s.calibration;
   if (c.mag_offset_ut || c.mag_soft_iron || c.gyro_bias_rad_s || s.gyroscope_bias_removed ||
       c.declination_deg || c.misalignment_deg) {
     w.raw(",\n");

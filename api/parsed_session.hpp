@@ -9,7 +9,7 @@
 namespace traverse::api {
 
 struct ParsedSession {
-  Session session;
+  engine::Session session;
   std::vector<std::string> notes;  // e.g. "skipped 11521 AHRS, 982 WIFI records (not used …)"
 };
 

@@ -48,10 +48,10 @@ ParsedSession parse_sensorlogger_json(std::string_view bytes);
 // low-pass filter (see sensorlogger_write.cpp); Accelerometer.csv = total − gravity at the same
 // times, so reading the zip back gives the total within rounding. `time` = t0_unix + t in ns
 // (t0_unix, else 2026-01-01T00:00:00Z). Throws std::invalid_argument for an empty accelerometer.
-std::string write_sensorlogger_zip(const Session& s, bool with_total_acceleration,
+std::string write_sensorlogger_zip(const engine::Session& s, bool with_total_acceleration,
                                    std::string_view folder = "recording");
 
 // The JSON export of the same records (TotalAcceleration, Gyroscope, …, values as strings).
-std::string write_sensorlogger_json(const Session& s);
+std::string write_sensorlogger_json(const engine::Session& s);
 
 }  // namespace traverse::api

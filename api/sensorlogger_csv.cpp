@@ -160,13 +160,13 @@ void read_sensor_csv(const std::string& file, std::string_view text, const Strea
            at(time_col));
     for (std::size_t k = 0; k < width; ++k) {
       if (value_col[k] < 0) {
-        values[k] = kNaN;
+        values[k] = engine::kNaN;
         continue;
       }
       const auto col = static_cast<std::size_t>(value_col[k]);
       if (sensorlogger::parse_number(fields[col], values[k])) continue;
       if (!info.columns[k].required && trim_field(fields[col]).empty()) {
-        values[k] = kNaN;  // the app leaves a field empty when it has no value
+        values[k] = engine::kNaN;  // the app leaves a field empty when it has no value
         continue;
       }
       fail(file, line_no, column_label(col, header[col]),

@@ -170,7 +170,7 @@ class Reader {
           fail(m ? m->at : time->at, path(index, column.name) + tag,
                m ? "expected a number, found an empty value"
                  : "expected a member \"" + std::string(column.name) + "\", found none");
-        values[k] = kNaN;
+        values[k] = engine::kNaN;
         continue;
       }
       if (!m->scalar || !sensorlogger::parse_number(m->text, values[k]))

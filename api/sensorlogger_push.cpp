@@ -214,7 +214,7 @@ class MessageReader {
                  m ? member_path(path, *m) : path + ".values." + std::string(column.name),
                  m ? std::string("expected a number, found an empty value")
                    : "expected a number, found none");
-          values[k] = kNaN;
+          values[k] = engine::kNaN;
           continue;
         }
         if (!m->number_or_string || !sensorlogger::parse_number(m->text, values[k]))

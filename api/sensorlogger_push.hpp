@@ -18,7 +18,7 @@
 #include "api/parse_error.hpp"
 #include "api/parsed_session.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 class Engine;
 }
 
@@ -30,10 +30,11 @@ namespace traverse::api {
 struct PushSample {
   std::string name;  // lower-case as sent: "accelerometer", "location", …
   std::int64_t time_ns = 0;
-  double x = kNaN, y = kNaN, z = kNaN;
-  double pressure_hpa = kNaN;
-  double latitude = kNaN, longitude = kNaN, altitude = kNaN;
-  double horizontal_accuracy = kNaN, vertical_accuracy = kNaN, speed = kNaN, bearing = kNaN;
+  double x = engine::kNaN, y = engine::kNaN, z = engine::kNaN;
+  double pressure_hpa = engine::kNaN;
+  double latitude = engine::kNaN, longitude = engine::kNaN, altitude = engine::kNaN;
+  double horizontal_accuracy = engine::kNaN, vertical_accuracy = engine::kNaN, speed = engine::kNaN,
+         bearing = engine::kNaN;
 };
 
 struct PushMessage {
@@ -54,15 +55,17 @@ struct SensorSample {
   enum class Kind { accelerometer, gyroscope, magnetometer, barometer, gnss };
   Kind kind = Kind::accelerometer;
   std::int64_t time_ns = 0;
-  double t = 0;                         // seconds since the assembler's t0_ns()
-  double x = kNaN, y = kNaN, z = kNaN;  // accelerometer, gyroscope, magnetometer
-  double pressure_hpa = kNaN;           // barometer
-  double lat = kNaN, lon = kNaN, alt = kNaN, h_acc_m = kNaN, v_acc_m = kNaN, speed_mps = kNaN,
-         course_deg = kNaN;  // gnss; negative accuracies, speeds, bearings → NaN
+  double t = 0;  // seconds since the assembler's t0_ns()
+  double x = engine::kNaN, y = engine::kNaN,
+         z = engine::kNaN;             // accelerometer, gyroscope, magnetometer
+  double pressure_hpa = engine::kNaN;  // barometer
+  double lat = engine::kNaN, lon = engine::kNaN, alt = engine::kNaN, h_acc_m = engine::kNaN,
+         v_acc_m = engine::kNaN, speed_mps = engine::kNaN,
+         course_deg = engine::kNaN;  // gnss; negative accuracies, speeds, bearings → NaN
 };
 
 // Pushes one sample into the incremental engine on its stream, as a live session does.
-void push_to(Engine& engine, const SensorSample& s);
+void push_to(engine::Engine& engine, const SensorSample& s);
 
 struct PushAssemblerOptions {
   // A missing messageId is given up as lost once more than this many later messages have
@@ -85,7 +88,7 @@ class PushAssembler {
   // Every message so far as one Session: all samples merged by time, repeats of (name, time)
   // dropped, t0 = the earliest sample, the same mapping as the exports (formats.md §3).
   // Throws ParseError when there is no accelerometer.
-  Session build() const;
+  engine::Session build() const;
   // What build() noticed (lost messages, unused sensors, …), as ParsedSession notes.
   std::vector<std::string> notes() const;
 
@@ -128,7 +131,8 @@ class PushAssembler {
 // A session as the app would push it: messageId from 0, one message per `batch_s` seconds of
 // samples (totalacceleration, gyroscope, magnetometer, barometer, location), times in ns from
 // t0_unix (else 2026-01-01T00:00:00Z). For the server's replay tests.
-std::vector<std::string> write_sensorlogger_push(const Session& s, const std::string& session_id,
+std::vector<std::string> write_sensorlogger_push(const engine::Session& s,
+                                                 const std::string& session_id,
                                                  const std::string& device_id, double batch_s);
 
 }  // namespace traverse::api

@@ -16,7 +16,7 @@ namespace {
 using sensorlogger::Stream;
 
 double valid_or_nan(double v) {
-  return v >= 0 ? v : kNaN;
+  return v >= 0 ? v : engine::kNaN;
 }
 
 // Release order for equal times: gravity before the accelerometer it completes.
@@ -202,14 +202,14 @@ ParsedSession PushAssembler::assemble_all() const {
   return sensorlogger::assemble(std::move(rec), kSensorLoggerPushFormat);
 }
 
-Session PushAssembler::build() const {
+engine::Session PushAssembler::build() const {
   return assemble_all().session;
 }
 std::vector<std::string> PushAssembler::notes() const {
   return assemble_all().notes;
 }
 
-void push_to(Engine& engine, const SensorSample& s) {
+void push_to(engine::Engine& engine, const SensorSample& s) {
   using K = SensorSample::Kind;
   switch (s.kind) {
     case K::accelerometer:

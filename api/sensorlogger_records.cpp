@@ -100,7 +100,7 @@ double seconds_between(std::int64_t t, std::int64_t t0) {
   return static_cast<double>(t - t0) / 1e9;  // correctly rounded
 }
 
-void fill_vec3(Vec3Series& out, const RawSeries& r, std::int64_t t0, double scale) {
+void fill_vec3(engine::Vec3Series& out, const RawSeries& r, std::int64_t t0, double scale) {
   const std::size_t n = r.time.size();
   out.t.resize(n), out.x.resize(n), out.y.resize(n), out.z.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -114,7 +114,7 @@ void fill_vec3(Vec3Series& out, const RawSeries& r, std::int64_t t0, double scal
 // Accelerometer (without gravity) + Gravity at the accelerometer's times: the same time when
 // Gravity has it (iOS: both come from one device-motion update), else linear interpolation,
 // else (outside Gravity's span) the nearest gravity sample.
-void add_gravity(Vec3Series& acc, const RawSeries& acc_raw, const RawSeries& g, double sign,
+void add_gravity(engine::Vec3Series& acc, const RawSeries& acc_raw, const RawSeries& g, double sign,
                  std::vector<std::string>& notes) {
   constexpr std::int64_t kHoldWarnNs = 50'000'000;
   std::size_t j = 0, held = 0;
@@ -204,11 +204,12 @@ std::string check_record(Stream s, std::span<const double> v, std::size_t& colum
     column = kLon;
     return "expected a longitude in degrees between -180 and 180";
   }
-  if (!std::isnan(v[kAlt]) && !(v[kAlt] >= kLowestAltitudeM && v[kAlt] <= kHighestAltitudeM)) {
+  if (!std::isnan(v[kAlt]) &&
+      !(v[kAlt] >= engine::kLowestAltitudeM && v[kAlt] <= engine::kHighestAltitudeM)) {
     column = kAlt;
     return "expected an altitude in metres between " +
-           std::to_string(static_cast<int>(kLowestAltitudeM)) + " and " +
-           std::to_string(static_cast<int>(kHighestAltitudeM));
+           std::to_string(static_cast<int>(engine::kLowestAltitudeM)) + " and " +
+           std::to_string(static_cast<int>(engine::kHighestAltitudeM));
   }
   return {};
 }
@@ -284,7 +285,7 @@ ParsedSession assemble(Recording rec, std::string_view format) {
   for (const auto& r : rec.streams)
     if (!r.time.empty()) t0 = std::min(t0, r.time.front());
 
-  Session& s = parsed.session;
+  engine::Session& s = parsed.session;
   s.format = std::string(format);
   s.gyroscope_bias_removed = true;  // "Gyroscope" is the OS's calibrated stream
   s.id = rec.session_id;
@@ -338,11 +339,11 @@ ParsedSession assemble(Recording rec, std::string_view format) {
   }
 
   if (const RawSeries& l = rec[Stream::location]; !l.time.empty()) {
-    GnssSeries& g = s.gnss;
+    engine::GnssSeries& g = s.gnss;
     std::size_t bad_h = 0, bad_v = 0, bad_speed = 0, bad_bearing = 0, null_island = 0;
     auto valid = [](double v, std::size_t& bad) {
-      if (std::isnan(v)) return kNaN;
-      if (v < 0) return ++bad, kNaN;
+      if (std::isnan(v)) return engine::kNaN;
+      if (v < 0) return ++bad, engine::kNaN;
       return v;
     };
     for (std::size_t i = 0; i < l.time.size(); ++i) {

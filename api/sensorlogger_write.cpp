@@ -15,7 +15,7 @@ namespace {
 
 constexpr std::int64_t kDefaultT0Ns = 1'767'225'600'000'000'000;  // 2026-01-01T00:00:00Z
 
-std::int64_t t0_ns_of(const Session& s) {
+std::int64_t t0_ns_of(const engine::Session& s) {
   return s.t0_unix ? std::llround(*s.t0_unix * 1e9) : kDefaultT0Ns;
 }
 
@@ -42,8 +42,8 @@ void integer(std::string& out, std::int64_t v) {
 // Accelerometer.csv (= total − this gravity), which restores the total exactly up to rounding.
 constexpr double kGravityTau_s = 0.5;
 
-Vec3Series gravity_of(const Vec3Series& a) {
-  Vec3Series g = a;
+engine::Vec3Series gravity_of(const engine::Vec3Series& a) {
+  engine::Vec3Series g = a;
   const std::size_t n = a.size();
   auto pass = [&](std::vector<double>& c, bool forward) {
     for (std::size_t k = 1; k < n; ++k) {
@@ -60,7 +60,8 @@ Vec3Series gravity_of(const Vec3Series& a) {
   return g;
 }
 
-std::string vec3_csv(const Vec3Series& v, std::int64_t t0, const Vec3Series* minus = nullptr) {
+std::string vec3_csv(const engine::Vec3Series& v, std::int64_t t0,
+                     const engine::Vec3Series* minus = nullptr) {
   std::string out = "time,seconds_elapsed,z,y,x\n";
   out.reserve(v.size() * 80);
   for (std::size_t i = 0; i < v.size(); ++i) {
@@ -84,7 +85,7 @@ double or_invalid(double v) {
 
 }  // namespace
 
-std::string write_sensorlogger_zip(const Session& s, bool with_total_acceleration,
+std::string write_sensorlogger_zip(const engine::Session& s, bool with_total_acceleration,
                                    std::string_view folder) {
   if (s.accelerometer.empty())
     throw std::invalid_argument("a Sensor Logger export needs accelerometer samples");
@@ -94,7 +95,7 @@ std::string write_sensorlogger_zip(const Session& s, bool with_total_acceleratio
   if (with_total_acceleration) {
     zip.add(dir + "TotalAcceleration.csv", vec3_csv(s.accelerometer, t0));
   } else {
-    const Vec3Series g = gravity_of(s.accelerometer);
+    const engine::Vec3Series g = gravity_of(s.accelerometer);
     zip.add(dir + "Accelerometer.csv", vec3_csv(s.accelerometer, t0, &g));
     zip.add(dir + "Gravity.csv", vec3_csv(g, t0));
   }
@@ -117,7 +118,7 @@ std::string write_sensorlogger_zip(const Session& s, bool with_total_acceleratio
     zip.add(dir + "Barometer.csv", out);
   }
   if (!s.gnss.empty()) {
-    const GnssSeries& g = s.gnss;
+    const engine::GnssSeries& g = s.gnss;
     std::string out =
         "time,seconds_elapsed,bearingAccuracy,speedAccuracy,verticalAccuracy,horizontalAccuracy,"
         "speed,bearing,altitude,longitude,latitude\n";
@@ -146,7 +147,7 @@ std::string write_sensorlogger_zip(const Session& s, bool with_total_acceleratio
   return zip.finish();
 }
 
-std::string write_sensorlogger_json(const Session& s) {
+std::string write_sensorlogger_json(const engine::Session& s) {
   const std::int64_t t0 = t0_ns_of(s);
   JsonWriter w;
   w.open('[');
@@ -164,7 +165,7 @@ std::string write_sensorlogger_json(const Session& s) {
     w.field("time", std::string_view(text));
     w.field("seconds_elapsed", std::string_view(str(t)));
   };
-  auto vec3 = [&](const char* sensor, const Vec3Series& v) {
+  auto vec3 = [&](const char* sensor, const engine::Vec3Series& v) {
     for (std::size_t i = 0; i < v.size(); ++i) {
       stamp(sensor, v.t[i]);
       w.field("z", std::string_view(str(v.z[i])));
@@ -181,7 +182,7 @@ std::string write_sensorlogger_json(const Session& s) {
     w.field("pressure", std::string_view(str(s.barometer.pressure_hpa[i])));
     w.close('}');
   }
-  const GnssSeries& g = s.gnss;
+  const engine::GnssSeries& g = s.gnss;
   for (std::size_t i = 0; i < g.size(); ++i) {
     stamp("Location", g.t[i]);
     w.field("latitude", std::string_view(str(g.lat[i])));
@@ -203,7 +204,8 @@ std::string write_sensorlogger_json(const Session& s) {
   return w.take();
 }
 
-std::vector<std::string> write_sensorlogger_push(const Session& s, const std::string& session_id,
+std::vector<std::string> write_sensorlogger_push(const engine::Session& s,
+                                                 const std::string& session_id,
                                                  const std::string& device_id, double batch_s) {
   if (!(batch_s > 0)) throw std::invalid_argument("batch_s must be positive");
   const std::int64_t t0 = t0_ns_of(s);
@@ -214,7 +216,7 @@ std::vector<std::string> write_sensorlogger_push(const Session& s, const std::st
     std::size_t i;
   };
   std::vector<Reading> all;
-  const Vec3Series* vec[3] = {&s.accelerometer, &s.gyroscope, &s.magnetometer};
+  const engine::Vec3Series* vec[3] = {&s.accelerometer, &s.gyroscope, &s.magnetometer};
   for (int k = 0; k < 3; ++k)
     for (std::size_t i = 0; i < vec[k]->size(); ++i) all.push_back({vec[k]->t[i], k, i});
   for (std::size_t i = 0; i < s.barometer.size(); ++i) all.push_back({s.barometer.t[i], 3, i});
@@ -252,7 +254,7 @@ std::vector<std::string> write_sensorlogger_push(const Session& s, const std::st
       } else if (r.kind == 3) {
         w.field("pressure", s.barometer.pressure_hpa[r.i]);
       } else {
-        const GnssSeries& g = s.gnss;
+        const engine::GnssSeries& g = s.gnss;
         w.field("latitude", g.lat[r.i]);
         w.field("longitude", g.lon[r.i]);
         w.field("altitude", g.alt[r.i]);

@@ -42,7 +42,7 @@ std::string type_of(const nlohmann::json& object, const std::string& field) {
 
 }  // namespace
 
-WallEvidence walls_from_json(std::string_view text) {
+engine::WallEvidence walls_from_json(std::string_view text) {
   if (auto deep = json_too_deep(text)) throw std::move(*deep);
   const auto doc = nlohmann::json::parse(text, nullptr, false);
   if (doc.is_discarded() || !doc.is_object()) fail("", "expected a JSON object");
@@ -71,9 +71,9 @@ WallEvidence walls_from_json(std::string_view text) {
   const double g = member(*walls, "azimuth_deg", 0, 90);
   const double r = member(*walls, "concentration", 0, 1);
   const double m = member(*walls, "straight_m", 0, 1e7);
-  WallEvidence ev;
-  ev.c = r * m * std::cos(4 * g * kDeg);
-  ev.s = r * m * std::sin(4 * g * kDeg);
+  engine::WallEvidence ev;
+  ev.c = r * m * std::cos(4 * g * engine::kDeg);
+  ev.s = r * m * std::sin(4 * g * engine::kDeg);
   ev.straight_m = m;
   ev.sessions = 1;
   return ev;

@@ -10,6 +10,6 @@ namespace traverse::api {
 
 // The walls of one walk; throws ParseError naming what is missing or malformed (a walk written
 // with a grid given has no walls).
-WallEvidence walls_from_json(std::string_view text);
+engine::WallEvidence walls_from_json(std::string_view text);
 
 }  // namespace traverse::api

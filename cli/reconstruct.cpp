@@ -130,7 +130,7 @@ int reconstruct_main(const Args& args) {
               value + "'");
         format = value;
       } else if (take_option(args, i, "--mode", value)) {
-        const auto m = mode_from_string(value);
+        const auto m = engine::mode_from_string(value);
         if (!m)
           throw std::invalid_argument("--mode: expected post or realtime, found '" + value + "'");
         options.mode = *m;
@@ -172,12 +172,13 @@ int reconstruct_main(const Args& args) {
           throw out_of_range("--storey-height", 1.5, 10, value);
       } else if (take_option(args, i, "--height", value)) {
         options.height_m = parse_number("--height", value);
-        if (!(*options.height_m >= kMinHeightM && *options.height_m <= kMaxHeightM))
-          throw out_of_range("--height", kMinHeightM, kMaxHeightM, value);
+        if (!(*options.height_m >= engine::kMinHeightM && *options.height_m <= engine::kMaxHeightM))
+          throw out_of_range("--height", engine::kMinHeightM, engine::kMaxHeightM, value);
       } else if (take_option(args, i, "--leg-length", value)) {
         options.leg_length_m = parse_number("--leg-length", value);
-        if (!(*options.leg_length_m >= kMinLegLengthM && *options.leg_length_m <= kMaxLegLengthM))
-          throw out_of_range("--leg-length", kMinLegLengthM, kMaxLegLengthM, value);
+        if (!(*options.leg_length_m >= engine::kMinLegLengthM &&
+              *options.leg_length_m <= engine::kMaxLegLengthM))
+          throw out_of_range("--leg-length", engine::kMinLegLengthM, engine::kMaxLegLengthM, value);
       } else if (!a.empty() && a[0] == '-' && a != "-") {
         throw std::invalid_argument("unknown option " + a + " (see traverse reconstruct --help)");
       } else if (file.empty()) {
@@ -194,7 +195,7 @@ int reconstruct_main(const Args& args) {
     return kExitBadInput;
   }
 
-  WallEvidence walls;
+  engine::WallEvidence walls;
   for (const auto& f : walls_from) {
     try {
       walls.merge(api::walls_from_json(read_file(f)));
@@ -228,9 +229,9 @@ int reconstruct_main(const Args& args) {
   }
   bytes.clear();
   bytes.shrink_to_fit();
-  Session& session = parsed.session;
+  engine::Session& session = parsed.session;
 
-  const ValidationReport report = validate(session);
+  const engine::ValidationReport report = validate(session);
   if (!report.usable()) {
     std::fprintf(stderr, "traverse reconstruct: %s: %s\n", file.c_str(),
                  report.first_error().c_str());
@@ -238,7 +239,7 @@ int reconstruct_main(const Args& args) {
   }
 
   if (!walls_from.empty() && !learnt_grid_azimuth_deg(walls) && !quiet) {
-    const WallEvidenceSettings need;
+    const engine::WallEvidenceSettings need;
     std::fprintf(stderr,
                  "note: --walls-from: %d walks, %.0f m straight, concentration %.2f: too weak "
                  "for a grid (%d walks, %.0f m, %.2f needed); none used\n",
@@ -253,7 +254,7 @@ int reconstruct_main(const Args& args) {
     std::fprintf(stderr, "traverse reconstruct: --crs: %s\n", e.what());
     return kExitBadInput;
   }
-  const Reconstruction& r = walk.reconstruction;
+  const engine::Reconstruction& r = walk.reconstruction;
   const std::string& field_note = walk.field_note;
   api::TrajectoryInfo info{&session, &r.summary, &r.steps, &walk.placement, options.mode, &r.fixes};
   write_file(output, api::write_trajectory_geojson(info));
@@ -262,7 +263,7 @@ int reconstruct_main(const Args& args) {
     for (const auto& n : parsed.notes) std::fprintf(stderr, "note: %s\n", n.c_str());
     if (!field_note.empty()) std::fprintf(stderr, "note: %s\n", field_note.c_str());
     for (const auto& i : r.summary.issues)
-      std::fprintf(stderr, "%s: %s\n", i.severity == Severity::error ? "error" : "warning",
+      std::fprintf(stderr, "%s: %s\n", i.severity == engine::Severity::error ? "error" : "warning",
                    describe(i).c_str());
     if (r.summary.grid_learnt_sessions > 0)
       std::fprintf(stderr, "note: the building's walls learnt from %d walks: %.1f deg\n",

@@ -11,7 +11,7 @@
 
 #include "engine/angle.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 namespace {
 
 using Mat2 = Eigen::Matrix2d;
@@ -250,4 +250,4 @@ void apply_adjustment(std::vector<Step>& steps, const AdjustmentResult& result) 
   }
 }
 
-}  // namespace traverse
+}  // namespace traverse::engine

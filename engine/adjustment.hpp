@@ -20,7 +20,7 @@
 
 #include "engine/step.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 
 // A point of the walk with known coordinates (a survey point, a GPS fix).
 struct KnownPoint {
@@ -74,4 +74,4 @@ void apply_adjustment(std::vector<Step>& steps, const AdjustmentResult& result);
 // adjusted legs carry the fixes' noise, the observations do not).
 void apply_adjusted_summits(std::vector<Step>& steps, const AdjustmentResult& result);
 
-}  // namespace traverse
+}  // namespace traverse::engine

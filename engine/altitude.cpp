@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-namespace traverse {
+namespace traverse::engine {
 
 double pressure_altitude_m(double p_hpa, double p0_hpa) {
   return 44330.8 * (1 - std::pow(p_hpa / p0_hpa, 0.190263));
@@ -301,4 +301,4 @@ double AltitudeFilter::start_height_m() const {
   return referenced_ ? offset_ : std::numeric_limits<double>::quiet_NaN();
 }
 
-}  // namespace traverse
+}  // namespace traverse::engine

@@ -26,7 +26,7 @@
 #include "engine/altitude_datum.hpp"
 #include "engine/fifo.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 
 // Standard atmosphere: altitude of pressure p above the level of pressure p0 (both hPa), m.
 double pressure_altitude_m(double p_hpa, double p0_hpa);
@@ -173,4 +173,4 @@ struct AltitudeFilter {
   std::optional<double> beyond_floor_since_;
 };
 
-}  // namespace traverse
+}  // namespace traverse::engine

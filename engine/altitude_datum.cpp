@@ -4,7 +4,7 @@
 
 #include "engine/step.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 
 std::string_view to_string(AltitudeDatum d) {
   return d == AltitudeDatum::ellipsoid ? "ellipsoid" : "start";
@@ -19,4 +19,4 @@ void one_altitude_datum(std::vector<Step>& steps, double start_height_m) {
   }
 }
 
-}  // namespace traverse
+}  // namespace traverse::engine

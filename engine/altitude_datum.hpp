@@ -12,7 +12,7 @@
 #include <string_view>
 #include <vector>
 
-namespace traverse {
+namespace traverse::engine {
 
 enum class AltitudeDatum { start, ellipsoid };
 std::string_view to_string(AltitudeDatum d);
@@ -24,4 +24,4 @@ struct Step;
 // walk has one datum and its profile no jump. Nothing changes without a known height (NaN).
 void one_altitude_datum(std::vector<Step>& steps, double start_height_m);
 
-}  // namespace traverse
+}  // namespace traverse::engine

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-namespace traverse {
+namespace traverse::engine {
 
 double wrap_pi(double a) {
   a = std::fmod(a + std::numbers::pi, 2 * std::numbers::pi);
@@ -16,4 +16,4 @@ double wrap_2pi(double a) {
   return a >= 2 * std::numbers::pi ? 0.0 : a;  // −1e−17 + 2π rounds to 2π
 }
 
-}  // namespace traverse
+}  // namespace traverse::engine

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace traverse {
+namespace traverse::engine {
 
 namespace {
 constexpr double kGravity = 9.80665;
@@ -43,4 +43,4 @@ void GravityEstimate::update_accel(double t, Vec3 f) {
   if (n > 1e-9) up = u / n;
 }
 
-}  // namespace traverse
+}  // namespace traverse::engine

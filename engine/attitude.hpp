@@ -6,7 +6,7 @@
 // estimates the up direction in the device frame, not a belt unit's pitch and roll.
 #include "engine/vec3.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 
 struct GravitySettings {
   double tau_with_gyro_s = 1.5;   // accelerometer weight when the gyroscope carries attitude
@@ -29,4 +29,4 @@ struct GravityEstimate {
   void update_accel(double t, Vec3 f_mps2);
 };
 
-}  // namespace traverse
+}  // namespace traverse::engine

@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace traverse {
+namespace traverse::engine {
 
 Attitude attitude_from_gravity(Vec3 f_body) {
   // From f = g·(sinϕ, −cosϕ·sinθ, −cosϕ·cosθ); atan2 keeps both angles defined at any tilt.
@@ -91,4 +91,4 @@ BodyFrame BodyFrame::from_forward_axis(std::string_view axis, Vec3 mean_specific
   return frame;
 }
 
-}  // namespace traverse
+}  // namespace traverse::engine

@@ -8,7 +8,7 @@
 
 #include "engine/vec3.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 
 struct Attitude {
   double pitch = 0;  // ϕ, rad
@@ -46,4 +46,4 @@ struct BodyFrame {
   }
 };
 
-}  // namespace traverse
+}  // namespace traverse::engine

@@ -6,7 +6,7 @@
 #include "engine/angle.hpp"
 #include "engine/heading_filter.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 
 namespace {
 constexpr double kQuarter = std::numbers::pi / 2;
@@ -40,4 +40,4 @@ std::optional<double> BuildingGrid::snap(double azimuth) const {
   return nearest;
 }
 
-}  // namespace traverse
+}  // namespace traverse::engine

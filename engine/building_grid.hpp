@@ -18,7 +18,7 @@
 // at all.
 #include <optional>
 
-namespace traverse {
+namespace traverse::engine {
 
 struct BuildingGridSettings {
   double straight_deg = 3.0;  // change of the stride-mean gyro azimuth, at most, …
@@ -53,4 +53,4 @@ struct BuildingGrid {
   bool known_ = false;
 };
 
-}  // namespace traverse
+}  // namespace traverse::engine

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <numbers>
 
-namespace traverse {
+namespace traverse::engine {
 
 Vec3 level(Vec3 b, Attitude a) {
   return level(
@@ -62,4 +62,4 @@ double azimuth_sigma(double sigma_roll, double sigma_pitch, double azimuth, doub
   return std::hypot(s.roll * sigma_roll, s.pitch * sigma_pitch);
 }
 
-}  // namespace traverse
+}  // namespace traverse::engine

@@ -9,7 +9,7 @@
 #include "engine/body_frame.hpp"
 #include "engine/vec3.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 
 struct HorizontalField {  // the levelled field's horizontal components, µT
   double x = 0, y = 0;
@@ -45,4 +45,4 @@ double azimuth_error(double d_roll, double d_pitch, double azimuth, double dip, 
 double azimuth_sigma(double sigma_roll, double sigma_pitch, double azimuth, double dip,
                      double pitch = 0);
 
-}  // namespace traverse
+}  // namespace traverse::engine

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace traverse {
+namespace traverse::engine {
 
 void StepMagnetics::add(double magnitude_ut, double dip_deg) {
   ++samples;
@@ -48,4 +48,4 @@ bool DisturbanceDetector::update(const StepMagnetics& m, bool rate_disagrees) {
   return disturbed;
 }
 
-}  // namespace traverse
+}  // namespace traverse::engine

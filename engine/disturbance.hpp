@@ -18,7 +18,7 @@
 // moves for strength thresholds from 3 to 8 µT; dip thresholds below 4° or above 7° do worse.
 #include <array>
 
-namespace traverse {
+namespace traverse::engine {
 
 struct DisturbanceSettings {
   double magnitude_rms_ut = 3.0;
@@ -54,4 +54,4 @@ struct DisturbanceDetector {
   int count_ = 0, next_ = 0, clean_run_ = 0;
 };
 
-}  // namespace traverse
+}  // namespace traverse::engine

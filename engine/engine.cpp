@@ -7,7 +7,7 @@
 #include "engine/angle.hpp"
 #include "engine/engine_impl.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 
 namespace {
 
@@ -390,4 +390,4 @@ EngineSummary Engine::summary() const {
   return impl_->summary();
 }
 
-}  // namespace traverse
+}  // namespace traverse::engine

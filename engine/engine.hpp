@@ -23,7 +23,7 @@
 #include "engine/vec3.hpp"
 #include "engine/wall_evidence.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 
 // Every fix, screened (seed §5): accepted or rejected with the reason; none is dropped.
 struct ScreenedFix {
@@ -193,4 +193,4 @@ constexpr std::optional<Mode> mode_from_string(std::string_view s) {
 Reconstruction reconstruct(const Session& session, const EngineConfig& config,
                            Mode mode = Mode::post, std::vector<HeadingRecord>* records = nullptr);
 
-}  // namespace traverse
+}  // namespace traverse::engine

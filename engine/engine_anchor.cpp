@@ -8,7 +8,7 @@
 #include "engine/engine_impl.hpp"
 #include "engine/local_plane.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 
 namespace {
 
@@ -219,4 +219,4 @@ void Engine::Impl::find_gnss_anchor(const GnssFix& f) {
   anchor.name = "first trusted GNSS fix";
 }
 
-}  // namespace traverse
+}  // namespace traverse::engine

@@ -7,7 +7,7 @@
 #include "engine/angle.hpp"
 #include "engine/engine_impl.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 
 namespace {
 
@@ -192,4 +192,4 @@ bool Engine::Impl::compass_usable(const Window& w) {
   return !disturbed;
 }
 
-}  // namespace traverse
+}  // namespace traverse::engine

@@ -7,7 +7,7 @@
 #include "engine/angle.hpp"
 #include "engine/engine_impl.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 
 namespace {
 
@@ -104,4 +104,4 @@ void Engine::Impl::predict_heading(double dt) {
   g.vertical_rotation_rad = 0;
 }
 
-}  // namespace traverse
+}  // namespace traverse::engine

@@ -35,7 +35,7 @@
 #include "engine/step_detector.hpp"
 #include "engine/traverse.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 
 struct Sample {
   double t;
@@ -257,4 +257,4 @@ struct Engine::Impl {
   EngineSummary summary() const;
 };
 
-}  // namespace traverse
+}  // namespace traverse::engine

@@ -6,7 +6,7 @@
 
 #include "engine/engine_impl.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 
 void Engine::Impl::push_vec3(Sensor s, double t, Vec3 v) {
   static const char* const kFields[] = {"x", "y", "z"};
@@ -156,4 +156,4 @@ void Engine::Impl::finish_all() {
   for (auto& ride : altitude.take_rides()) sum.elevator_rides.push_back(ride);
 }
 
-}  // namespace traverse
+}  // namespace traverse::engine

@@ -3,7 +3,7 @@
 #include "engine/angle.hpp"
 #include "engine/engine_impl.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 
 EngineSummary Engine::Impl::summary() const {
   EngineSummary s = sum;
@@ -72,4 +72,4 @@ EngineSummary Engine::Impl::summary() const {
   return s;
 }
 
-}  // namespace traverse
+}  // namespace traverse::engine

@@ -2,7 +2,7 @@
 #include <cstddef>
 #include <vector>
 
-namespace traverse {
+namespace traverse::engine {
 
 // A first-in first-out queue on a power-of-two ring that grows when full; it stays small (the
 // streams' lag and the history are bounded in time).
@@ -33,4 +33,4 @@ class Fifo {
   std::size_t head_ = 0, tail_ = 0, mask_ = 0;
 };
 
-}  // namespace traverse
+}  // namespace traverse::engine

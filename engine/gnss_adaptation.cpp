@@ -7,7 +7,7 @@
 #include "engine/angle.hpp"
 #include "engine/heading_filter.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 
 namespace {
 
@@ -317,4 +317,4 @@ bool GnssAdaptation::observe(const Endpoint& p, const Endpoint& q) {
   return true;
 }
 
-}  // namespace traverse
+}  // namespace traverse::engine

@@ -30,7 +30,7 @@
 #include "engine/gnss_screening.hpp"
 #include "engine/step_length.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 
 struct StepSample {
   double t = 0;             // s, foot strike (end of the step)
@@ -173,4 +173,4 @@ struct GnssAdaptation {
   Counts counts_{};
 };
 
-}  // namespace traverse
+}  // namespace traverse::engine

@@ -11,7 +11,7 @@
 #include <numbers>
 #include <vector>
 
-namespace traverse {
+namespace traverse::engine {
 
 struct FixCorrelation {
   // Pairs of fixes further apart than this are not consecutive epochs of a 1 Hz receiver.
@@ -42,4 +42,4 @@ struct FixCorrelation {
   }
 };
 
-}  // namespace traverse
+}  // namespace traverse::engine

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace traverse {
+namespace traverse::engine {
 
 std::string_view to_string(FixReason r) {
   switch (r) {
@@ -272,4 +272,4 @@ FixVerdict GnssScreener::screen(const LocalFix& f, const DrState& dr) {
   return v;
 }
 
-}  // namespace traverse
+}  // namespace traverse::engine

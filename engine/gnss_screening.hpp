@@ -25,7 +25,7 @@
 
 #include "engine/session.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 
 struct LocalFix {
   double t = kNaN;  // s, the caller's clock (the same as the steps')
@@ -121,4 +121,4 @@ struct GnssScreener {
   double offset_e_ = 0, offset_n_ = 0, offset_var_ = 0, offset_t_ = 0;
 };
 
-}  // namespace traverse
+}  // namespace traverse::engine

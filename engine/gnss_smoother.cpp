@@ -9,7 +9,7 @@
 #include <cmath>
 #include <numbers>
 
-namespace traverse {
+namespace traverse::engine {
 
 namespace {
 
@@ -300,4 +300,4 @@ GnssSmootherResult smooth_with_gnss(const std::vector<Step>& steps,
   return out;
 }
 
-}  // namespace traverse
+}  // namespace traverse::engine

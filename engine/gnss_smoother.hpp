@@ -24,7 +24,7 @@
 
 #include "engine/step.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 
 struct OffsetMeasurement {
   double t = 0;
@@ -82,4 +82,4 @@ GnssSmootherResult smooth_with_gnss(const std::vector<Step>& steps,
                                     std::vector<OffsetMeasurement> measurements,
                                     const GnssSmootherSettings& settings = {});
 
-}  // namespace traverse
+}  // namespace traverse::engine

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace traverse {
+namespace traverse::engine {
 
 void StillDetector::update_accel(double t, Vec3 f) {
   const double m = norm(f);
@@ -95,4 +95,4 @@ void GyroBias::close_period() {
   count_ = 0;
 }
 
-}  // namespace traverse
+}  // namespace traverse::engine

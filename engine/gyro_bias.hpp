@@ -9,7 +9,7 @@
 
 #include "engine/vec3.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 
 struct StillSettings {
   double tau_s = 0.4;              // smoothing of the motion statistics
@@ -67,4 +67,4 @@ struct GyroBias {
   double var_ = 0, t_estimate_ = 0;  // the estimate's variance per axis, (rad/s)², and its time
 };
 
-}  // namespace traverse
+}  // namespace traverse::engine

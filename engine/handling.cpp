@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-namespace traverse {
+namespace traverse::engine {
 
 namespace {
 // The device held in front turns 0.14 rad in a median step (IPIN 2023: 99th percentile
@@ -77,4 +77,4 @@ bool HandlingDetector::handled(double t_start, double t) {
   return handled_;
 }
 
-}  // namespace traverse
+}  // namespace traverse::engine

@@ -17,7 +17,7 @@
 #include "engine/fifo.hpp"
 #include "engine/vec3.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 
 // What the device did over one step and over the stride that ends with it.
 struct StepRotation {
@@ -51,4 +51,4 @@ class HandlingDetector {
   int swing_strides_ = 0;  // in a spell: steps in a row whose stride came back like a swing
 };
 
-}  // namespace traverse
+}  // namespace traverse::engine

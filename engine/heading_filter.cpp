@@ -6,7 +6,7 @@
 
 #include "engine/angle.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 
 namespace {
 
@@ -125,4 +125,4 @@ double HeadingFilter::sigma_offset() const {
   return std::sqrt(std::max(p_oo, 0.0));
 }
 
-}  // namespace traverse
+}  // namespace traverse::engine

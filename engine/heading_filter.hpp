@@ -18,7 +18,7 @@
 
 #include "engine/angle.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 
 struct HeadingFilterSettings {
   double angle_random_walk_deg_sqrt_s = 0.15;    // gyroscope white noise integrated into ψ_g
@@ -62,4 +62,4 @@ struct HeadingFilter {
   void save(double& o_out, double& b_out, double& c_out, double (&p)[6]) const;
 };
 
-}  // namespace traverse
+}  // namespace traverse::engine

@@ -9,7 +9,7 @@
 #include "engine/heading_filter.hpp"
 #include "engine/traverse.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 
 namespace {
 using Mat3 = Eigen::Matrix3d;
@@ -83,4 +83,4 @@ void smooth_headings(std::vector<Step>& steps, const std::vector<HeadingRecord>&
   }
 }
 
-}  // namespace traverse
+}  // namespace traverse::engine

@@ -9,7 +9,7 @@
 
 #include "engine/step.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 
 // The heading filter around one step, as the real-time pass left it.
 struct HeadingRecord {
@@ -31,4 +31,4 @@ struct HeadingRecord {
 // covariances. Steps without a valid record keep their azimuth.
 void smooth_headings(std::vector<Step>& steps, const std::vector<HeadingRecord>& records);
 
-}  // namespace traverse
+}  // namespace traverse::engine

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <numbers>
 
-namespace traverse {
+namespace traverse::engine {
 
 struct LocalPlane {
   double lat0_deg = 0, lon0_deg = 0;
@@ -26,4 +26,4 @@ struct LocalPlane {
   double north(double lat_deg) const { return (lat_deg - lat0_deg) * m_per_deg_lat; }
 };
 
-}  // namespace traverse
+}  // namespace traverse::engine

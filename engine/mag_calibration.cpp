@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-namespace traverse {
+namespace traverse::engine {
 
 namespace {
 
@@ -500,4 +500,4 @@ std::optional<HorizontalCalibration> HorizontalCalibrationCollector::fit(
   return fit_horizontal(means, min_coverage_deg);
 }
 
-}  // namespace traverse
+}  // namespace traverse::engine

@@ -11,7 +11,7 @@
 #include "engine/compass.hpp"
 #include "engine/vec3.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 
 // ---- 4-parameter horizontal calibration -------------------------------------------------------
 
@@ -162,4 +162,4 @@ class HorizontalCalibrationCollector {
   std::uint64_t samples_ = 0;
 };
 
-}  // namespace traverse
+}  // namespace traverse::engine

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace traverse {
+namespace traverse::engine {
 
 void MisalignmentEstimator::add(double f, double r, double dt) {
   if (!(dt > 0) || dt > 0.5) return;
@@ -36,4 +36,4 @@ bool MisalignmentEstimator::confident() const {
   return estimate_rad().has_value() && axis_ratio() >= settings.confident_ratio;
 }
 
-}  // namespace traverse
+}  // namespace traverse::engine

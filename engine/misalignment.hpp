@@ -8,7 +8,7 @@
 // the hand to a pocket is followed within a minute of walking.
 #include <optional>
 
-namespace traverse {
+namespace traverse::engine {
 
 struct MisalignmentSettings {
   double memory_s = 60.0;        // time constant of the statistics, of walking
@@ -35,4 +35,4 @@ struct MisalignmentEstimator {
   bool usable() const;  // an axis at all (used where the declared axis is only a rough guess)
 };
 
-}  // namespace traverse
+}  // namespace traverse::engine

@@ -10,7 +10,7 @@
 
 #include "engine/angle.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 
 namespace {
 
@@ -188,4 +188,4 @@ MotionResult MotionClassifier::classify_turned(double t_start, double t_end, dou
   return r;
 }
 
-}  // namespace traverse
+}  // namespace traverse::engine

@@ -29,7 +29,7 @@
 #include "engine/motion_type.hpp"
 #include "engine/vec3.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 
 struct MotionClassifierSettings {
   // The step detector confirms a walk after three steps and holds each ≈ 0.3–0.45 s, so a walk's
@@ -110,4 +110,4 @@ class MotionClassifier {
   Fifo<YawSample> yaw_;
 };
 
-}  // namespace traverse
+}  // namespace traverse::engine

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <tuple>
 
-namespace traverse {
+namespace traverse::engine {
 
 namespace {
 
@@ -181,4 +181,4 @@ std::vector<MotionTemplate> MotionDictionaryLearner::templates() const {
   return out;
 }
 
-}  // namespace traverse
+}  // namespace traverse::engine

@@ -16,7 +16,7 @@
 
 #include "engine/motion_type.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 
 // Per axis: a step of 0.5–0.7 s sampled at 100 Hz has 50–70 samples, so 32 points keep the
 // first few harmonics of the step frequency.
@@ -94,4 +94,4 @@ class MotionDictionaryLearner {
   std::vector<Group> groups_;
 };
 
-}  // namespace traverse
+}  // namespace traverse::engine

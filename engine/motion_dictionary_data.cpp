@@ -5,7 +5,7 @@
 
 #include "engine/motion_dictionary.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 
 namespace {
 
@@ -200,4 +200,4 @@ std::span<const MotionTemplate> default_motion_dictionary() {
   return kTemplates;
 }
 
-}  // namespace traverse
+}  // namespace traverse::engine

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-namespace traverse {
+namespace traverse::engine {
 
 MotionType MotionGate::update(MotionType classified, double confidence, double rms,
                               const std::optional<VerticalEvidence>& barometer) {
@@ -32,4 +32,4 @@ MotionType MotionGate::update(MotionType classified, double confidence, double r
   return believed;
 }
 
-}  // namespace traverse
+}  // namespace traverse::engine

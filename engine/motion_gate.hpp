@@ -19,7 +19,7 @@
 
 #include "engine/motion_type.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 
 struct MotionGateSettings {
   double min_confidence = 0.08;
@@ -46,4 +46,4 @@ struct MotionGate {
                     const std::optional<VerticalEvidence>& barometer = std::nullopt);
 };
 
-}  // namespace traverse
+}  // namespace traverse::engine

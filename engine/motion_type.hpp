@@ -8,7 +8,7 @@
 #include <optional>
 #include <string_view>
 
-namespace traverse {
+namespace traverse::engine {
 
 enum class MotionType {
   forward,
@@ -80,4 +80,4 @@ constexpr double azimuth_offset_rad(MotionType m) {
   }
 }
 
-}  // namespace traverse
+}  // namespace traverse::engine

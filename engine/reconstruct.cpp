@@ -13,7 +13,7 @@
 #include "engine/local_plane.hpp"
 #include "engine/wall_evidence.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 
 EngineConfig config_for(const Session& s) {
   EngineConfig c;
@@ -231,4 +231,4 @@ Reconstruction reconstruct(const Session& s, const EngineConfig& config, Mode mo
   return r;
 }
 
-}  // namespace traverse
+}  // namespace traverse::engine

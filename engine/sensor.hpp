@@ -4,7 +4,7 @@
 #include <array>
 #include <cstddef>
 
-namespace traverse {
+namespace traverse::engine {
 
 // The IMU streams first: they are merged sample by sample (engine_stream.cpp).
 enum class Sensor { accelerometer, gyroscope, magnetometer, barometer };
@@ -25,4 +25,4 @@ struct EnumArray {
   bool operator==(const EnumArray&) const = default;
 };
 
-}  // namespace traverse
+}  // namespace traverse::engine

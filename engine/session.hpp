@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-namespace traverse {
+namespace traverse::engine {
 
 inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
@@ -84,4 +84,4 @@ struct Session {
   bool gyroscope_bias_removed = false;
 };
 
-}  // namespace traverse
+}  // namespace traverse::engine

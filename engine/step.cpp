@@ -1,6 +1,6 @@
 #include "engine/step.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 
 std::string_view to_string(AzimuthSource s) {
   switch (s) {
@@ -16,4 +16,4 @@ std::string_view to_string(AzimuthSource s) {
   return "held";
 }
 
-}  // namespace traverse
+}  // namespace traverse::engine

@@ -9,7 +9,7 @@
 #include "engine/altitude.hpp"
 #include "engine/motion_type.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 
 enum class AzimuthSource { compass, gyro, fused, held };
 inline constexpr std::size_t kAzimuthSources = 4;
@@ -44,4 +44,4 @@ struct Step {
   std::optional<int> floor;
 };
 
-}  // namespace traverse
+}  // namespace traverse::engine

@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace traverse {
+namespace traverse::engine {
 
 namespace {
 
@@ -247,4 +247,4 @@ std::vector<StepEvent> StepDetector::take_steps() {
   return out;
 }
 
-}  // namespace traverse
+}  // namespace traverse::engine

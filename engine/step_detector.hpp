@@ -17,7 +17,7 @@
 #include <cstddef>
 #include <vector>
 
-namespace traverse {
+namespace traverse::engine {
 
 struct StepDetectorSettings {
   double rate_hz = 100.0;            // internal resampling grid
@@ -108,4 +108,4 @@ class StepDetector {
   std::vector<StepEvent> decided_;
 };
 
-}  // namespace traverse
+}  // namespace traverse::engine

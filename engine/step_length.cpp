@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace traverse {
+namespace traverse::engine {
 
 namespace {
 
@@ -63,4 +63,4 @@ StepLength step_length(const StepModel& m, double frequency_hz) {
   return {length, m.sigma_k / (f * f)};
 }
 
-}  // namespace traverse
+}  // namespace traverse::engine

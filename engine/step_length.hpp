@@ -6,7 +6,7 @@
 //   d(f) = a + b·f              a, b ∝ leg length (per person, later refined with GPS, §5)
 //   σ_d(f) = sigma_k / f²       fitted to Table 1 (see step_length.cpp)
 
-namespace traverse {
+namespace traverse::engine {
 
 struct StepModel {
   double a_m = 0;         // length at zero frequency (intercept), m
@@ -34,4 +34,4 @@ struct StepLength {
 // the length to [0.1, 1.5] m. Throws std::invalid_argument for a non-finite frequency.
 StepLength step_length(const StepModel& m, double frequency_hz);
 
-}  // namespace traverse
+}  // namespace traverse::engine

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-namespace traverse {
+namespace traverse::engine {
 
 void Traverse::add(const TraverseLeg& leg) {
   const double s = std::sin(leg.azimuth_rad), c = std::cos(leg.azimuth_rad);
@@ -42,4 +42,4 @@ Traverse::Shift Traverse::update_position(double ze, double zn, double sigma_m) 
   return shift;
 }
 
-}  // namespace traverse
+}  // namespace traverse::engine

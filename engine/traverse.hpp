@@ -5,7 +5,7 @@
 // error ellipses can be drawn. Nothing is added while no step is detected: a walker standing still
 // neither moves nor grows uncertain.
 
-namespace traverse {
+namespace traverse::engine {
 
 struct TraverseLeg {
   double length_m, sigma_length_m;
@@ -56,4 +56,4 @@ struct Traverse {
   }
 };
 
-}  // namespace traverse
+}  // namespace traverse::engine

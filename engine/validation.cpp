@@ -3,7 +3,7 @@
 #include <cmath>
 #include <cstdio>
 
-namespace traverse {
+namespace traverse::engine {
 
 namespace {
 
@@ -224,4 +224,4 @@ ValidationReport validate(const Session& s) {
   return r;
 }
 
-}  // namespace traverse
+}  // namespace traverse::engine

@@ -15,7 +15,7 @@
 
 #include "engine/session.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 
 enum class Severity { warning, error };
 
@@ -77,4 +77,4 @@ ValidationReport validate(const Session& session);
 // One line per issue, for logs and the CLI.
 std::string describe(const ValidationIssue& issue);
 
-}  // namespace traverse
+}  // namespace traverse::engine

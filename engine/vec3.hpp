@@ -2,7 +2,7 @@
 // A 3-vector for the engine's public headers, so that they need not include Eigen.
 #include <cmath>
 
-namespace traverse {
+namespace traverse::engine {
 
 struct Vec3 {
   double x = 0, y = 0, z = 0;
@@ -43,4 +43,4 @@ inline bool is_finite(Vec3 a) {
   return std::isfinite(a.x) && std::isfinite(a.y) && std::isfinite(a.z);
 }
 
-}  // namespace traverse
+}  // namespace traverse::engine

@@ -6,7 +6,7 @@
 #include "engine/angle.hpp"
 #include "engine/heading_filter.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 
 void WallEvidence::add(double azimuth_rad, double length_m) {
   c += length_m * std::cos(4 * azimuth_rad);
@@ -56,4 +56,4 @@ std::optional<double> learnt_grid_azimuth_deg(const WallEvidence& pooled,
   return pooled.azimuth_deg();
 }
 
-}  // namespace traverse
+}  // namespace traverse::engine

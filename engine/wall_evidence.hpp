@@ -15,7 +15,7 @@
 
 #include "engine/step.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 
 struct WallEvidenceSettings {
   int straight_steps = 3;          // a step is straight when this many steps before and after …
@@ -44,4 +44,4 @@ WallEvidence wall_evidence(const std::vector<Step>& steps, const WallEvidenceSet
 std::optional<double> learnt_grid_azimuth_deg(const WallEvidence& pooled,
                                               const WallEvidenceSettings& = {});
 
-}  // namespace traverse
+}  // namespace traverse::engine

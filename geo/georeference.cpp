@@ -19,7 +19,7 @@ struct Cov {
 
 // Relative to the anchor: the increments between the anchor and the step, whichever comes first
 // (the propagation sums independent increments), plus the anchor's own uncertainty.
-Cov relative_covariance(const Step& s, const Anchor& a) {
+Cov relative_covariance(const engine::Step& s, const engine::Anchor& a) {
   const double sa = a.sigma_m * a.sigma_m;
   return {std::abs(s.var_e - a.var_e) + sa, std::abs(s.var_n - a.var_n) + sa,
           (s.var_e >= a.var_e ? s.cov_en - a.cov_en : a.cov_en - s.cov_en)};
@@ -54,11 +54,12 @@ void to_grid_axes(double& sigma_e_m, double& sigma_n_m, double& rho_en, double g
   rho_en = p.rho_en;
 }
 
-Placement place(const std::vector<Step>& steps, const Anchor& anchor, const std::string& crs) {
+Placement place(const std::vector<engine::Step>& steps, const engine::Anchor& anchor,
+                const std::string& crs) {
   Placement out;
   out.steps.reserve(steps.size());
-  const bool georef =
-      anchor.kind != Anchor::Kind::none && std::isfinite(anchor.lat) && std::isfinite(anchor.lon);
+  const bool georef = anchor.kind != engine::Anchor::Kind::none && std::isfinite(anchor.lat) &&
+                      std::isfinite(anchor.lon);
   out.georeferenced = georef;
   if (!georef) {
     out.crs = "local";
@@ -127,12 +128,13 @@ namespace traverse::geo {
 std::optional<EarthField> earth_field_at(double lat, double lon, double height_m,
                                          double unix_time) {
   if (!wmm_reaches(unix_time)) return std::nullopt;
-  if (!(height_m >= kLowestAltitudeM && height_m <= kHighestAltitudeM)) return std::nullopt;
+  if (!(height_m >= engine::kLowestAltitudeM && height_m <= engine::kHighestAltitudeM))
+    return std::nullopt;
   const MagneticField f = wmm_field(lat, lon, height_m, decimal_year(unix_time));
   return EarthField{f.declination_deg, f.total_nt / 1000.0, f.inclination_deg};
 }
 
-std::string resolve_earth_field(const Session& s, EngineConfig& config) {
+std::string resolve_earth_field(const engine::Session& s, engine::EngineConfig& config) {
   const auto start = start_position(s);
   if (!start) return "no known position: magnetic declination not applied (azimuths are magnetic)";
   std::string note;

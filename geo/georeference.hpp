@@ -30,7 +30,8 @@ struct Placement {
 
 // `crs` empty means WGS84 lon/lat. "UTM" is the UTM zone of the anchor.
 // Throws std::invalid_argument for a CRS PROJ does not know.
-Placement place(const std::vector<Step>& steps, const Anchor& anchor, const std::string& crs);
+Placement place(const std::vector<engine::Step>& steps, const engine::Anchor& anchor,
+                const std::string& crs);
 // An error ellipse given on east/north (σe, σn, ρ) expressed on the axes of a projected CRS whose
 // grid north is γ (meridian convergence, degrees) from true north, as place() does.
 void to_grid_axes(double& sigma_e_m, double& sigma_n_m, double& rho_en, double gamma_deg);
@@ -51,6 +52,6 @@ std::optional<EarthField> earth_field_at(double lat_deg, double lon_deg, double 
 // Fills the configuration's Earth field (declination, strength, dip) from the World Magnetic
 // Model at the session's start_position() and date.
 // Returns a note for the log when something had to be assumed or was left out, empty otherwise.
-std::string resolve_earth_field(const Session& session, EngineConfig& config);
+std::string resolve_earth_field(const engine::Session& session, engine::EngineConfig& config);
 
 }  // namespace traverse::geo

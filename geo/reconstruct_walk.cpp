@@ -4,12 +4,12 @@
 
 namespace traverse::geo {
 
-PlacedWalk reconstruct_walk(Session& session, const WalkOptions& o) {
+PlacedWalk reconstruct_walk(engine::Session& session, const WalkOptions& o) {
   if (o.declination_deg) session.calibration.declination_deg = *o.declination_deg;
   if (o.height_m) session.subject.height_m = *o.height_m;
   if (o.leg_length_m) session.subject.leg_length_m = *o.leg_length_m;
 
-  EngineConfig config = config_for(session);
+  engine::EngineConfig config = config_for(session);
   config.step_model = o.step_model;
   config.grid_azimuth_deg = o.grid_azimuth_deg;
   if (!config.grid_azimuth_deg && o.walls) {
@@ -21,7 +21,7 @@ PlacedWalk reconstruct_walk(Session& session, const WalkOptions& o) {
   PlacedWalk walk;
   walk.field_note = resolve_earth_field(session, config);
   walk.reconstruction = reconstruct(session, config, o.mode);
-  const Reconstruction& r = walk.reconstruction;
+  const engine::Reconstruction& r = walk.reconstruction;
   try {
     walk.placement = place(r.steps, r.summary.anchor, o.crs);
   } catch (const std::invalid_argument& e) {
@@ -30,8 +30,9 @@ PlacedWalk reconstruct_walk(Session& session, const WalkOptions& o) {
   return walk;
 }
 
-StepModel walker_step_model(double a_m, double b_m_per_hz) {
-  StepModel m = seed_step_model(kNaN, kNaN);  // keeps the seeded scatter
+engine::StepModel walker_step_model(double a_m, double b_m_per_hz) {
+  engine::StepModel m =
+      engine::seed_step_model(engine::kNaN, engine::kNaN);  // keeps the seeded scatter
   m.a_m = a_m;
   m.b_m_per_hz = b_m_per_hz;
   return m;

@@ -14,20 +14,20 @@
 namespace traverse::geo {
 
 struct WalkOptions {
-  Mode mode = Mode::post;
+  engine::Mode mode = engine::Mode::post;
   // What the caller knows better than the session: the walker, the compass's declination.
   std::optional<double> height_m, leg_length_m, declination_deg;
-  std::optional<StepModel> step_model;     // the walker's own (walker_step_model), else seeded
-  std::optional<double> grid_azimuth_deg;  // the building's walls, read off a floor plan
+  std::optional<engine::StepModel> step_model;  // the walker's own (walker_step_model), else seeded
+  std::optional<double> grid_azimuth_deg;       // the building's walls, read off a floor plan
   // Without a given grid, the walls of earlier walks in the building: their azimuth is the grid
   // when the evidence is strong enough (learnt_grid_azimuth_deg).
-  const WallEvidence* walls = nullptr;
+  const engine::WallEvidence* walls = nullptr;
   std::optional<double> storey_height_m;
   std::string crs;  // the output CRS, as place() takes it
 };
 
 struct PlacedWalk {
-  Reconstruction reconstruction;
+  engine::Reconstruction reconstruction;
   Placement placement;
   std::string field_note;  // what the Earth's field had to assume (resolve_earth_field)
 };
@@ -39,10 +39,10 @@ struct UnknownCrs : std::invalid_argument {
 
 // The overrides are written into `session`, which then describes the walk as reconstructed.
 // Throws UnknownCrs for a CRS PROJ does not know.
-PlacedWalk reconstruct_walk(Session& session, const WalkOptions& options);
+PlacedWalk reconstruct_walk(engine::Session& session, const WalkOptions& options);
 
 // A walker's own step model, length = a + b · frequency (learnt from an earlier session with
 // GNSS), with the seeded model's scatter.
-StepModel walker_step_model(double a_m, double b_m_per_hz);
+engine::StepModel walker_step_model(double a_m, double b_m_per_hz);
 
 }  // namespace traverse::geo

@@ -12,7 +12,7 @@ bool places(double lat, double lon, double h_acc_m, double max_h_acc_m) {
   return std::isinf(max_h_acc_m) || (std::isfinite(h_acc_m) && h_acc_m <= max_h_acc_m);
 }
 
-std::optional<StartPosition> start_position(const Session& s, double max_h_acc_m) {
+std::optional<StartPosition> start_position(const engine::Session& s, double max_h_acc_m) {
   std::optional<StartPosition> start;
   for (const auto& cp : s.control_points)
     if (places(cp.lat, cp.lon, 0.0) && (!start || cp.t < start->t))

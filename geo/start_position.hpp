@@ -21,6 +21,6 @@ bool places(double lat_deg, double lon_deg, double h_acc_m,
 // The session's earliest control point, else its first GNSS fix that places() it; nullopt for a
 // walk in its own local frame.
 std::optional<StartPosition> start_position(
-    const Session& session, double max_h_acc_m = std::numeric_limits<double>::infinity());
+    const engine::Session& session, double max_h_acc_m = std::numeric_limits<double>::infinity());
 
 }  // namespace traverse::geo

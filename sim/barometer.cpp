@@ -2,9 +2,10 @@
 
 namespace traverse::sim {
 
-PressureSeries synthesise_barometer(const Motion& motion, const std::vector<double>& t, double h0_m,
-                                    const SensorErrors& errors, Random& random) {
-  PressureSeries s;
+engine::PressureSeries synthesise_barometer(const Motion& motion, const std::vector<double>& t,
+                                            double h0_m, const SensorErrors& errors,
+                                            Random& random) {
+  engine::PressureSeries s;
   s.t = t;
   s.pressure_hpa.reserve(t.size());
   // The simulator has no geoid: the standard atmosphere is applied to the ellipsoidal height.

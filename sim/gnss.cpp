@@ -19,7 +19,7 @@ bool visible(const Script& script, const Vec3& at) {
 GnssRecord synthesise_gnss(const Motion& motion, const Script& script, const LocalFrame& frame,
                            double first_fix_s, Random& random) {
   GnssRecord r;
-  GnssSeries& s = r.series;
+  engine::GnssSeries& s = r.series;
   // Errors are first-order Gauss–Markov (τ = 30 s), not white: consecutive fixes wander together,
   // as a real receiver's do. Its errors are the atmosphere's residual delays (changing over
   // minutes) and multipath (for a walking antenna, over seconds to tens of seconds), and its own
@@ -62,7 +62,7 @@ GnssRecord synthesise_gnss(const Motion& motion, const Script& script, const Loc
         frame.to_geodetic(truth[0] + error[0], truth[1] + error[1], truth[2] + error[2]);
     const Vec3 v = motion.velocity(t);
     const double speed = std::max(0.0, norm(v) + random.normal(0, 0.15));
-    double course = kNaN;
+    double course = engine::kNaN;
     if (speed > 0.5) {
       course = std::atan2(v[0], v[1]) / kDegree + random.normal(0, 4.0);
       course = std::fmod(course + 720.0, 360.0);

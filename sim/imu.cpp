@@ -4,9 +4,9 @@ namespace traverse::sim {
 
 namespace {
 template <class Truth>
-Vec3Series sample(const std::vector<double>& t, const Vec3& bias, double noise, Random& random,
-                  Truth truth) {
-  Vec3Series s;
+engine::Vec3Series sample(const std::vector<double>& t, const Vec3& bias, double noise,
+                          Random& random, Truth truth) {
+  engine::Vec3Series s;
   s.t = t;
   s.x.reserve(t.size());
   s.y.reserve(t.size());
@@ -21,14 +21,14 @@ Vec3Series sample(const std::vector<double>& t, const Vec3& bias, double noise, 
 }
 }  // namespace
 
-Vec3Series synthesise_accelerometer(const Motion& motion, const std::vector<double>& t,
-                                    const SensorErrors& errors, Random& random) {
+engine::Vec3Series synthesise_accelerometer(const Motion& motion, const std::vector<double>& t,
+                                            const SensorErrors& errors, Random& random) {
   return sample(t, errors.accelerometer_bias_m_s2, errors.accelerometer_noise_m_s2, random,
                 [&](double at) { return motion.specific_force(at); });
 }
 
-Vec3Series synthesise_gyroscope(const Motion& motion, const std::vector<double>& t,
-                                const SensorErrors& errors, Random& random) {
+engine::Vec3Series synthesise_gyroscope(const Motion& motion, const std::vector<double>& t,
+                                        const SensorErrors& errors, Random& random) {
   return sample(t, errors.gyroscope_bias_rad_s, errors.gyroscope_noise_rad_s, random,
                 [&](double at) { return motion.angular_velocity(at); });
 }

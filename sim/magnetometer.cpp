@@ -7,7 +7,7 @@ MagnetometerRecord synthesise_magnetometer(const Motion& motion, const std::vect
                                            const std::vector<Dipole>& disturbances,
                                            Random& random) {
   MagnetometerRecord r;
-  Vec3Series& s = r.series;
+  engine::Vec3Series& s = r.series;
   s.t = t;
   s.x.reserve(t.size());
   s.y.reserve(t.size());

@@ -318,7 +318,7 @@ Vec3 Motion::specific_force(double t) const {
     const double sway = g.envelope * placement_.lateral_gain * std::pow(kPi * f, 2) * 0.022 *
                         std::sin(kPi * (g.step + g.u));
     switch (g.motion) {
-      case MotionType::backward:
+      case engine::MotionType::backward:
         // The toes land first, softer. The body moving backwards is braked at the strike (pushed
         // forwards) and propelled backwards before it: the forward surge reversed.
         a_up = 0.8 * vertical *
@@ -326,12 +326,12 @@ Vec3 Motion::specific_force(double t) const {
         a_forward = -0.85 * surge * (-std::sin(x) + 0.3 * std::sin(2 * x + 0.4));
         a_left = sway;
         break;
-      case MotionType::side_left:
-      case MotionType::side_right: {
+      case engine::MotionType::side_left:
+      case engine::MotionType::side_right: {
         // The surge is lateral, braked at each foot strike and pushed off before it; leading and
         // closing steps alternate (the closing push is weaker). The bob is shallower and the
         // pelvis rocks a little forwards and backwards instead of swaying.
-        const double towards = g.motion == MotionType::side_left ? 1.0 : -1.0;
+        const double towards = g.motion == engine::MotionType::side_left ? 1.0 : -1.0;
         const double lead = g.step % 2 == 0 ? 1.15 : 0.85;
         a_up = 0.7 * vertical *
                (std::cos(x) + 0.3 * std::cos(2 * x - 0.5) + 0.1 * std::cos(3 * x - 1.0));
@@ -340,7 +340,7 @@ Vec3 Motion::specific_force(double t) const {
         a_forward = 0.25 * surge * std::sin(kPi * (g.step + g.u));
         break;
       }
-      case MotionType::stairs_up:
+      case engine::MotionType::stairs_up:
         // The leading foot is put on the next stair, then the body is lifted over it: more
         // vertical work, peaking after the contact, in two humps (lift, then the trailing
         // leg's push-off); little surge.
@@ -349,7 +349,7 @@ Vec3 Motion::specific_force(double t) const {
         a_forward = 0.55 * surge * (-std::sin(x - 0.3) + 0.15 * std::sin(2 * x + 1.2));
         a_left = sway;
         break;
-      case MotionType::stairs_down:
+      case engine::MotionType::stairs_down:
         // The body drops onto the lower stair: a sharp landing (strong harmonics) after a
         // fall, and the slow forward motion (a stair's going per step) braked at the impact.
         a_up = 1.4 * vertical *
@@ -357,7 +357,7 @@ Vec3 Motion::specific_force(double t) const {
         a_forward = 0.45 * surge * (-std::sin(x) + 0.6 * std::sin(2 * x + 0.2));
         a_left = sway;
         break;
-      case MotionType::turning:
+      case engine::MotionType::turning:
         // Feet lifted and put down a few centimetres away: a weak bob, no surge.
         a_up = 0.4 * vertical * (std::cos(x) + 0.3 * std::cos(2 * x - 0.6));
         a_left = 0.4 * sway;
@@ -371,7 +371,7 @@ Vec3 Motion::specific_force(double t) const {
     }
   }
   // Centripetal: a clockwise turn pulls towards the right of the displacement.
-  if (g.motion == MotionType::forward) {
+  if (g.motion == engine::MotionType::forward) {
     a_left -= g.speed_mps * heading_.rate(t);
   } else {
     const double c = g.speed_mps * heading_.rate(t), off = azimuth_offset_rad(g.motion);

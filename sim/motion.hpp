@@ -52,8 +52,8 @@ const std::vector<std::string>& placement_names();
 
 struct GaitPhase {
   bool active = false;
-  int step = 0;                             // index of the step in progress (or settling after)
-  MotionType motion = MotionType::forward;  // of that step
+  int step = 0;  // index of the step in progress (or settling after)
+  engine::MotionType motion = engine::MotionType::forward;  // of that step
   double u = 0;  // phase within the step, 0 at its begin, 1 at its foot strike
   double frequency_hz = 0;
   double ramp = 0;      // 0 standing, 1 walking: in over the first step, out after the last

@@ -26,7 +26,7 @@ Script calibrated_start(double still_s, double azimuth_deg) {
 }
 
 // A leg walked with a given motion, then a pause.
-Waypoint leg(double e, double n, std::string name, MotionType motion, double stop_s) {
+Waypoint leg(double e, double n, std::string name, engine::MotionType motion, double stop_s) {
   Waypoint w = at(e, n, std::move(name));
   w.motion = motion;
   w.stop_s = stop_s;
@@ -165,13 +165,13 @@ Script motion_patterns() {
   const double flight = 18 * 0.29;  // 18 stairs of 0.29 m going, 0.17 m rise
   const double n1 = forward, n2 = n1 - backward, n3 = n2 - flight, n4 = n3 - flight;
   s.route = {at(0, 0, "start"),
-             leg(0, n1, "forward", MotionType::forward, 1),
-             leg(0, n2, "backward", MotionType::backward, 1),
-             leg(-side, n2, "side-left", MotionType::side_left, 1),
-             leg(0, n2, "side-right", MotionType::side_right, 1),
-             leg(0, n3, "stairs-top", MotionType::stairs_up, 1),
-             leg(0, n4, "stairs-bottom", MotionType::stairs_down, 10),
-             leg(0, n4 - forward, "end", MotionType::forward, 0)};
+             leg(0, n1, "forward", engine::MotionType::forward, 1),
+             leg(0, n2, "backward", engine::MotionType::backward, 1),
+             leg(-side, n2, "side-left", engine::MotionType::side_left, 1),
+             leg(0, n2, "side-right", engine::MotionType::side_right, 1),
+             leg(0, n3, "stairs-top", engine::MotionType::stairs_up, 1),
+             leg(0, n4, "stairs-bottom", engine::MotionType::stairs_down, 10),
+             leg(0, n4 - forward, "end", engine::MotionType::forward, 0)};
   s.route[4].turn_deg = 180;  // on the spot, to face the stairs
   s.final_still_s = 5;
   // A building's stairs: indoors, no satellites (a receiver there reports the slow, biased
@@ -187,10 +187,10 @@ Script floors() {
   // surveyed mark (control points are on floor 0; storeys of 3.06 m).
   Script s = calibrated_start(15, 90);
   const double flight = 36 * 0.29;
-  s.route = {at(0, 0, "entrance"), leg(20, 0, "foot of the stairs", MotionType::forward, 1),
-             leg(20 + flight, 0, "second floor", MotionType::stairs_up, 1),
-             leg(20 + flight, 15, "elevator", MotionType::forward, 2),
-             leg(20 + flight - 25, 15, "exit", MotionType::forward, 0)};
+  s.route = {at(0, 0, "entrance"), leg(20, 0, "foot of the stairs", engine::MotionType::forward, 1),
+             leg(20 + flight, 0, "second floor", engine::MotionType::stairs_up, 1),
+             leg(20 + flight, 15, "elevator", engine::MotionType::forward, 2),
+             leg(20 + flight - 25, 15, "exit", engine::MotionType::forward, 0)};
   s.route.front().control_point = true;
   s.route[3].elevator_m = -2 * 3.06;
   s.gnss_everywhere = false;  // indoors
@@ -204,10 +204,10 @@ Script stairs_down() {
   // with a landing, then along the corridor below.
   Script s = calibrated_start(15, 0);
   const double flight = 23 * 0.29;
-  s.route = {at(0, 0, "top"), leg(0, 10, "stairs", MotionType::forward, 1),
-             leg(0, 10 + flight, "landing", MotionType::stairs_down, 1),
-             leg(0, 10 + 2 * flight, "floor -2", MotionType::stairs_down, 1),
-             leg(20, 10 + 2 * flight, "corridor", MotionType::forward, 0)};
+  s.route = {at(0, 0, "top"), leg(0, 10, "stairs", engine::MotionType::forward, 1),
+             leg(0, 10 + flight, "landing", engine::MotionType::stairs_down, 1),
+             leg(0, 10 + 2 * flight, "floor -2", engine::MotionType::stairs_down, 1),
+             leg(20, 10 + 2 * flight, "corridor", engine::MotionType::forward, 0)};
   s.route.front().control_point = true;
   s.gnss_everywhere = false;
   s.gnss_radius_m = 0;

@@ -21,7 +21,7 @@ struct Waypoint {  // local tangent plane at the start, metres
   // stairs_up or stairs_down (one stair of kStairRiseM per step). The walker faces so that the
   // motion leads to the waypoint; other than forward, a change of facing is a turn on the spot
   // before the leg.
-  MotionType motion = MotionType::forward;
+  engine::MotionType motion = engine::MotionType::forward;
   double turn_deg = 0;       // on arrival, after stop_s: a turn on the spot in small steps
   double turn_settle_s = 1;  // standing after that turn
 };

@@ -28,15 +28,15 @@ struct SensorErrors {
 };
 
 // Specific force (gait acceleration − gravity, in the device frame) plus bias and white noise.
-Vec3Series synthesise_accelerometer(const Motion& motion, const std::vector<double>& t,
-                                    const SensorErrors& errors, Random& random);
+engine::Vec3Series synthesise_accelerometer(const Motion& motion, const std::vector<double>& t,
+                                            const SensorErrors& errors, Random& random);
 
 // The device frame's true angular velocity plus a constant bias and white noise.
-Vec3Series synthesise_gyroscope(const Motion& motion, const std::vector<double>& t,
-                                const SensorErrors& errors, Random& random);
+engine::Vec3Series synthesise_gyroscope(const Motion& motion, const std::vector<double>& t,
+                                        const SensorErrors& errors, Random& random);
 
 struct MagnetometerRecord {
-  Vec3Series series;
+  engine::Vec3Series series;
   Intervals disturbed;  // where the local disturbance exceeds kDisturbedUt
 };
 inline constexpr double kDisturbedUt = 1.0;  // ~3° of azimuth with a 21 µT horizontal field
@@ -47,11 +47,12 @@ MagnetometerRecord synthesise_magnetometer(const Motion& motion, const std::vect
                                            const std::vector<Dipole>& disturbances, Random& random);
 
 // ISA pressure at the device's height (h0 + ground + device height) plus noise.
-PressureSeries synthesise_barometer(const Motion& motion, const std::vector<double>& t, double h0_m,
-                                    const SensorErrors& errors, Random& random);
+engine::PressureSeries synthesise_barometer(const Motion& motion, const std::vector<double>& t,
+                                            double h0_m, const SensorErrors& errors,
+                                            Random& random);
 
 struct GnssRecord {
-  GnssSeries series;
+  engine::GnssSeries series;
   Intervals outages;  // epochs without a fix after the first one
 };
 

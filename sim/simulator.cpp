@@ -99,7 +99,7 @@ Simulation simulate(std::string_view scenario, const ScenarioOptions& options) {
   const double first_fix = clocks.uniform(2.0, 4.0);
 
   Simulation sim;
-  Session& s = sim.session;
+  engine::Session& s = sim.session;
   s.format = "traverse-session/1";
   s.id = "sim-" + script.name + "-" + std::to_string(seed);
   s.t0_unix = options.t0_unix;
@@ -125,7 +125,7 @@ Simulation simulate(std::string_view scenario, const ScenarioOptions& options) {
     if (!a.control_point) continue;
     const double ground = motion.position(a.t)[2];
     const auto g = frame.to_geodetic(a.e_m, a.n_m, ground);
-    ControlPoint cp;
+    engine::ControlPoint cp;
     cp.t = a.t;
     cp.lat = g[0];
     cp.lon = g[1];

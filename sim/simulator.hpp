@@ -20,7 +20,8 @@ struct TruthStep {  // one step, at its foot strike
   double length_m;
   double azimuth_deg;  // direction of the step's displacement, clockwise from true north, [0, 360)
   double frequency_hz;
-  MotionType motion = MotionType::forward;  // how the step was made (turning: no displacement)
+  engine::MotionType motion =
+      engine::MotionType::forward;  // how the step was made (turning: no displacement)
 };
 
 struct TruthSample {  // 10 Hz
@@ -56,7 +57,7 @@ struct Truth {
 };
 
 struct Simulation {
-  Session session;
+  engine::Session session;
   Truth truth;
 };
 

@@ -109,11 +109,11 @@ class Planner {
   double natural_length(double f) { return model_.length(f) + random_.normal(0, model_.sigma(f)); }
 
   void step(double azimuth, double length, double f) {
-    step_as(MotionType::forward, azimuth, azimuth, length, f, 0.0);
+    step_as(engine::MotionType::forward, azimuth, azimuth, length, f, 0.0);
   }
 
   // One step facing `facing` that moves `length` towards `azimuth` and climbs `rise`.
-  void step_as(MotionType motion, double facing, double azimuth, double length, double f,
+  void step_as(engine::MotionType motion, double facing, double azimuth, double length, double f,
                double rise) {
     PlannedStep s;
     s.index = static_cast<int>(plan_.steps.size());
@@ -151,7 +151,7 @@ class Planner {
   }
 
   void walk_to(const Waypoint& w) {
-    if (w.motion != MotionType::forward) {
+    if (w.motion != engine::MotionType::forward) {
       walk_as(w);
       return;
     }
@@ -194,18 +194,18 @@ class Planner {
   struct Gait {
     double frequency_factor, length_factor;
   };
-  static Gait gait_of(MotionType m) {
+  static Gait gait_of(engine::MotionType m) {
     switch (m) {
-      case MotionType::backward:
+      case engine::MotionType::backward:
         return {0.88, 0.60};
-      case MotionType::side_left:
-      case MotionType::side_right:
+      case engine::MotionType::side_left:
+      case engine::MotionType::side_right:
         return {0.92, 0.50};
-      case MotionType::stairs_up:
+      case engine::MotionType::stairs_up:
         return {0.85, 1.0};
-      case MotionType::stairs_down:
+      case engine::MotionType::stairs_down:
         return {0.95, 1.0};
-      case MotionType::turning:
+      case engine::MotionType::turning:
         return {0.85, 0.0};
       default:
         return {1.0, 1.0};
@@ -215,8 +215,8 @@ class Planner {
   // A leg walked backwards, sideways or on stairs: facing so that the motion leads to the
   // waypoint (a turn on the spot first if the walker faces otherwise), no corner steps.
   void walk_as(const Waypoint& w) {
-    const MotionType m = w.motion;
-    if (m == MotionType::turning || m == MotionType::standing)
+    const engine::MotionType m = w.motion;
+    if (m == engine::MotionType::turning || m == engine::MotionType::standing)
       throw std::logic_error("scenario '" + script_.name + "': waypoint '" + w.name +
                              "': a leg is walked, not turned or stood");
     const double de = w.e_m - e_, dn = w.n_m - n_, distance = std::hypot(de, dn);
@@ -229,8 +229,10 @@ class Planner {
     if (std::abs(facing - heading_) > 5 * kDegree) turn_on_spot(facing - heading_);
     heading_ = facing;
     const Gait g = gait_of(m);
-    const bool stairs = m == MotionType::stairs_up || m == MotionType::stairs_down;
-    const double rise = m == MotionType::stairs_up ? kStairRiseM : stairs ? -kStairRiseM : 0.0;
+    const bool stairs = m == engine::MotionType::stairs_up || m == engine::MotionType::stairs_down;
+    const double rise = m == engine::MotionType::stairs_up ? kStairRiseM
+                        : stairs                           ? -kStairRiseM
+                                                           : 0.0;
     leg_frequency_ = random_.uniform(1.70, 1.95);
     const double nominal = stairs ? kStairGoingM : g.length_factor * model_.length(leg_frequency_);
     const int n = std::max(1, static_cast<int>(std::lround(distance / nominal)));
@@ -259,11 +261,11 @@ class Planner {
     leg_frequency_ = random_.uniform(1.70, 1.95);
     const double per_step = random_.uniform(30, 45) * kDegree;
     const int n = std::max(2, static_cast<int>(std::lround(std::abs(delta) / per_step)));
-    const double f_factor = gait_of(MotionType::turning).frequency_factor;
+    const double f_factor = gait_of(engine::MotionType::turning).frequency_factor;
     for (int j = 1; j <= n; ++j) {
       const double f = f_factor * next_frequency();
-      step_as(MotionType::turning, start + delta * (j - 0.5) / n, start + delta * j / n, 0.0, f,
-              0.0);
+      step_as(engine::MotionType::turning, start + delta * (j - 0.5) / n, start + delta * j / n,
+              0.0, f, 0.0);
     }
     heading_ = start + delta;
     end_bout();

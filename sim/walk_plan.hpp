@@ -36,7 +36,7 @@ struct PlannedStep {
   double e0_m = 0, n0_m = 0, e1_m = 0, n1_m = 0;
   double length_m = 0, frequency_hz = 0;
   double azimuth_rad = 0;  // direction of the displacement, unwrapped (turning: the facing)
-  MotionType motion = MotionType::forward;
+  engine::MotionType motion = engine::MotionType::forward;
   double facing_rad = 0;      // the body's heading during the step, unwrapped
   double h0_m = 0, h1_m = 0;  // height gained on stairs (above the ground profile), begin / end
   double amplitude = 1;       // gait intensity of this step (natural step-to-step variation)

@@ -15,7 +15,7 @@ namespace traverse::testing {
 
 struct IpinRecording {
   std::string name;  // file name, e.g. IPIN2023_T3_TrainingTrial01_repetition01.txt
-  Session session;
+  engine::Session session;
 };
 
 // Empty when the recordings are absent: the caller skips.

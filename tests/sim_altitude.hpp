@@ -20,11 +20,11 @@ inline double true_ellipsoidal_height(const sim::Truth& truth, double t) {
 // The largest step-to-step altitude change the walk did not make: |Δz − Δz_true| between
 // consecutive steps. With `within_datum`, a pair whose datums differ is not compared (real
 // time: the change of datum is not a change of height, and the profile is drawn broken there).
-inline double max_false_altitude_step(const std::vector<Step>& steps, const sim::Truth& truth,
-                                      bool within_datum = false) {
+inline double max_false_altitude_step(const std::vector<engine::Step>& steps,
+                                      const sim::Truth& truth, bool within_datum = false) {
   double worst = 0;
   for (std::size_t i = 1; i < steps.size(); ++i) {
-    const Step &a = steps[i - 1], &b = steps[i];
+    const engine::Step &a = steps[i - 1], &b = steps[i];
     if (within_datum && a.altitude_datum != b.altitude_datum) continue;
     const double truth_change = true_height(truth, b.t) - true_height(truth, a.t);
     worst = std::max(worst, std::abs(b.altitude_m - a.altitude_m - truth_change));

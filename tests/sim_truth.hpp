@@ -33,8 +33,8 @@ inline const sim::TruthStep* nearest_truth_step(const sim::Truth& truth, double 
 
 // Mean |azimuth error| of the reconstructed steps in [t0, t1] against the true steps, matched by
 // time (both in time order); `count` receives the number of steps compared.
-inline double mean_azimuth_error(const Reconstruction& r, const sim::Truth& truth, double t0,
-                                 double t1 = std::numeric_limits<double>::infinity(),
+inline double mean_azimuth_error(const engine::Reconstruction& r, const sim::Truth& truth,
+                                 double t0, double t1 = std::numeric_limits<double>::infinity(),
                                  int* count = nullptr) {
   double sum = 0;
   int n = 0;
@@ -74,11 +74,12 @@ struct GnssComparison {
   double ratio() const { return rms_trajectory_m / rms_fixes_m; }
 };
 
-inline GnssComparison compare_at_fixes(const Reconstruction& r, const sim::Simulation& sim) {
+inline GnssComparison compare_at_fixes(const engine::Reconstruction& r,
+                                       const sim::Simulation& sim) {
   GnssComparison c;
-  const Anchor& a = r.summary.anchor;
-  if (r.steps.size() < 2 || a.kind == Anchor::Kind::none) return c;
-  const LocalPlane plane(sim.truth.lat0, sim.truth.lon0);
+  const engine::Anchor& a = r.summary.anchor;
+  if (r.steps.size() < 2 || a.kind == engine::Anchor::Kind::none) return c;
+  const engine::LocalPlane plane(sim.truth.lat0, sim.truth.lon0);
   // Traverse coordinates to the simulator's: the anchor is at its geodetic position.
   const double de = plane.east(a.lon) - a.e_m, dn = plane.north(a.lat) - a.n_m;
   const auto& g = sim.session.gnss;
@@ -88,7 +89,7 @@ inline GnssComparison compare_at_fixes(const Reconstruction& r, const sim::Simul
     const double t = g.t[i];
     if (t < r.steps.front().t || t > r.steps.back().t) continue;
     while (j + 2 < r.steps.size() && r.steps[j + 1].t < t) ++j;
-    const Step &s0 = r.steps[j], &s1 = r.steps[j + 1];
+    const engine::Step &s0 = r.steps[j], &s1 = r.steps[j + 1];
     const double w = s1.t > s0.t ? std::clamp((t - s0.t) / (s1.t - s0.t), 0.0, 1.0) : 1.0;
     const double e = de + s0.e_m + w * (s1.e_m - s0.e_m), n = dn + s0.n_m + w * (s1.n_m - s0.n_m);
     const auto [te, tn] = true_position(sim.truth, t);

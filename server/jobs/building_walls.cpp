@@ -14,15 +14,15 @@ namespace {
 constexpr double kMetresPerDegree = 111'320.0;  // of latitude; of longitude times cos φ
 }  // namespace
 
-WallEvidence walls_near(const db::Catalogue& catalogue, double lat, double lon,
-                        const std::string& session_id, double radius_m) {
+engine::WallEvidence walls_near(const db::Catalogue& catalogue, double lat, double lon,
+                                const std::string& session_id, double radius_m) {
   db::SessionQuery q;
   q.status = db::SessionStatus::done;
   const double dlat = radius_m / kMetresPerDegree;
-  const double dlon = radius_m / (kMetresPerDegree * std::max(0.01, std::cos(lat * kDeg)));
+  const double dlon = radius_m / (kMetresPerDegree * std::max(0.01, std::cos(lat * engine::kDeg)));
   q.bbox = std::array<double, 4>{lon - dlon, lat - dlat, lon + dlon, lat + dlat};
   q.limit = 500;
-  WallEvidence pooled;
+  engine::WallEvidence pooled;
   for (;;) {
     const db::SessionPage page = catalogue.sessions(q);
     for (const auto& rec : page.sessions) {

@@ -16,7 +16,7 @@ constexpr double kBuildingStartAccuracyM = 30.0;
 
 // The pooled evidence of the finished sessions (other than `session_id`) whose extent comes
 // within `radius_m` of (lat, lon).
-WallEvidence walls_near(const db::Catalogue& catalogue, double lat, double lon,
-                        const std::string& session_id, double radius_m = 100.0);
+engine::WallEvidence walls_near(const db::Catalogue& catalogue, double lat, double lon,
+                                const std::string& session_id, double radius_m = 100.0);
 
 }  // namespace traverse::server

@@ -76,7 +76,8 @@ std::optional<ReconstructionParams> parse_params(std::string_view text, std::str
     }
   }
   if (const auto it = j.find("mode"); it != j.end()) {
-    const auto mode = it->is_string() ? mode_from_string(it->get<std::string>()) : std::nullopt;
+    const auto mode =
+        it->is_string() ? engine::mode_from_string(it->get<std::string>()) : std::nullopt;
     if (!mode) {
       error = "mode: expected \"post\" or \"realtime\", found " + api::json_excerpt(*it);
       return std::nullopt;
@@ -96,13 +97,14 @@ std::optional<ReconstructionParams> parse_params(std::string_view text, std::str
             api::json_excerpt(j["subject"]);
     return std::nullopt;
   }
-  if (j.contains("subject") &&
-      (!take_number(j["subject"], "height_m", kMinHeightM, kMaxHeightM, p.height_m, error) ||
-       !take_number(j["subject"], "leg_length_m", kMinLegLengthM, kMaxLegLengthM, p.leg_length_m,
-                    error)))
+  if (j.contains("subject") && (!take_number(j["subject"], "height_m", engine::kMinHeightM,
+                                             engine::kMaxHeightM, p.height_m, error) ||
+                                !take_number(j["subject"], "leg_length_m", engine::kMinLegLengthM,
+                                             engine::kMaxLegLengthM, p.leg_length_m, error)))
     return std::nullopt;
-  if (!take_number(j, "height_m", kMinHeightM, kMaxHeightM, p.height_m, error) ||
-      !take_number(j, "leg_length_m", kMinLegLengthM, kMaxLegLengthM, p.leg_length_m, error) ||
+  if (!take_number(j, "height_m", engine::kMinHeightM, engine::kMaxHeightM, p.height_m, error) ||
+      !take_number(j, "leg_length_m", engine::kMinLegLengthM, engine::kMaxLegLengthM,
+                   p.leg_length_m, error) ||
       !take_number(j, "declination_deg", -180, 180, p.declination_deg, error) ||
       !take_number(j, "grid_azimuth_deg", -360, 360, p.grid_azimuth_deg, error) ||
       !take_number(j, "storey_height_m", 1.5, 10, p.storey_height_m, error))
@@ -167,7 +169,7 @@ std::optional<ParsedUpload> parse_upload(std::string_view bytes, std::string_vie
     error = {400, e.what()};
     return std::nullopt;
   }
-  const ValidationReport report = validate(up.session);
+  const engine::ValidationReport report = validate(up.session);
   if (!report.usable()) {
     error = {422, report.first_error()};
     return std::nullopt;
@@ -175,10 +177,10 @@ std::optional<ParsedUpload> parse_upload(std::string_view bytes, std::string_vie
   return up;
 }
 
-db::SessionResult reconstruct_session(Session session, const ReconstructionParams& params,
+db::SessionResult reconstruct_session(engine::Session session, const ReconstructionParams& params,
                                       const std::optional<db::Subject>& subject,
                                       std::optional<db::Subject>* learnt,
-                                      const WallEvidence& building_walls) {
+                                      const engine::WallEvidence& building_walls) {
   if (subject) {
     if (subject->height_m && !std::isfinite(session.subject.height_m))
       session.subject.height_m = *subject->height_m;
@@ -200,7 +202,7 @@ db::SessionResult reconstruct_session(Session session, const ReconstructionParam
   options.storey_height_m = params.storey_height_m;
 
   const geo::PlacedWalk walk = geo::reconstruct_walk(session, options);
-  const Reconstruction& r = walk.reconstruction;
+  const engine::Reconstruction& r = walk.reconstruction;
   db::SessionResult out = result_rows(session, r, walk.placement, params.mode, walk.field_note);
   if (learnt && r.summary.step_model_adapted) {
     db::Subject s = subject.value_or(db::Subject{});
@@ -213,8 +215,8 @@ db::SessionResult reconstruct_session(Session session, const ReconstructionParam
   return out;
 }
 
-db::SessionResult result_rows(const Session& session, const Reconstruction& r,
-                              const geo::Placement& placement, Mode mode,
+db::SessionResult result_rows(const engine::Session& session, const engine::Reconstruction& r,
+                              const geo::Placement& placement, engine::Mode mode,
                               const std::string& field_note) {
   db::SessionResult out;
   api::TrajectoryInfo info{&session, &r.summary, &r.steps, &placement, mode, &r.fixes};
@@ -227,7 +229,7 @@ db::SessionResult result_rows(const Session& session, const Reconstruction& r,
   };
   out.steps.reserve(r.steps.size());
   for (std::size_t i = 0; i < r.steps.size(); ++i) {
-    const Step& s = r.steps[i];
+    const engine::Step& s = r.steps[i];
     const geo::PlacedPoint& p = placement.steps[i];
     db::StepRow row;
     row.index = s.index;
@@ -265,7 +267,7 @@ db::SessionResult result_rows(const Session& session, const Reconstruction& r,
   tr.end_unix = std::isfinite(r.summary.t_last) ? unix_at(r.summary.t_last) : std::nullopt;
   tr.mode = std::string(to_string(mode));
 
-  for (const ScreenedFix& f : r.fixes) {
+  for (const engine::ScreenedFix& f : r.fixes) {
     db::FixRow row;
     row.t = f.fix.t;
     row.time_unix = unix_at(f.fix.t);
@@ -278,7 +280,7 @@ db::SessionResult result_rows(const Session& session, const Reconstruction& r,
     row.innovation_m = finite_or_none(f.innovation_m);
     out.fixes.push_back(std::move(row));
   }
-  for (const ControlPoint& c : session.control_points) {
+  for (const engine::ControlPoint& c : session.control_points) {
     db::ControlPointRow row;
     row.t = c.t;
     row.lon = c.lon;
@@ -297,7 +299,7 @@ db::SessionResult result_rows(const Session& session, const Reconstruction& r,
   if (!field_note.empty()) notes.push_back(field_note);
   json issues = json::array();
   for (const auto& i : r.summary.issues)
-    issues.push_back({{"severity", i.severity == Severity::error ? "error" : "warning"},
+    issues.push_back({{"severity", i.severity == engine::Severity::error ? "error" : "warning"},
                       {"stream", i.stream},
                       {"kind", i.kind},
                       {"message", describe(i)}});

@@ -23,7 +23,7 @@ struct InputError {
 
 // Reconstruction parameters (sessions.params): subject overrides and engine options.
 struct ReconstructionParams {
-  Mode mode = Mode::post;
+  engine::Mode mode = engine::Mode::post;
   std::optional<double> height_m, leg_length_m, step_a_m, step_b_m_per_hz;
   std::optional<double> declination_deg, grid_azimuth_deg, storey_height_m;
   // Without a grid azimuth, learn the building's walls from the sessions stored there
@@ -35,7 +35,7 @@ std::optional<ReconstructionParams> parse_params(std::string_view json, std::str
 std::string params_json(const ReconstructionParams& p);
 
 struct ParsedUpload {
-  Session session;
+  engine::Session session;
   std::string format;  // the format detected (or forced)
   std::vector<std::string> notes;
 };
@@ -48,15 +48,16 @@ std::optional<ParsedUpload> parse_upload(std::string_view bytes, std::string_vie
 // the parameters give one; `learnt` receives what this session taught about the subject (GNSS).
 // `building_walls`: the walls of the stored sessions around the start, used as the building's
 // grid when the parameters give none, allow it, and the evidence is strong enough.
-db::SessionResult reconstruct_session(Session session, const ReconstructionParams& params,
+db::SessionResult reconstruct_session(engine::Session session, const ReconstructionParams& params,
                                       const std::optional<db::Subject>& subject,
                                       std::optional<db::Subject>* learnt,
-                                      const WallEvidence& building_walls = {});
+                                      const engine::WallEvidence& building_walls = {});
 
 // The rows of a reconstruction (also of a live session's steps so far): `session` gives the
 // metadata and t0, `r` the steps, fixes and summary, `placement` where its steps are.
-db::SessionResult result_rows(const Session& session, const traverse::Reconstruction& r,
-                              const geo::Placement& placement, Mode mode,
+db::SessionResult result_rows(const engine::Session& session,
+                              const traverse::engine::Reconstruction& r,
+                              const geo::Placement& placement, engine::Mode mode,
                               const std::string& field_note);
 
 }  // namespace traverse::server

@@ -39,7 +39,8 @@ void WorkerPool::notify() {
   cv_.notify_all();
 }
 
-void WorkerPool::hand_over(const std::string& session_id, std::shared_ptr<Session> session) {
+void WorkerPool::hand_over(const std::string& session_id,
+                           std::shared_ptr<engine::Session> session) {
   std::lock_guard lock(mu_);
   handed_.emplace_back(session_id, std::move(session));
   while (handed_.size() > max_handed_) handed_.erase(handed_.begin());
@@ -145,8 +146,8 @@ void WorkerPool::process(const db::Job& job, int worker) {
     std::string perr;
     const auto params = parse_params(record->params_json, perr);
     if (!params) throw std::invalid_argument(perr);
-    Session session;
-    std::shared_ptr<Session> handed;
+    engine::Session session;
+    std::shared_ptr<engine::Session> handed;
     {
       std::lock_guard lock(mu_);
       for (auto it = handed_.begin(); it != handed_.end(); ++it)
@@ -163,7 +164,7 @@ void WorkerPool::process(const db::Job& job, int worker) {
       // Each message was checked when it came; the session they make is checked here, as an
       // upload is before its 201.
       session = push_(job.session_id);
-      const ValidationReport report = validate(session);
+      const engine::ValidationReport report = validate(session);
       if (!report.usable()) throw std::invalid_argument(report.first_error());
     } else {
       const std::string raw = store_.read_raw(record->raw.sha256);
@@ -177,7 +178,7 @@ void WorkerPool::process(const db::Job& job, int worker) {
     if (session.subject.id.empty()) session.subject.id = subject_id;
     const auto subject = subject_id.empty() ? std::nullopt : store_.subject(subject_id);
     std::optional<db::Subject> learnt;
-    WallEvidence walls;
+    engine::WallEvidence walls;
     if (params->learn_walls && !params->grid_azimuth_deg)
       if (const auto at = geo::start_position(session, kBuildingStartAccuracyM))
         walls = walls_near(store_, at->lat_deg, at->lon_deg, job.session_id);

@@ -20,7 +20,7 @@ namespace traverse::server {
 
 // How a worker gets the Session of a push session (its messages assembled); set by the push
 // handler so that the workers need not know the push format.
-using PushAssembly = std::function<Session(const std::string& session_id)>;
+using PushAssembly = std::function<engine::Session(const std::string& session_id)>;
 
 class WorkerPool {
  public:
@@ -30,7 +30,7 @@ class WorkerPool {
   void notify();  // a job was queued
   // The session of a job just queued, already parsed at upload: the worker that takes the job
   // uses it instead of parsing the raw bytes again. Only the newest few are kept (memory).
-  void hand_over(const std::string& session_id, std::shared_ptr<Session> session);
+  void hand_over(const std::string& session_id, std::shared_ptr<engine::Session> session);
   // Lets the jobs in progress finish, then joins the workers.
   void stop();
 
@@ -56,7 +56,7 @@ class WorkerPool {
   // Jobs left processing because not even their requeue could be stored.
   std::vector<db::Job> stranded_;
   std::vector<std::thread> threads_;
-  std::vector<std::pair<std::string, std::shared_ptr<Session>>> handed_;  // oldest first
+  std::vector<std::pair<std::string, std::shared_ptr<engine::Session>>> handed_;  // oldest first
   std::size_t max_handed_ = 2;
 };
 

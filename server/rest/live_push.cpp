@@ -34,9 +34,9 @@ struct LivePush::Live {
   std::string scope;  // the token whose session it is (upload_scope), for the caps below
   std::mutex mu;
   api::PushAssembler assembler;
-  std::unique_ptr<Engine> engine;
-  Reconstruction so_far;
-  Session meta;  // ids and t0 for the rows
+  std::unique_ptr<engine::Engine> engine;
+  engine::Reconstruction so_far;
+  engine::Session meta;  // ids and t0 for the rows
   std::chrono::steady_clock::time_point stored{};
 
   bool field_known = false, walls_known = false;
@@ -56,7 +56,7 @@ struct LivePush::Live {
     }
     if (!walls_known && geo::places(fix.lat, fix.lon, fix.h_acc_m, kBuildingStartAccuracyM)) {
       walls_known = true;
-      const WallEvidence walls = walls_near(catalogue, fix.lat, fix.lon, id);
+      const engine::WallEvidence walls = walls_near(catalogue, fix.lat, fix.lon, id);
       if (const auto g = learnt_grid_azimuth_deg(walls)) engine->set_grid(*g, walls.sessions);
     }
   }
@@ -65,8 +65,8 @@ struct LivePush::Live {
             const std::string& id) {
     if (!engine) {
       meta.t0_unix = static_cast<double>(assembler.t0_ns()) * 1e-9;
-      EngineConfig config = config_for(meta);
-      engine = std::make_unique<Engine>(config);
+      engine::EngineConfig config = config_for(meta);
+      engine = std::make_unique<engine::Engine>(config);
     }
     for (const auto& s : samples) {
       if (s.kind == api::SensorSample::Kind::gnss && !walls_known) place(s, catalogue, id);
@@ -177,9 +177,10 @@ Response LivePush::message(const Request& r, const std::string& device_hint,
     // The live trajectory is stored at most twice a second: each store rewrites the rows.
     const auto now = std::chrono::steady_clock::now();
     if (live->engine && now - live->stored > std::chrono::milliseconds(500)) {
-      const Reconstruction& so_far = live->so_far;
+      const engine::Reconstruction& so_far = live->so_far;
       const geo::Placement placement = geo::place(so_far.steps, so_far.summary.anchor, "");
-      store_.store_partial(id, result_rows(live->meta, so_far, placement, Mode::realtime, ""));
+      store_.store_partial(id,
+                           result_rows(live->meta, so_far, placement, engine::Mode::realtime, ""));
       live->stored = now;
     }
   } catch (const std::exception& e) {
@@ -252,11 +253,11 @@ void LivePush::finish_idle(double idle_s) {
   }
 }
 
-Session LivePush::assemble(const std::string& session_id) const {
+engine::Session LivePush::assemble(const std::string& session_id) const {
   api::PushAssembler assembler;
   for (const auto& m : store_.push_messages(session_id))
     assembler.add(api::parse_sensorlogger_push(store_.read_raw(m.raw.sha256)));
-  Session s = assembler.build();
+  engine::Session s = assembler.build();
   if (const auto rec = store_.session(session_id)) {
     if (s.id.empty()) s.id = rec->client_id;
     if (s.device.id.empty()) s.device.id = rec->device_id;

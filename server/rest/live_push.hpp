@@ -35,7 +35,7 @@ class LivePush {
   int live_count() const;
 
   // The whole session from its stored messages (for the post-processing job).
-  Session assemble(const std::string& session_id) const;
+  engine::Session assemble(const std::string& session_id) const;
 
  private:
   struct Live;

@@ -150,7 +150,7 @@ Response upload(Context& c, Request& r) {
                        format + "'");
   ReconstructionParams params;
   if (auto m = r.param("mode")) {
-    const auto mode = mode_from_string(*m);
+    const auto mode = engine::mode_from_string(*m);
     if (!mode)
       return problem(400, "Bad Request", "mode: expected post or realtime, found '" + *m + "'");
     params.mode = *mode;
@@ -192,7 +192,7 @@ Response upload(Context& c, Request& r) {
   if (!parsed)
     return problem(error.status, error.status == 422 ? "Unprocessable Content" : "Bad Request",
                    error.detail);
-  const Session& s = parsed->session;
+  const engine::Session& s = parsed->session;
   db::NewSession ns;
   ns.client_id = s.id;
   ns.format = parsed->format;
@@ -223,7 +223,8 @@ Response upload(Context& c, Request& r) {
   j["notes"] = parsed->notes;
   if (created.outcome == db::CreateOutcome::created && c.workers) {
     // The worker takes the session as parsed here instead of reading and parsing it again.
-    c.workers->hand_over(created.session.id, std::make_shared<Session>(std::move(parsed->session)));
+    c.workers->hand_over(created.session.id,
+                         std::make_shared<engine::Session>(std::move(parsed->session)));
     c.workers->notify();
   }
   Response resp = json_of(created.outcome == db::CreateOutcome::created ? 201 : 200, j);

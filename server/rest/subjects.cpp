@@ -79,8 +79,9 @@ Response handle_subjects(Context& c, Request& r, std::string_view rest) {
     db::Subject s = existing.value_or(db::Subject{});
     s.id = id;
     std::string error;
-    if (!member(j, "height_m", kMinHeightM, kMaxHeightM, s.height_m, error) ||
-        !member(j, "leg_length_m", kMinLegLengthM, kMaxLegLengthM, s.leg_length_m, error))
+    if (!member(j, "height_m", engine::kMinHeightM, engine::kMaxHeightM, s.height_m, error) ||
+        !member(j, "leg_length_m", engine::kMinLegLengthM, engine::kMaxLegLengthM, s.leg_length_m,
+                error))
       return problem(400, "Bad Request", error);
     if (j.contains("step_model")) {
       const json& m = j["step_model"];

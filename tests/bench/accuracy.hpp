@@ -28,7 +28,7 @@ std::string read_bytes(const std::filesystem::path& path);
 // The p-th percentile, linear between ranks (NaN for no values).
 double percentile(std::vector<double> values, double p);
 
-namespace traverse {
+namespace traverse::engine {
 struct Step;
 }
 // Metres east and north of the walk's start; a reference point (landmark, waypoint) at time t.
@@ -40,6 +40,6 @@ struct ReferencePoint {
 };
 // With TRAVERSE_BENCH_DUMP=DIR set, writes DIR/NAME.csv: the steps (at `step_positions`) and the
 // reference points, for plotting while tuning.
-void dump_walk(const std::string& name, const std::vector<traverse::Step>& steps,
+void dump_walk(const std::string& name, const std::vector<traverse::engine::Step>& steps,
                const std::vector<EastNorth>& step_positions,
                const std::vector<ReferencePoint>& references);

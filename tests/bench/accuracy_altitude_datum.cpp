@@ -14,22 +14,22 @@ int run_altitude_datum_bench() {
   using traverse::testing::max_false_altitude_step;
   using traverse::testing::true_ellipsoidal_height;
   const auto sim = traverse::sim::simulate("late-control-point");
-  traverse::Session s = sim.session;
-  auto config = traverse::config_for(s);
+  traverse::engine::Session s = sim.session;
+  auto config = traverse::engine::config_for(s);
   traverse::geo::resolve_earth_field(s, config);
   std::printf(
       "\naltitude datum, simulated late-control-point walk (the mark's height known %.0f s "
       "after the first step)\n",
       s.control_points.front().t - sim.truth.steps.front().t);
   double post_false = NAN;
-  for (const auto mode : {traverse::Mode::post, traverse::Mode::realtime}) {
-    const auto r = traverse::reconstruct(s, config, mode);
-    const bool post = mode == traverse::Mode::post;
+  for (const auto mode : {traverse::engine::Mode::post, traverse::engine::Mode::realtime}) {
+    const auto r = traverse::engine::reconstruct(s, config, mode);
+    const bool post = mode == traverse::engine::Mode::post;
     double worst = 0;
     int start = 0;
     for (const auto& st : r.steps) {
-      start += st.altitude_datum == traverse::AltitudeDatum::start;
-      if (st.altitude_datum == traverse::AltitudeDatum::ellipsoid)
+      start += st.altitude_datum == traverse::engine::AltitudeDatum::start;
+      if (st.altitude_datum == traverse::engine::AltitudeDatum::ellipsoid)
         worst = std::max(worst, std::abs(st.altitude_m - true_ellipsoidal_height(sim.truth, st.t)));
     }
     // Real time, the change of datum is not a height change (the profile is broken there).

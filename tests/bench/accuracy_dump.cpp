@@ -6,7 +6,7 @@
 #include "engine/step.hpp"
 #include "tests/bench/accuracy.hpp"
 
-void dump_walk(const std::string& name, const std::vector<traverse::Step>& steps,
+void dump_walk(const std::string& name, const std::vector<traverse::engine::Step>& steps,
                const std::vector<EastNorth>& step_positions,
                const std::vector<ReferencePoint>& references) {
   const char* dir = std::getenv("TRAVERSE_BENCH_DUMP");

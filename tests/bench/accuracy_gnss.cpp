@@ -20,11 +20,11 @@ int run_gnss_sim_bench() {
   for (const std::string& name : traverse::sim::scenario_names()) {
     const auto sim = traverse::sim::simulate(name);
     if (sim.session.gnss.t.empty()) continue;
-    traverse::Session s = sim.session;
-    auto config = traverse::config_for(s);
+    traverse::engine::Session s = sim.session;
+    auto config = traverse::engine::config_for(s);
     traverse::geo::resolve_earth_field(s, config);
-    const auto post = traverse::reconstruct(s, config, traverse::Mode::post);
-    const auto live = traverse::reconstruct(s, config, traverse::Mode::realtime);
+    const auto post = traverse::engine::reconstruct(s, config, traverse::engine::Mode::post);
+    const auto live = traverse::engine::reconstruct(s, config, traverse::engine::Mode::realtime);
     const auto p = traverse::testing::compare_at_fixes(post, sim);
     const auto l = traverse::testing::compare_at_fixes(live, sim);
     if (p.fixes == 0) continue;  // no fix while walking (standing, indoors)

@@ -69,7 +69,7 @@ int run_hcu_bench(const std::string& data_dir, bool realtime) {
     return 1;
   }
   const double t0_ms = acc.front()[0];
-  traverse::Session s;
+  traverse::engine::Session s;
   s.format = "ipin21-hcu";
   s.t0_unix = t0_ms / 1000.0;
   s.device.placement = "hand";
@@ -79,7 +79,7 @@ int run_hcu_bench(const std::string& data_dir, bool realtime) {
   // Without saying so, the heading filter sets out with no bias known (1.5°/s) and fits one to
   // the building's bent compass: p75 post 11.7 m, real time 24.9 m.
   s.gyroscope_bias_removed = true;
-  auto fill = [&](const std::vector<std::vector<double>>& rows, traverse::Vec3Series& out) {
+  auto fill = [&](const std::vector<std::vector<double>>& rows, traverse::engine::Vec3Series& out) {
     for (const auto& r : rows) {
       if (r.size() < 4) continue;
       out.t.push_back((r[0] - t0_ms) / 1000.0);
@@ -98,7 +98,7 @@ int run_hcu_bench(const std::string& data_dir, bool realtime) {
     }
   const traverse::geo::CrsTransform utm("EPSG:25832");
   const auto [lat0, lon0] = from_utm(utm, ref.front()[1], ref.front()[2]);
-  traverse::ControlPoint start;
+  traverse::engine::ControlPoint start;
   start.t = (ref.front()[0] - t0_ms) / 1000.0;
   start.lat = lat0;
   start.lon = lon0;
@@ -107,10 +107,10 @@ int run_hcu_bench(const std::string& data_dir, bool realtime) {
   start.name = "waypoint 1";
   s.control_points = {start};
 
-  traverse::EngineConfig config = traverse::config_for(s);
+  traverse::engine::EngineConfig config = traverse::engine::config_for(s);
   traverse::geo::resolve_earth_field(s, config);
-  const auto r =
-      traverse::reconstruct(s, config, realtime ? traverse::Mode::realtime : traverse::Mode::post);
+  const auto r = traverse::engine::reconstruct(
+      s, config, realtime ? traverse::engine::Mode::realtime : traverse::engine::Mode::post);
   const auto placed = traverse::geo::place(r.steps, r.summary.anchor, "EPSG:25832");
   std::vector<double> errors;
   for (std::size_t k = 1; k < ref.size(); ++k) {

@@ -23,7 +23,7 @@
 namespace {
 
 // The floor of the last step at or before t (the start's before the first step).
-std::optional<int> floor_at(const std::vector<traverse::Step>& steps, double t,
+std::optional<int> floor_at(const std::vector<traverse::engine::Step>& steps, double t,
                             std::optional<int> start) {
   std::optional<int> f = start;
   for (const auto& s : steps) {
@@ -39,8 +39,8 @@ namespace {
 
 // Parsed once a run (a third of the section's time): both modes and the walls of --learn-grid
 // read the same files; callers copy the session they change.
-const traverse::Session& load(const std::filesystem::path& path) {
-  static std::map<std::filesystem::path, traverse::Session> parsed;
+const traverse::engine::Session& load(const std::filesystem::path& path) {
+  static std::map<std::filesystem::path, traverse::engine::Session> parsed;
   auto it = parsed.find(path);
   if (it == parsed.end())
     it = parsed.emplace(path, traverse::api::parse_getsensordata(read_bytes(path)).session).first;
@@ -48,15 +48,16 @@ const traverse::Session& load(const std::filesystem::path& path) {
 }
 
 // Each file's walls as the server would have stored them: post-processed, first landmark only.
-std::vector<traverse::WallEvidence> walls_of(const std::vector<std::filesystem::path>& files) {
-  std::vector<traverse::WallEvidence> out;
+std::vector<traverse::engine::WallEvidence> walls_of(
+    const std::vector<std::filesystem::path>& files) {
+  std::vector<traverse::engine::WallEvidence> out;
   for (const auto& path : files) {
-    traverse::Session s = load(path);
+    traverse::engine::Session s = load(path);
     s.control_points.resize(1);
-    traverse::EngineConfig config = traverse::config_for(s);
+    traverse::engine::EngineConfig config = traverse::engine::config_for(s);
     traverse::geo::resolve_earth_field(s, config);
-    const auto r = traverse::reconstruct(s, config, traverse::Mode::post);
-    out.push_back(r.summary.walls.value_or(traverse::WallEvidence{}));
+    const auto r = traverse::engine::reconstruct(s, config, traverse::engine::Mode::post);
+    out.push_back(r.summary.walls.value_or(traverse::engine::WallEvidence{}));
   }
   return out;
 }
@@ -87,8 +88,9 @@ int run_ipin_bench(const std::string& data_dir, const std::string& only, bool re
   else if (learn_grid != GridLearning::none)
     std::snprintf(grid_buf, sizeof grid_buf, ", walls learnt from the %s files",
                   learn_grid == GridLearning::others ? "other" : "earlier");
-  const auto walls = learn_grid == GridLearning::none ? std::vector<traverse::WallEvidence>{}
-                                                      : walls_of(all_files);
+  const auto walls = learn_grid == GridLearning::none
+                         ? std::vector<traverse::engine::WallEvidence>{}
+                         : walls_of(all_files);
   std::printf(
       "\nIPIN 2023 Track 3, %s known, mode %s%s (horizontal error at the landmarks, +15 m where "
       "the floor is wrong)\n",
@@ -100,16 +102,16 @@ int run_ipin_bench(const std::string& data_dir, const std::string& only, bool re
   std::vector<double> file_p75;
   int all_floors_wrong = 0;
   for (const auto& path : files) {
-    traverse::Session s = load(path);
+    traverse::engine::Session s = load(path);
     const auto landmarks = s.control_points;
     // The protocol: the first landmark only; the post-processing variant adds the last one.
     s.control_points = {landmarks.front()};
     if (last_known) s.control_points.push_back(landmarks.back());
-    traverse::EngineConfig config = traverse::config_for(s);
+    traverse::engine::EngineConfig config = traverse::engine::config_for(s);
     traverse::geo::resolve_earth_field(s, config);
     config.grid_azimuth_deg = grid_azimuth_deg;
     if (learn_grid != GridLearning::none) {
-      traverse::WallEvidence others;
+      traverse::engine::WallEvidence others;
       for (std::size_t j = 0; j < all_files.size(); ++j) {
         if (all_files[j] == path) {
           if (learn_grid == GridLearning::earlier) break;
@@ -117,11 +119,11 @@ int run_ipin_bench(const std::string& data_dir, const std::string& only, bool re
         }
         others.merge(walls[j]);
       }
-      config.grid_azimuth_deg = traverse::learnt_grid_azimuth_deg(others);
+      config.grid_azimuth_deg = traverse::engine::learnt_grid_azimuth_deg(others);
       if (config.grid_azimuth_deg) config.grid_learnt_sessions = others.sessions;
     }
-    const auto r = traverse::reconstruct(
-        s, config, realtime ? traverse::Mode::realtime : traverse::Mode::post);
+    const auto r = traverse::engine::reconstruct(
+        s, config, realtime ? traverse::engine::Mode::realtime : traverse::engine::Mode::post);
     const auto& a = r.summary.anchor;
     traverse::geo::LocalTangentPlane ltp(a.lat, a.lon, 0);
     std::vector<double> errors;

@@ -73,7 +73,7 @@ void print_help() {
 
 int main(int argc, char** argv) {
   std::string dir, only, which = "all";
-  std::optional<traverse::Mode> ipin_mode;  // none: both
+  std::optional<traverse::engine::Mode> ipin_mode;  // none: both
   std::optional<double> grid;
   bool last_known = false;
   GridLearning learn_grid = GridLearning::none;
@@ -90,9 +90,9 @@ int main(int argc, char** argv) {
     else if (a == "--last-known")
       last_known = true;
     else if (a == "--realtime")
-      ipin_mode = traverse::Mode::realtime;
+      ipin_mode = traverse::engine::Mode::realtime;
     else if (a == "--post")
-      ipin_mode = traverse::Mode::post;
+      ipin_mode = traverse::engine::Mode::post;
     else if (a == "--ipin" || a == "--oxford" || a == "--hcu" || a == "--sim" ||
              a == "--sensorlogger" || a == "--msil")
       which = a.substr(2);
@@ -114,16 +114,16 @@ int main(int argc, char** argv) {
   if (!std::filesystem::is_directory(dir))
     std::printf("accuracy_bench: no data directory %s: the recordings' sections are skipped\n",
                 dir.c_str());
-  const bool realtime = ipin_mode == traverse::Mode::realtime;
+  const bool realtime = ipin_mode == traverse::engine::Mode::realtime;
   // The variants answer one question in one mode, as before; the protocol is judged in both.
   if (!ipin_mode && (last_known || grid || learn_grid != GridLearning::none))
-    ipin_mode = traverse::Mode::post;
+    ipin_mode = traverse::engine::Mode::post;
   const auto run = [&](const char* section) { return which == "all" || which == section; };
   int rc = 0;
   if (run("ipin"))
-    for (const auto mode : {traverse::Mode::post, traverse::Mode::realtime})
+    for (const auto mode : {traverse::engine::Mode::post, traverse::engine::Mode::realtime})
       if (!ipin_mode || *ipin_mode == mode)
-        rc |= run_ipin_bench(dir, only, mode == traverse::Mode::realtime, grid, last_known,
+        rc |= run_ipin_bench(dir, only, mode == traverse::engine::Mode::realtime, grid, last_known,
                              learn_grid);
   if (run("msil")) rc |= run_msil_bench(dir, realtime);
   if (run("hcu")) rc |= run_hcu_bench(dir, realtime);

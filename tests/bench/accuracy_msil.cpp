@@ -63,15 +63,16 @@ void score_walk(const fs::path& session_path, bool realtime, FloorScore& out) {
   for (const auto& l : truth.at("landmarks"))
     wp.push_back({l.at("t").get<double>(), l.at("lat").get<double>(), l.at("lon").get<double>()});
   if (wp.size() < 2) return;
-  traverse::Session s = traverse::api::parse_native_session(read_bytes(session_path)).session;
-  traverse::EngineConfig config = traverse::config_for(s);
+  traverse::engine::Session s =
+      traverse::api::parse_native_session(read_bytes(session_path)).session;
+  traverse::engine::EngineConfig config = traverse::engine::config_for(s);
   traverse::geo::resolve_earth_field(s, config);
-  const auto r =
-      traverse::reconstruct(s, config, realtime ? traverse::Mode::realtime : traverse::Mode::post);
+  const auto r = traverse::engine::reconstruct(
+      s, config, realtime ? traverse::engine::Mode::realtime : traverse::engine::Mode::post);
   ++out.walks;
   out.steps += r.summary.steps;
   const auto& a = r.summary.anchor;
-  if (!a.resolved && a.kind == traverse::Anchor::Kind::none) {
+  if (!a.resolved && a.kind == traverse::engine::Anchor::Kind::none) {
     ++out.failed;
     return;
   }

@@ -46,12 +46,12 @@ int run_oxford_bench(const std::string& data_dir) {
     try {
       const auto trace = traverse::testing::read_oxford_trace(file);
       // Through the whole engine, as `traverse reconstruct` would: an accelerometer-only session.
-      traverse::Session session;
+      traverse::engine::Session session;
       session.accelerometer.t = trace.t;
       session.accelerometer.x = trace.ax;
       session.accelerometer.y = trace.ay;
       session.accelerometer.z = trace.az;
-      const auto r = traverse::reconstruct(session, traverse::config_for(session));
+      const auto r = traverse::engine::reconstruct(session, traverse::engine::config_for(session));
       const long n = static_cast<long>(r.steps.size());
       const double err = error_pct(n, trace.truth_steps);
       worst = std::max(worst, std::abs(err));

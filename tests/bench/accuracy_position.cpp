@@ -2,7 +2,7 @@
 
 #include "engine/step.hpp"
 
-std::pair<double, double> position_at(const std::vector<traverse::Step>& steps, double t) {
+std::pair<double, double> position_at(const std::vector<traverse::engine::Step>& steps, double t) {
   double e0 = 0, n0 = 0, t0 = -1e300;
   for (const auto& s : steps) {
     if (s.t >= t) {

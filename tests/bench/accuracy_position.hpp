@@ -3,10 +3,10 @@
 #include <utility>
 #include <vector>
 
-namespace traverse {
+namespace traverse::engine {
 struct Step;
 }
 
 // Position at time t in the traverse frame: linear between the summits of the traverse, the
 // start (0, 0) before the first step began.
-std::pair<double, double> position_at(const std::vector<traverse::Step>& steps, double t);
+std::pair<double, double> position_at(const std::vector<traverse::engine::Step>& steps, double t);

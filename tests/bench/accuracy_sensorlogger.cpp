@@ -68,8 +68,9 @@ int run_sensorlogger_bench(const std::string& data_dir) {
   for (const auto& [folder, truth] : walks) {
     const std::string name = folder.filename().string();
     try {
-      const traverse::Session s = traverse::api::parse_session(zipped(folder)).session;
-      const auto r = traverse::reconstruct(s, traverse::config_for(s), traverse::Mode::post);
+      const traverse::engine::Session s = traverse::api::parse_session(zipped(folder)).session;
+      const auto r = traverse::engine::reconstruct(s, traverse::engine::config_for(s),
+                                                   traverse::engine::Mode::post);
       const int steps = r.summary.steps;
       // Strides taken for the phone being handled are the failure this figure watches for.
       std::printf("%-28s %6d %6d %+6d %8d\n", name.c_str(), steps, truth, steps - truth,

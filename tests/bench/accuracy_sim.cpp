@@ -18,17 +18,17 @@ namespace {
 using traverse::testing::nearest_truth_step;
 using traverse::testing::true_height;
 
-traverse::Reconstruction run(const traverse::sim::Simulation& sim,
-                             std::optional<double> storey = {}) {
-  traverse::Session s = sim.session;
-  auto config = traverse::config_for(s);
+traverse::engine::Reconstruction run(const traverse::sim::Simulation& sim,
+                                     std::optional<double> storey = {}) {
+  traverse::engine::Session s = sim.session;
+  auto config = traverse::engine::config_for(s);
   traverse::geo::resolve_earth_field(s, config);
   config.storey_height_m = storey;
-  return traverse::reconstruct(s, config, traverse::Mode::realtime);
+  return traverse::engine::reconstruct(s, config, traverse::engine::Mode::realtime);
 }
 
 void motion_confusion() {
-  using traverse::kMotionTypes;
+  using traverse::engine::kMotionTypes;
   for (const char* placement : {"belt", "hand"}) {
     std::array<std::array<int, kMotionTypes>, kMotionTypes> m{};
     int right = 0, all = 0;
@@ -41,7 +41,7 @@ void motion_confusion() {
       for (const auto& st : run(sim).steps) {
         const traverse::sim::TruthStep* best = nearest_truth_step(sim.truth, st.t);
         if (!best || std::abs(best->t - st.t) > 0.3) continue;
-        ++m[traverse::index_of(best->motion)][traverse::index_of(st.motion)];
+        ++m[traverse::engine::index_of(best->motion)][traverse::engine::index_of(st.motion)];
         right += best->motion == st.motion;
         ++all;
       }
@@ -53,12 +53,12 @@ void motion_confusion() {
         "\nmotion types, simulated motion-patterns walk, %s, seeds 21-23: %d of %d right "
         "(%.1f %%; target >= 95 %%)\n%-12s",
         placement, right, all, 100.0 * right / all, "truth \\ got");
-    for (const auto t : traverse::kAllMotionTypes)
-      std::printf(" %11s", std::string(traverse::to_string(t)).c_str());
+    for (const auto t : traverse::engine::kAllMotionTypes)
+      std::printf(" %11s", std::string(traverse::engine::to_string(t)).c_str());
     std::printf("\n");
-    for (const auto t : traverse::kAllMotionTypes) {
-      std::printf("%-12s", std::string(traverse::to_string(t)).c_str());
-      for (const int n : m[traverse::index_of(t)]) std::printf(" %11d", n);
+    for (const auto t : traverse::engine::kAllMotionTypes) {
+      std::printf("%-12s", std::string(traverse::engine::to_string(t)).c_str());
+      for (const int n : m[traverse::engine::index_of(t)]) std::printf(" %11d", n);
       std::printf("\n");
     }
   }

@@ -92,16 +92,16 @@ inline std::vector<std::filesystem::path> oxford_trace_files(const std::filesyst
   return files;
 }
 
-inline std::vector<StepEvent> detect_steps(const OxfordTrace& trace,
-                                           StepDetectorSettings settings = {}) {
-  StepDetector detector(settings);
-  std::vector<StepEvent> steps;
+inline std::vector<engine::StepEvent> detect_steps(const OxfordTrace& trace,
+                                                   engine::StepDetectorSettings settings = {}) {
+  engine::StepDetector detector(settings);
+  std::vector<engine::StepEvent> steps;
   for (std::size_t i = 0; i < trace.t.size(); ++i) {
     detector.update(trace.t[i], trace.ax[i], trace.ay[i], trace.az[i]);
-    for (const StepEvent& e : detector.take_steps()) steps.push_back(e);
+    for (const engine::StepEvent& e : detector.take_steps()) steps.push_back(e);
   }
   detector.finish();
-  for (const StepEvent& e : detector.take_steps()) steps.push_back(e);
+  for (const engine::StepEvent& e : detector.take_steps()) steps.push_back(e);
   return steps;
 }
 

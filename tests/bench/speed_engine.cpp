@@ -14,34 +14,34 @@ void run_engine_speed_bench() {
   const auto& s = sim.session;
   const double samples =
       static_cast<double>(s.accelerometer.size() + s.gyroscope.size() + s.magnetometer.size());
-  const traverse::EngineConfig full = traverse::config_for(s);
-  traverse::EngineConfig without_motion = full;
+  const traverse::engine::EngineConfig full = traverse::engine::config_for(s);
+  traverse::engine::EngineConfig without_motion = full;
   without_motion.motion_patterns = false;
   struct Variant {
     const char* name;
-    const traverse::EngineConfig* config;
-    traverse::Mode mode;
+    const traverse::engine::EngineConfig* config;
+    traverse::engine::Mode mode;
   };
-  for (const Variant v :
-       {Variant{"realtime", &full, traverse::Mode::realtime},
-        Variant{"post", &full, traverse::Mode::post},
-        Variant{"realtime, motion patterns off", &without_motion, traverse::Mode::realtime}}) {
+  for (const Variant v : {Variant{"realtime", &full, traverse::engine::Mode::realtime},
+                          Variant{"post", &full, traverse::engine::Mode::post},
+                          Variant{"realtime, motion patterns off", &without_motion,
+                                  traverse::engine::Mode::realtime}}) {
     const auto& config = *v.config;
     const auto mode = v.mode;
     std::vector<double> rates;
     int steps = 0;
     for (int run = 0; run < 7; ++run) {
       const auto t0 = std::chrono::steady_clock::now();
-      const auto r = traverse::reconstruct(s, config, mode);
+      const auto r = traverse::engine::reconstruct(s, config, mode);
       const double dt =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       rates.push_back(samples / dt);
       steps = r.summary.steps;
     }
     std::sort(rates.begin(), rates.end());
-    if (v.mode == traverse::Mode::realtime && v.config == &full) {
+    if (v.mode == traverse::engine::Mode::realtime && v.config == &full) {
       std::vector<double> latency;
-      const auto r = traverse::reconstruct(s, config, mode);
+      const auto r = traverse::engine::reconstruct(s, config, mode);
       for (const auto& st : r.steps) latency.push_back(st.latency_s);
       std::sort(latency.begin(), latency.end());
       if (!latency.empty())

@@ -37,14 +37,14 @@ void report(const char* what, std::size_t bytes, double seconds) {
 
 // 100 Hz accelerometer, gyroscope and magnetometer with full-precision noisy values, as the
 // simulator writes them; 250 000 samples (~42 min) make about 50 MB.
-traverse::Session synthetic_session(std::size_t samples) {
-  traverse::Session s;
+traverse::engine::Session synthetic_session(std::size_t samples) {
+  traverse::engine::Session s;
   s.device = {"bench", "synthetic", "belt", "-z"};
   s.t0_unix = 1795167000.0;
   std::mt19937_64 rng(7);
   std::normal_distribution<double> noise(0, 1);
   const struct {
-    traverse::Vec3Series* series;
+    traverse::engine::Vec3Series* series;
     double x, y, z, scale;
   } streams[] = {{&s.accelerometer, 0.3, 9.81, 0.5, 1.5},
                  {&s.gyroscope, 0, 0, 0, 0.2},
@@ -65,7 +65,7 @@ traverse::Session synthetic_session(std::size_t samples) {
 
 void run_parse_speed_bench() {
   constexpr int kRuns = 5;
-  const traverse::Session session = synthetic_session(250000);
+  const traverse::engine::Session session = synthetic_session(250000);
   std::string native;
   const double write_s =
       median_seconds(kRuns, [&] { native = traverse::api::write_native_session(session); });

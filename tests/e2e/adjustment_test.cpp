@@ -14,7 +14,7 @@
 namespace {
 
 // The summit at the last step at or before t, in metres from the anchor.
-std::pair<double, double> at_time(const traverse::Reconstruction& r, double t) {
+std::pair<double, double> at_time(const traverse::engine::Reconstruction& r, double t) {
   const auto& a = r.summary.anchor;
   double e = 0, n = 0;
   for (const auto& s : r.steps) {
@@ -29,14 +29,14 @@ std::pair<double, double> at_time(const traverse::Reconstruction& r, double t) {
 
 TEST(Adjustment, PostProcessingPassesThroughTheControlPoints) {
   const auto sim = traverse::sim::simulate("loop");
-  traverse::Session s = sim.session;
+  traverse::engine::Session s = sim.session;
   ASSERT_EQ(s.control_points.size(), 3u);
-  auto config = traverse::config_for(s);
+  auto config = traverse::engine::config_for(s);
   traverse::geo::resolve_earth_field(s, config);
-  const auto rt = traverse::reconstruct(s, config, traverse::Mode::realtime);
-  const auto post = traverse::reconstruct(s, config, traverse::Mode::post);
+  const auto rt = traverse::engine::reconstruct(s, config, traverse::engine::Mode::realtime);
+  const auto post = traverse::engine::reconstruct(s, config, traverse::engine::Mode::post);
   const auto& a = post.summary.anchor;
-  const traverse::LocalPlane plane(a.lat, a.lon);
+  const traverse::engine::LocalPlane plane(a.lat, a.lon);
   for (const auto& cp : s.control_points) {
     const auto [e, n] = at_time(post, cp.t);
     const auto [er, nr] = at_time(rt, cp.t);
@@ -51,11 +51,11 @@ TEST(Adjustment, PostProcessingPassesThroughTheControlPoints) {
 
 TEST(Adjustment, AControlPointTheWalkCannotHaveReachedIsReportedNotUsed) {
   const auto sim = traverse::sim::simulate("loop");
-  traverse::Session s = sim.session;
+  traverse::engine::Session s = sim.session;
   s.control_points[1].lat += 0.01;  // 1.1 km north of where it was
-  auto config = traverse::config_for(s);
+  auto config = traverse::engine::config_for(s);
   traverse::geo::resolve_earth_field(s, config);
-  const auto r = traverse::reconstruct(s, config, traverse::Mode::post);
+  const auto r = traverse::engine::reconstruct(s, config, traverse::engine::Mode::post);
   int reported = 0;
   for (const auto& i : r.summary.issues)
     if (i.kind == "inconsistent") {
@@ -69,7 +69,7 @@ TEST(Adjustment, AControlPointTheWalkCannotHaveReachedIsReportedNotUsed) {
   // The far corner's error is what the two remaining points leave, not a kilometre.
   const auto [e, n] = at_time(r, s.control_points[2].t);
   const auto& a = r.summary.anchor;
-  const traverse::LocalPlane plane(a.lat, a.lon);
+  const traverse::engine::LocalPlane plane(a.lat, a.lon);
   EXPECT_LT(
       std::hypot(e - plane.east(s.control_points[2].lon), n - plane.north(s.control_points[2].lat)),
       3.0);

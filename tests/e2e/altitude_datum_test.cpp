@@ -14,29 +14,29 @@
 
 namespace {
 
-using traverse::AltitudeDatum;
+using traverse::engine::AltitudeDatum;
 using traverse::testing::max_false_altitude_step;
 using traverse::testing::true_ellipsoidal_height;
 
 struct LateWalk {
   traverse::sim::Simulation sim;
-  traverse::EngineConfig config;
+  traverse::engine::EngineConfig config;
   double t_mark = 0;  // when the walker is at the survey mark
 
-  traverse::Reconstruction reconstructed(traverse::Mode mode) const {
-    auto r = traverse::reconstruct(sim.session, config, mode);
+  traverse::engine::Reconstruction reconstructed(traverse::engine::Mode mode) const {
+    auto r = traverse::engine::reconstruct(sim.session, config, mode);
     EXPECT_GT(r.steps.size(), 200u);
     return r;
   }
   // |error| of a step's altitude against the true height above the ellipsoid.
-  double error(const traverse::Step& s) const {
+  double error(const traverse::engine::Step& s) const {
     return std::abs(s.altitude_m - true_ellipsoidal_height(sim.truth, s.t));
   }
 };
 
 LateWalk late_walk() {
   LateWalk w{traverse::sim::simulate("late-control-point"), {}};
-  w.config = traverse::config_for(w.sim.session);
+  w.config = traverse::engine::config_for(w.sim.session);
   traverse::geo::resolve_earth_field(w.sim.session, w.config);
   w.t_mark = w.sim.session.control_points.at(0).t;
   return w;
@@ -62,7 +62,7 @@ TEST(AltitudeDatum, TheControlPointIsReachedAboutHundredSecondsAfterTheFirstStep
 
 TEST(AltitudeDatum, PostProcessingPutsTheWholeWalkAboveTheEllipsoid) {
   const LateWalk w = late_walk();
-  const auto r = w.reconstructed(traverse::Mode::post);
+  const auto r = w.reconstructed(traverse::engine::Mode::post);
   double worst_near = 0, worst = 0;
   for (const auto& s : r.steps) {
     EXPECT_EQ(s.altitude_datum, AltitudeDatum::ellipsoid) << "step " << s.index;
@@ -81,7 +81,7 @@ TEST(AltitudeDatum, PostProcessingPutsTheWholeWalkAboveTheEllipsoid) {
 
 TEST(AltitudeDatum, RealTimeSaysWhichDatumEachStepIsIn) {
   const LateWalk w = late_walk();
-  const auto r = w.reconstructed(traverse::Mode::realtime);
+  const auto r = w.reconstructed(traverse::engine::Mode::realtime);
   int before = 0, after = 0;
   double worst_near = 0;
   for (const auto& s : r.steps) {
@@ -108,21 +108,21 @@ TEST(AltitudeDatum, RealTimeSaysWhichDatumEachStepIsIn) {
 // the mark's height, reached later, is still the walk's first known height.
 TEST(AltitudeDatum, AStartWithoutAHeightLeavesItToTheLaterMark) {
   LateWalk w = late_walk();
-  traverse::ControlPoint start;
+  traverse::engine::ControlPoint start;
   start.t = w.sim.truth.steps.front().t - 1;
   start.lat = w.sim.truth.lat0;
   start.lon = w.sim.truth.lon0;
   start.name = "start, no height";
   auto& cps = w.sim.session.control_points;
   cps.insert(cps.begin(), start);
-  w.config = traverse::config_for(w.sim.session);
+  w.config = traverse::engine::config_for(w.sim.session);
   traverse::geo::resolve_earth_field(w.sim.session, w.config);
-  const auto live = w.reconstructed(traverse::Mode::realtime);
+  const auto live = w.reconstructed(traverse::engine::Mode::realtime);
   EXPECT_EQ(live.summary.control_points_used, 1);
   for (const auto& s : live.steps)
     EXPECT_EQ(s.altitude_datum, s.t > w.t_mark ? AltitudeDatum::ellipsoid : AltitudeDatum::start)
         << "step " << s.index << " at " << s.t;
-  const auto post = w.reconstructed(traverse::Mode::post);
+  const auto post = w.reconstructed(traverse::engine::Mode::post);
   EXPECT_LE(max_false_altitude_step(post.steps, w.sim.truth), 1.0);
   for (const auto& s : post.steps) {
     EXPECT_EQ(s.altitude_datum, AltitudeDatum::ellipsoid) << "step " << s.index;

@@ -17,10 +17,10 @@ using traverse::testing::mean_azimuth_error;
 
 // No compass after t = 60 s, and a bias of 0.1°/s about every axis appearing after the still
 // period: the gyroscope alone drifts by tens of degrees over the walk.
-traverse::Session drifting(const traverse::Session& original) {
-  traverse::Session s = original;
+traverse::engine::Session drifting(const traverse::engine::Session& original) {
+  traverse::engine::Session s = original;
   auto& m = s.magnetometer;
-  traverse::Vec3Series kept;
+  traverse::engine::Vec3Series kept;
   for (std::size_t i = 0; i < m.size() && m.t[i] < 60; ++i) {
     kept.t.push_back(m.t[i]);
     kept.x.push_back(m.x[i]);
@@ -43,18 +43,18 @@ traverse::Session drifting(const traverse::Session& original) {
 
 TEST(BuildingGrid, HoldsTheHeadingOfAWalkAlongItsStreets) {
   const auto sim = traverse::sim::simulate("intermittent-gnss");
-  traverse::Session s = drifting(sim.session);
-  auto config = traverse::config_for(s);
+  traverse::engine::Session s = drifting(sim.session);
+  auto config = traverse::engine::config_for(s);
   traverse::geo::resolve_earth_field(s, config);
-  for (const auto mode : {traverse::Mode::realtime, traverse::Mode::post}) {
-    const auto free = traverse::reconstruct(s, config, mode);
+  for (const auto mode : {traverse::engine::Mode::realtime, traverse::engine::Mode::post}) {
+    const auto free = traverse::engine::reconstruct(s, config, mode);
     auto with_grid = config;
     with_grid.grid_azimuth_deg = 270;  // any of the four directions names the grid
-    const auto held = traverse::reconstruct(s, with_grid, mode);
+    const auto held = traverse::engine::reconstruct(s, with_grid, mode);
     const double e_free = mean_azimuth_error(free, sim.truth, 60);
     const double e_grid = mean_azimuth_error(held, sim.truth, 60);
     std::printf("%s: mean |azimuth error| after 60 s %.1f deg free, %.1f deg with the grid\n",
-                mode == traverse::Mode::post ? "post" : "realtime", e_free, e_grid);
+                mode == traverse::engine::Mode::post ? "post" : "realtime", e_free, e_grid);
     EXPECT_GT(e_free, 10.0);  // the drift is real
     EXPECT_LT(e_grid, 4.0);   // the device swings ±2.5° about the walk at alternate steps
     EXPECT_EQ(free.summary.grid_aligned_steps, 0);
@@ -66,12 +66,12 @@ TEST(BuildingGrid, HoldsTheHeadingOfAWalkAlongItsStreets) {
 TEST(BuildingGrid, AGridFarFromTheWalkChangesNothing) {
   // The block's sides run at 20° and 110°; walls at 65° are never within the capture angle.
   const auto sim = traverse::sim::simulate("loop");
-  traverse::Session s = sim.session;
-  auto config = traverse::config_for(s);
+  traverse::engine::Session s = sim.session;
+  auto config = traverse::engine::config_for(s);
   traverse::geo::resolve_earth_field(s, config);
-  const auto plain = traverse::reconstruct(s, config);
+  const auto plain = traverse::engine::reconstruct(s, config);
   config.grid_azimuth_deg = 65;
-  const auto r = traverse::reconstruct(s, config);
+  const auto r = traverse::engine::reconstruct(s, config);
   EXPECT_EQ(r.summary.grid_aligned_steps, 0);
   ASSERT_EQ(r.steps.size(), plain.steps.size());
   int differ = 0;

@@ -19,21 +19,21 @@ using traverse::testing::true_height;
 TEST(Floors, StairsAndAnElevatorEndOnTheRightFloorAndHeight) {
   traverse::sim::ScenarioOptions o;
   const auto sim = traverse::sim::simulate("floors", o);
-  traverse::Session s = sim.session;
-  auto config = traverse::config_for(s);
+  traverse::engine::Session s = sim.session;
+  auto config = traverse::engine::config_for(s);
   traverse::geo::resolve_earth_field(s, config);
   config.storey_height_m = 3.06;
-  for (const auto mode : {traverse::Mode::realtime, traverse::Mode::post}) {
-    const auto r = traverse::reconstruct(s, config, mode);
+  for (const auto mode : {traverse::engine::Mode::realtime, traverse::engine::Mode::post}) {
+    const auto r = traverse::engine::reconstruct(s, config, mode);
     ASSERT_GT(r.steps.size(), 100u);
     const double h0 = r.steps.front().altitude_m - true_height(sim.truth, r.steps.front().t);
     // The top of the stairs: the highest true point before the ride.
-    const traverse::Step* top = nullptr;
+    const traverse::engine::Step* top = nullptr;
     int stairs = 0, stairs_up = 0;
     for (const auto& st : r.steps) {
       if (!top || true_height(sim.truth, st.t) > true_height(sim.truth, top->t) + 1e-9) top = &st;
-      stairs += st.vertical_mode == traverse::VerticalMode::stairs;
-      stairs_up += st.motion == traverse::MotionType::stairs_up;
+      stairs += st.vertical_mode == traverse::engine::VerticalMode::stairs;
+      stairs_up += st.motion == traverse::engine::MotionType::stairs_up;
     }
     const double top_error = top->altitude_m - h0 - true_height(sim.truth, top->t);
     const auto& last = r.steps.back();
@@ -41,7 +41,7 @@ TEST(Floors, StairsAndAnElevatorEndOnTheRightFloorAndHeight) {
     std::printf(
         "%s: top of the stairs %.2f m (error %+.2f), floor %d; end %.2f m (error %+.2f), "
         "floor %d; %zu ride(s)%s; %d steps on stairs\n",
-        mode == traverse::Mode::post ? "post" : "realtime", top->altitude_m, top_error,
+        mode == traverse::engine::Mode::post ? "post" : "realtime", top->altitude_m, top_error,
         top->floor.value_or(-99), last.altitude_m, end_error, last.floor.value_or(-99),
         r.summary.elevator_rides.size(),
         r.summary.elevator_rides.empty()
@@ -63,17 +63,17 @@ TEST(Floors, StairsAndAnElevatorEndOnTheRightFloorAndHeight) {
 
 TEST(Floors, TwoFloorsDownTheStairsAsInTheSeedsFigure6) {
   const auto sim = traverse::sim::simulate("stairs-down");
-  traverse::Session s = sim.session;
-  auto config = traverse::config_for(s);
+  traverse::engine::Session s = sim.session;
+  auto config = traverse::engine::config_for(s);
   traverse::geo::resolve_earth_field(s, config);
   config.storey_height_m = 3.91;
-  const auto r = traverse::reconstruct(s, config, traverse::Mode::realtime);
+  const auto r = traverse::engine::reconstruct(s, config, traverse::engine::Mode::realtime);
   ASSERT_FALSE(r.steps.empty());
   const double h0 = r.steps.front().altitude_m - true_height(sim.truth, r.steps.front().t);
   const auto& last = r.steps.back();
   const double error = last.altitude_m - h0 - true_height(sim.truth, last.t);
   int stairs = 0;
-  for (const auto& st : r.steps) stairs += st.motion == traverse::MotionType::stairs_down;
+  for (const auto& st : r.steps) stairs += st.motion == traverse::engine::MotionType::stairs_down;
   std::printf("7.82 m down: end error %+.2f m, floor %d, %d steps stairs_down\n", error,
               last.floor.value_or(-99), stairs);
   EXPECT_LE(std::abs(error), 0.3);
@@ -83,19 +83,19 @@ TEST(Floors, TwoFloorsDownTheStairsAsInTheSeedsFigure6) {
 
 TEST(Floors, ASlopeIsFollowedAsASlopeNotAsStairs) {
   const auto sim = traverse::sim::simulate("slope");
-  traverse::Session s = sim.session;
-  auto config = traverse::config_for(s);
+  traverse::engine::Session s = sim.session;
+  auto config = traverse::engine::config_for(s);
   traverse::geo::resolve_earth_field(s, config);
-  const auto r = traverse::reconstruct(s, config, traverse::Mode::realtime);
+  const auto r = traverse::engine::reconstruct(s, config, traverse::engine::Mode::realtime);
   ASSERT_FALSE(r.steps.empty());
   const double h0 = r.steps.front().altitude_m - true_height(sim.truth, r.steps.front().t);
   double worst = 0, top = -1e9;
   int slope = 0, stairs = 0;
   for (const auto& st : r.steps) {
-    stairs += st.vertical_mode == traverse::VerticalMode::stairs;
+    stairs += st.vertical_mode == traverse::engine::VerticalMode::stairs;
     worst = std::max(worst, std::abs(st.altitude_m - h0 - true_height(sim.truth, st.t)));
     top = std::max(top, st.altitude_m - h0);
-    slope += st.vertical_mode == traverse::VerticalMode::slope;
+    slope += st.vertical_mode == traverse::engine::VerticalMode::slope;
   }
   std::printf(
       "slope: top %.2f m (5 m true), worst altitude error %.2f m, %d of %zu steps slope, "

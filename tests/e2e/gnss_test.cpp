@@ -17,7 +17,8 @@ namespace {
 using traverse::testing::mean_azimuth_error;
 
 // How far a spoilt stretch of fixes moved the walk, at worst: the same steps, side by side.
-double worst_shift(const traverse::Reconstruction& clean, const traverse::Reconstruction& spoilt) {
+double worst_shift(const traverse::engine::Reconstruction& clean,
+                   const traverse::engine::Reconstruction& spoilt) {
   EXPECT_EQ(clean.steps.size(), spoilt.steps.size());
   double worst = 0;
   for (std::size_t i = 0; i < std::min(clean.steps.size(), spoilt.steps.size()); ++i)
@@ -30,10 +31,10 @@ double worst_shift(const traverse::Reconstruction& clean, const traverse::Recons
 
 TEST(Gnss, EveryFixIsKeptWithItsVerdict) {
   const auto sim = traverse::sim::simulate("straight");
-  traverse::Session s = sim.session;
-  auto config = traverse::config_for(s);
+  traverse::engine::Session s = sim.session;
+  auto config = traverse::engine::config_for(s);
   traverse::geo::resolve_earth_field(s, config);
-  const auto r = traverse::reconstruct(s, config, traverse::Mode::realtime);
+  const auto r = traverse::engine::reconstruct(s, config, traverse::engine::Mode::realtime);
   ASSERT_EQ(r.fixes.size(), s.gnss.t.size());  // none dropped
   int accepted = 0;
   for (const auto& f : r.fixes) {
@@ -53,11 +54,11 @@ TEST(Gnss, AWrongDeclinationIsLearntAsAHeadingOffset) {
   // The walker's compass is told a declination 12° off: the dead-reckoned walk turns away from
   // the fixes, and the baselines between good fixes measure the offset.
   const auto sim = traverse::sim::simulate("straight");
-  traverse::Session s = sim.session;
-  auto config = traverse::config_for(s);
+  traverse::engine::Session s = sim.session;
+  auto config = traverse::engine::config_for(s);
   traverse::geo::resolve_earth_field(s, config);
   config.calibration.declination_deg = config.declination_deg.value_or(0) + 12.0;
-  const auto r = traverse::reconstruct(s, config, traverse::Mode::realtime);
+  const auto r = traverse::engine::reconstruct(s, config, traverse::engine::Mode::realtime);
   const double t_end = r.steps.back().t;
   const double before = mean_azimuth_error(r, sim.truth, 0),
                last = mean_azimuth_error(r, sim.truth, t_end - 20);
@@ -79,13 +80,13 @@ TEST(Gnss, WithoutACompassTheBaselinesGiveNorthAndTheGyroscopesDrift) {
   // modelled, and with the offset's 15° prior gating out north, the last 15 minutes were 166°
   // off, from 10 baselines accepted of 98.)
   const auto sim = traverse::sim::simulate("hour");
-  traverse::Session s = sim.session;
+  traverse::engine::Session s = sim.session;
   s.magnetometer = {};
   s.calibration.mag_offset_ut.reset();
   s.calibration.mag_soft_iron.reset();
-  auto config = traverse::config_for(s);
+  auto config = traverse::engine::config_for(s);
   traverse::geo::resolve_earth_field(s, config);
-  const auto r = traverse::reconstruct(s, config, traverse::Mode::realtime);
+  const auto r = traverse::engine::reconstruct(s, config, traverse::engine::Mode::realtime);
   const double t_end = r.steps.back().t;
   const double early = mean_azimuth_error(r, sim.truth, 120, 420),
                last = mean_azimuth_error(r, sim.truth, t_end - 900);
@@ -107,12 +108,12 @@ TEST(Gnss, StepModelIsAdaptedToTheWalker) {
   // Told a wrong height (1.40 m instead of the simulated walker's), the seeded step model is
   // short; the fixes lengthen it to within a few percent.
   const auto sim = traverse::sim::simulate("intermittent-gnss");
-  traverse::Session s = sim.session;
+  traverse::engine::Session s = sim.session;
   s.subject.height_m = 1.40;
-  s.subject.leg_length_m = traverse::kNaN;
-  auto config = traverse::config_for(s);
+  s.subject.leg_length_m = traverse::engine::kNaN;
+  auto config = traverse::engine::config_for(s);
   traverse::geo::resolve_earth_field(s, config);
-  const auto r = traverse::reconstruct(s, config, traverse::Mode::realtime);
+  const auto r = traverse::engine::reconstruct(s, config, traverse::engine::Mode::realtime);
   const auto& m = r.summary.step_model;
   const double learnt = m.a_m + m.b_m_per_hz * 1.8;
   const double truth = sim.truth.step_a + sim.truth.step_b * 1.8;
@@ -126,10 +127,10 @@ TEST(Gnss, AThirtyMetreMultipathEpisodeMovesTheWalkByLessThanTwoMetres) {
   // For 20 s the fixes are reflected 30 m to the side (with the accuracy they claim): screened
   // out as jumps, they do not pull the walk. The target: less than 2 m.
   const auto sim = traverse::sim::simulate("straight");
-  traverse::Session clean = sim.session;
-  auto config = traverse::config_for(clean);
+  traverse::engine::Session clean = sim.session;
+  auto config = traverse::engine::config_for(clean);
   traverse::geo::resolve_earth_field(clean, config);
-  traverse::Session reflected = clean;
+  traverse::engine::Session reflected = clean;
   int moved_fixes = 0;
   for (std::size_t i = 0; i < reflected.gnss.t.size(); ++i)
     if (reflected.gnss.t[i] >= 80 && reflected.gnss.t[i] < 100) {
@@ -137,9 +138,9 @@ TEST(Gnss, AThirtyMetreMultipathEpisodeMovesTheWalkByLessThanTwoMetres) {
       ++moved_fixes;
     }
   ASSERT_GE(moved_fixes, 15);
-  for (const auto mode : {traverse::Mode::realtime, traverse::Mode::post}) {
-    const auto a = traverse::reconstruct(clean, config, mode);
-    const auto b = traverse::reconstruct(reflected, config, mode);
+  for (const auto mode : {traverse::engine::Mode::realtime, traverse::engine::Mode::post}) {
+    const auto a = traverse::engine::reconstruct(clean, config, mode);
+    const auto b = traverse::engine::reconstruct(reflected, config, mode);
     const double worst = worst_shift(a, b);
     int rejected = 0;
     for (const auto& f : b.fixes)
@@ -147,7 +148,7 @@ TEST(Gnss, AThirtyMetreMultipathEpisodeMovesTheWalkByLessThanTwoMetres) {
     std::printf(
         "%s: multipath moved the walk by %.2f m at most; %d of %d reflected fixes "
         "rejected\n",
-        mode == traverse::Mode::post ? "post" : "realtime", worst, rejected, moved_fixes);
+        mode == traverse::engine::Mode::post ? "post" : "realtime", worst, rejected, moved_fixes);
     EXPECT_LT(worst, 2.0);
     EXPECT_GE(rejected, moved_fixes - 2);
   }
@@ -157,7 +158,7 @@ TEST(Gnss, AReceiverStuckIndoorsDoesNotDragTheWalk) {
   // Indoors a phone's receiver may repeat one wrong position for a minute, each fix claiming
   // 12 m (IPIN 2023 trial 23). Once the walk has gone on, the repeats are frozen.
   const auto sim = traverse::sim::simulate("straight");
-  traverse::Session stuck = sim.session;
+  traverse::engine::Session stuck = sim.session;
   std::size_t first = 0;
   int frozen = 0;
   for (std::size_t i = 0; i < stuck.gnss.t.size(); ++i) {
@@ -168,11 +169,11 @@ TEST(Gnss, AReceiverStuckIndoorsDoesNotDragTheWalk) {
     stuck.gnss.h_acc_m[i] = 12;
   }
   ASSERT_GE(frozen, 50);
-  traverse::Session clean = sim.session;
-  auto config = traverse::config_for(clean);
+  traverse::engine::Session clean = sim.session;
+  auto config = traverse::engine::config_for(clean);
   traverse::geo::resolve_earth_field(clean, config);
-  const auto a = traverse::reconstruct(clean, config, traverse::Mode::realtime);
-  const auto b = traverse::reconstruct(stuck, config, traverse::Mode::realtime);
+  const auto a = traverse::engine::reconstruct(clean, config, traverse::engine::Mode::realtime);
+  const auto b = traverse::engine::reconstruct(stuck, config, traverse::engine::Mode::realtime);
   int rejected = 0;
   for (const auto& f : b.fixes) rejected += f.fix.t > 82 && f.fix.t < 140 && f.reason == "frozen";
   const double worst = worst_shift(a, b);
@@ -187,7 +188,7 @@ TEST(Gnss, AMinuteOfBiasedFixesCountsAsAFewNotSixty) {
   // the screening. Its errors are one error, not sixty: taken as independent they would add up
   // to a fix of 1.5 m and pull the walk 3.1 m of the 8; as a correlated error, 1.3 m.
   const auto sim = traverse::sim::simulate("straight");
-  traverse::Session biased = sim.session;
+  traverse::engine::Session biased = sim.session;
   int moved = 0;
   for (std::size_t i = 0; i < biased.gnss.t.size(); ++i) {
     if (biased.gnss.t[i] < 80 || biased.gnss.t[i] >= 140) continue;
@@ -196,11 +197,12 @@ TEST(Gnss, AMinuteOfBiasedFixesCountsAsAFewNotSixty) {
     ++moved;
   }
   ASSERT_GE(moved, 50);
-  traverse::Session clean = sim.session;
-  auto config = traverse::config_for(clean);
+  traverse::engine::Session clean = sim.session;
+  auto config = traverse::engine::config_for(clean);
   traverse::geo::resolve_earth_field(clean, config);
-  const double worst = worst_shift(traverse::reconstruct(clean, config, traverse::Mode::realtime),
-                                   traverse::reconstruct(biased, config, traverse::Mode::realtime));
+  const double worst =
+      worst_shift(traverse::engine::reconstruct(clean, config, traverse::engine::Mode::realtime),
+                  traverse::engine::reconstruct(biased, config, traverse::engine::Mode::realtime));
   std::printf("a minute of fixes 8 m off: the walk moved by %.2f m at most\n", worst);
   EXPECT_LT(worst, 2.0);
 }
@@ -211,25 +213,25 @@ namespace {
 // the fixes' own; and the real-time reconstruction beside it.
 struct GnssWalk {
   traverse::testing::GnssComparison post, live;
-  traverse::Reconstruction realtime;
+  traverse::engine::Reconstruction realtime;
 };
 
 GnssWalk gnss_walk(const char* scenario, double declination_error_deg = 0) {
   const auto sim = traverse::sim::simulate(scenario);
-  traverse::Session s = sim.session;
-  auto config = traverse::config_for(s);
+  traverse::engine::Session s = sim.session;
+  auto config = traverse::engine::config_for(s);
   traverse::geo::resolve_earth_field(s, config);
   if (declination_error_deg != 0)
     config.calibration.declination_deg = config.declination_deg.value_or(0) + declination_error_deg;
   GnssWalk w;
-  w.realtime = traverse::reconstruct(s, config, traverse::Mode::realtime);
+  w.realtime = traverse::engine::reconstruct(s, config, traverse::engine::Mode::realtime);
   w.live = traverse::testing::compare_at_fixes(w.realtime, sim);
   w.post = traverse::testing::compare_at_fixes(
-      traverse::reconstruct(s, config, traverse::Mode::post), sim);
+      traverse::engine::reconstruct(s, config, traverse::engine::Mode::post), sim);
   return w;
 }
 
-int innovation_rejections(const traverse::Reconstruction& r) {
+int innovation_rejections(const traverse::engine::Reconstruction& r) {
   int n = 0;
   for (const auto& f : r.fixes) n += f.reason == "innovation";
   return n;

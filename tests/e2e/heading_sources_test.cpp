@@ -17,10 +17,10 @@ namespace {
 
 using traverse::testing::mean_azimuth_error;
 
-using traverse::AzimuthSource;
+using traverse::engine::AzimuthSource;
 
-void drop_between(traverse::Vec3Series& s, double t0, double t1) {
-  traverse::Vec3Series kept;
+void drop_between(traverse::engine::Vec3Series& s, double t0, double t1) {
+  traverse::engine::Vec3Series kept;
   for (std::size_t i = 0; i < s.size(); ++i) {
     if (s.t[i] >= t0 && s.t[i] <= t1) continue;
     kept.t.push_back(s.t[i]);
@@ -35,15 +35,15 @@ void drop_between(traverse::Vec3Series& s, double t0, double t1) {
 
 TEST(HeadingSources, GyroscopeBridgesATwoMinuteCompassOutage) {
   const auto sim = traverse::sim::simulate("intermittent-gnss");
-  traverse::Session s = sim.session;
-  auto config = traverse::config_for(s);
+  traverse::engine::Session s = sim.session;
+  auto config = traverse::engine::config_for(s);
   traverse::geo::resolve_earth_field(s, config);
-  const auto intact = traverse::reconstruct(s, config, traverse::Mode::realtime);
+  const auto intact = traverse::engine::reconstruct(s, config, traverse::engine::Mode::realtime);
   const double baseline = mean_azimuth_error(intact, sim.truth, 300, 420);
   EXPECT_FALSE(intact.summary.shared_compass_error);  // the simulated field is the Earth's
   drop_between(s.magnetometer, 300, 420);  // the compass is out for two minutes while walking
-  for (const auto mode : {traverse::Mode::realtime, traverse::Mode::post}) {
-    const auto r = traverse::reconstruct(s, config, mode);
+  for (const auto mode : {traverse::engine::Mode::realtime, traverse::engine::Mode::post}) {
+    const auto r = traverse::engine::reconstruct(s, config, mode);
     int n = 0, gyro = 0;
     for (const auto& st : r.steps)
       if (st.t > 302 && st.t < 420) {
@@ -64,7 +64,7 @@ TEST(HeadingSources, GyroscopeBridgesATwoMinuteCompassOutage) {
       if (st.t < 300) sigma_before = st.sigma_azimuth_deg;
       if (st.t < 420) sigma_end = st.sigma_azimuth_deg;
     }
-    if (mode == traverse::Mode::realtime) {
+    if (mode == traverse::engine::Mode::realtime) {
       EXPECT_GT(sigma_end, sigma_before);
     }
   }
@@ -72,11 +72,11 @@ TEST(HeadingSources, GyroscopeBridgesATwoMinuteCompassOutage) {
 
 TEST(HeadingSources, WithoutAGyroscopeTheLastGoodAzimuthIsHeld) {
   const auto sim = traverse::sim::simulate("disturbed-street");
-  traverse::Session s = sim.session;
+  traverse::engine::Session s = sim.session;
   s.gyroscope = {};
-  auto config = traverse::config_for(s);
+  auto config = traverse::engine::config_for(s);
   traverse::geo::resolve_earth_field(s, config);
-  const auto r = traverse::reconstruct(s, config);
+  const auto r = traverse::engine::reconstruct(s, config);
   int held = 0, compass = 0, other = 0;
   for (const auto& st : r.steps) {
     if (st.azimuth_source == AzimuthSource::held) {
@@ -99,31 +99,31 @@ TEST(HeadingSources, WithoutAGyroscopeTheLastGoodAzimuthIsHeld) {
 // to 1970) gets no declination, and a note saying why, rather than a field extrapolated 45 years.
 TEST(HeadingSources, ADateOutsideTheModelsYearsGetsNoDeclination) {
   const auto sim = traverse::sim::simulate("loop");
-  traverse::Session s = sim.session;
-  auto config = traverse::config_for(s);
+  traverse::engine::Session s = sim.session;
+  auto config = traverse::engine::config_for(s);
   EXPECT_EQ(traverse::geo::resolve_earth_field(s, config), "");
   EXPECT_TRUE(config.declination_deg.has_value());
   s.t0_unix = 0;
-  config = traverse::config_for(s);
+  config = traverse::engine::config_for(s);
   EXPECT_EQ(traverse::geo::resolve_earth_field(s, config),
             "the walk is dated in 1970, outside the years the World Magnetic Model answers for "
             "(2005 to 2040): magnetic declination not applied (azimuths are magnetic)");
   EXPECT_FALSE(config.declination_deg.has_value());
   EXPECT_FALSE(config.field_strength_ut.has_value());
-  const auto r = traverse::reconstruct(s, config);
+  const auto r = traverse::engine::reconstruct(s, config);
   EXPECT_EQ(r.summary.declination_source, "none");
 }
 
 TEST(HeadingSources, WithoutKnownPointsTheWalkIsLocal) {
   const auto sim = traverse::sim::simulate("loop");
-  traverse::Session s = sim.session;
+  traverse::engine::Session s = sim.session;
   s.control_points.clear();
   s.gnss = {};
-  auto config = traverse::config_for(s);
+  auto config = traverse::engine::config_for(s);
   const std::string note = traverse::geo::resolve_earth_field(s, config);
   EXPECT_NE(note.find("declination not applied"), std::string::npos);
-  const auto r = traverse::reconstruct(s, config);
-  EXPECT_EQ(r.summary.anchor.kind, traverse::Anchor::Kind::none);
+  const auto r = traverse::engine::reconstruct(s, config);
+  EXPECT_EQ(r.summary.anchor.kind, traverse::engine::Anchor::Kind::none);
   const auto placed = traverse::geo::place(r.steps, r.summary.anchor, "");
   EXPECT_FALSE(placed.georeferenced);
   EXPECT_EQ(placed.crs, "local");
@@ -136,10 +136,10 @@ TEST(HeadingSources, WithoutKnownPointsTheWalkIsLocal) {
 // gyroscope's agree with the walk's, so both can be drawn beside it.
 TEST(HeadingSources, TheCompassAndGyroAzimuthsOfAStepFollowTheWalk) {
   const auto sim = traverse::sim::simulate("loop");
-  traverse::Session s = sim.session;
-  auto config = traverse::config_for(s);
+  traverse::engine::Session s = sim.session;
+  auto config = traverse::engine::config_for(s);
   traverse::geo::resolve_earth_field(s, config);
-  const auto r = traverse::reconstruct(s, config, traverse::Mode::realtime);
+  const auto r = traverse::engine::reconstruct(s, config, traverse::engine::Mode::realtime);
   auto gap = [](double a, double b) { return std::abs(std::remainder(a - b, 360.0)); };
   int n = 0;
   double compass = 0, gyro = 0;
@@ -167,9 +167,9 @@ TEST(HeadingSources, EveryIpinRecordingIsCalibratedOnceItsSensorSettles) {
     auto [name, s] = traverse::testing::read_ipin_recording(path);
     ++files;
     s.control_points.resize(1);
-    auto config = traverse::config_for(s);
+    auto config = traverse::engine::config_for(s);
     traverse::geo::resolve_earth_field(s, config);
-    const auto r = traverse::reconstruct(s, config, traverse::Mode::realtime);
+    const auto r = traverse::engine::reconstruct(s, config, traverse::engine::Mode::realtime);
     const auto& m = r.summary;
     EXPECT_TRUE(m.mag_calibration == "sphere" || m.mag_calibration == "ellipsoid")
         << name << ": " << m.mag_calibration;

@@ -21,10 +21,10 @@ namespace {
 // One recording reconstructed in real time by the protocol: the first landmark only.
 struct IpinRun {
   std::string name;
-  traverse::Session session;  // as read: every landmark
-  std::vector<traverse::ControlPoint> landmarks;
-  traverse::Reconstruction r;
-  std::vector<traverse::HeadingRecord> records;
+  traverse::engine::Session session;  // as read: every landmark
+  std::vector<traverse::engine::ControlPoint> landmarks;
+  traverse::engine::Reconstruction r;
+  std::vector<traverse::engine::HeadingRecord> records;
 };
 
 IpinRun realtime_from_first_landmark(const std::filesystem::path& path) {
@@ -33,11 +33,11 @@ IpinRun realtime_from_first_landmark(const std::filesystem::path& path) {
   run.name = recording.name;
   run.session = std::move(recording.session);
   run.landmarks = run.session.control_points;
-  traverse::Session s = run.session;
+  traverse::engine::Session s = run.session;
   if (!s.control_points.empty()) s.control_points.resize(1);
-  auto config = traverse::config_for(s);
+  auto config = traverse::engine::config_for(s);
   traverse::geo::resolve_earth_field(s, config);
-  run.r = traverse::reconstruct(s, config, traverse::Mode::realtime, &run.records);
+  run.r = traverse::engine::reconstruct(s, config, traverse::engine::Mode::realtime, &run.records);
   return run;
 }
 

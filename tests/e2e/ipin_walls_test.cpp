@@ -27,8 +27,8 @@ TEST(IpinWalls, TheOtherRecordingsFindTheMuseumsWalls) {
   const auto paths = traverse::testing::ipin_recording_paths();
   if (paths.empty())
     GTEST_SKIP() << "no ipin2023-t3 recordings under ../shared/data or $TRAVERSE_DATA";
-  std::vector<traverse::WallEvidence> walls;
-  traverse::WallEvidence truth;
+  std::vector<traverse::engine::WallEvidence> walls;
+  traverse::engine::WallEvidence truth;
   std::vector<std::string> names;
   for (const auto& path : paths) {
     auto rec = traverse::testing::read_ipin_recording(path);
@@ -43,9 +43,9 @@ TEST(IpinWalls, TheOtherRecordingsFindTheMuseumsWalls) {
     }
     // As the server stores it: post-processed from the first landmark only.
     rec.session.control_points.resize(1);
-    auto config = traverse::config_for(rec.session);
+    auto config = traverse::engine::config_for(rec.session);
     traverse::geo::resolve_earth_field(rec.session, config);
-    const auto r = traverse::reconstruct(rec.session, config, traverse::Mode::post);
+    const auto r = traverse::engine::reconstruct(rec.session, config, traverse::engine::Mode::post);
     ASSERT_TRUE(r.summary.walls) << rec.name;
     walls.push_back(*r.summary.walls);
     names.push_back(rec.name);
@@ -55,10 +55,10 @@ TEST(IpinWalls, TheOtherRecordingsFindTheMuseumsWalls) {
   std::printf("museum's walls from the landmarks: %.1f deg\n", museum);
   double worst_alone = 0, worst_pooled = 0;
   for (std::size_t i = 0; i < walls.size(); ++i) {
-    traverse::WallEvidence others;
+    traverse::engine::WallEvidence others;
     for (std::size_t j = 0; j < walls.size(); ++j)
       if (j != i) others.merge(walls[j]);
-    const auto learnt = traverse::learnt_grid_azimuth_deg(others);
+    const auto learnt = traverse::engine::learnt_grid_azimuth_deg(others);
     ASSERT_TRUE(learnt) << names[i];
     const double alone = apart_deg(walls[i].azimuth_deg(), museum);
     const double pooled = apart_deg(*learnt, museum);

@@ -19,7 +19,7 @@ double wrap180(double a) {
 
 TEST(Misalignment, PrincipalAxisOfASyntheticSurge) {
   // Surges along an axis 30° clockwise of forward, a weaker sway across it.
-  traverse::MisalignmentEstimator m;
+  traverse::engine::MisalignmentEstimator m;
   const double a = 30 * M_PI / 180;
   for (int i = 0; i < 3000; ++i) {
     const double t = i * 0.01;
@@ -32,7 +32,7 @@ TEST(Misalignment, PrincipalAxisOfASyntheticSurge) {
   EXPECT_NEAR(*m.estimate_rad() * 180 / M_PI, 30.0, 0.5);
   EXPECT_GT(m.axis_ratio(), 10.0);
   EXPECT_TRUE(m.confident());
-  traverse::MisalignmentEstimator round;  // no preferred axis: not confident
+  traverse::engine::MisalignmentEstimator round;  // no preferred axis: not confident
   for (int i = 0; i < 3000; ++i) {
     const double t = i * 0.01;
     round.add(std::cos(2 * M_PI * 1.8 * t), std::sin(2 * M_PI * 1.8 * t), 0.01);
@@ -45,9 +45,9 @@ TEST(Misalignment, ATurnedPhoneInAPocketIsFollowed) {
   o.placement = "hand";
   o.misalignment_deg = 25;  // the device points 25° clockwise of the walk
   const auto sim = traverse::sim::simulate("loop", o);
-  traverse::Session s = sim.session;
+  traverse::engine::Session s = sim.session;
   s.device.placement = "pocket";  // the declared axis is only a rough guess: estimate freely
-  const auto r = traverse::reconstruct(s, traverse::config_for(s));
+  const auto r = traverse::engine::reconstruct(s, traverse::engine::config_for(s));
   EXPECT_EQ(r.summary.misalignment_source, "estimated");
   EXPECT_NEAR(r.summary.misalignment_deg, -25.0, 6.0);
   // The walking azimuths then follow the truth (steps matched by time).

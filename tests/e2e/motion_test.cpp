@@ -30,10 +30,10 @@ Scored score(const std::string& placement, std::uint64_t seed) {
   o.placement = placement;
   o.store_calibration = true;  // the walk has no calibration turn: the heading is the compass's
   const auto sim = traverse::sim::simulate("motion-patterns", o);
-  traverse::Session s = sim.session;
-  auto config = traverse::config_for(s);
+  traverse::engine::Session s = sim.session;
+  auto config = traverse::engine::config_for(s);
   traverse::geo::resolve_earth_field(s, config);
-  const auto r = traverse::reconstruct(s, config, traverse::Mode::realtime);
+  const auto r = traverse::engine::reconstruct(s, config, traverse::engine::Mode::realtime);
   // Every gait of the walk, turns on the spot included, is walking: none is taken for the
   // device being handled.
   EXPECT_EQ(r.summary.steps_while_handled, 0) << placement << " seed " << seed;
@@ -46,18 +46,18 @@ Scored score(const std::string& placement, std::uint64_t seed) {
     ++out.steps;
     const bool right = st.motion == best->motion;
     out.right += right;
-    auto& b = by_truth[std::string(traverse::to_string(best->motion))];
+    auto& b = by_truth[std::string(traverse::engine::to_string(best->motion))];
     ++b.second;
     b.first += right;
-    if (traverse::displaces(best->motion) && right) {
+    if (traverse::engine::displaces(best->motion) && right) {
       ++out.displaced;
       const double e = std::abs(std::remainder(st.azimuth_deg - best->azimuth_deg, 360.0));
       out.azimuth_error_sum += e;
-      auto& a = azimuth_by_truth[std::string(traverse::to_string(best->motion))];
+      auto& a = azimuth_by_truth[std::string(traverse::engine::to_string(best->motion))];
       a.first += e;
       ++a.second;
     }
-    if (st.motion == traverse::MotionType::turning) out.turning_length_m += st.length_m;
+    if (st.motion == traverse::engine::MotionType::turning) out.turning_length_m += st.length_m;
   }
   std::printf("%s seed %llu: %d of %d steps right;", placement.c_str(),
               static_cast<unsigned long long>(seed), out.right, out.steps);

@@ -14,16 +14,16 @@
 
 namespace {
 
-traverse::Reconstruction run(const std::string& scenario, const std::string& placement,
-                             std::uint64_t seed, traverse::Mode mode) {
+traverse::engine::Reconstruction run(const std::string& scenario, const std::string& placement,
+                                     std::uint64_t seed, traverse::engine::Mode mode) {
   traverse::sim::ScenarioOptions o;
   o.seed = seed;
   o.placement = placement;
   const auto sim = traverse::sim::simulate(scenario, o);
-  traverse::Session s = sim.session;
-  auto config = traverse::config_for(s);
+  traverse::engine::Session s = sim.session;
+  auto config = traverse::engine::config_for(s);
   traverse::geo::resolve_earth_field(s, config);
-  return traverse::reconstruct(s, config, mode);
+  return traverse::engine::reconstruct(s, config, mode);
 }
 
 TEST(Placements, EveryGaitsStepsAreCounted) {
@@ -34,7 +34,7 @@ TEST(Placements, EveryGaitsStepsAreCounted) {
       o.placement = placement;
       const auto truth =
           static_cast<int>(traverse::sim::simulate("straight", o).truth.steps.size());
-      const auto r = run("straight", placement, seed, traverse::Mode::realtime);
+      const auto r = run("straight", placement, seed, traverse::engine::Mode::realtime);
       std::printf("[ steps    ] %-14s seed %llu: %d of %d, %d while handled\n", placement.c_str(),
                   static_cast<unsigned long long>(seed), r.summary.steps, truth,
                   r.summary.steps_while_handled);
@@ -52,7 +52,7 @@ TEST(Placements, AWalkStartedWhileHandledIsCounted) {
     o.placement = placement;
     const auto truth =
         static_cast<int>(traverse::sim::simulate("glance-and-walk", o).truth.steps.size());
-    const auto r = run("glance-and-walk", placement, 1, traverse::Mode::realtime);
+    const auto r = run("glance-and-walk", placement, 1, traverse::engine::Mode::realtime);
     std::printf("[ steps    ] %-14s glance and walk: %d of %d, %d while handled\n",
                 placement.c_str(), r.summary.steps, truth, r.summary.steps_while_handled);
     EXPECT_NEAR(r.summary.steps, truth, 2) << placement;
@@ -61,7 +61,7 @@ TEST(Placements, AWalkStartedWhileHandledIsCounted) {
 
 TEST(Placements, StandingHandledWalksNowhere) {
   for (const std::string& placement : traverse::sim::placement_names()) {
-    const auto r = run("standing", placement, 1, traverse::Mode::post);
+    const auto r = run("standing", placement, 1, traverse::engine::Mode::post);
     EXPECT_EQ(r.summary.steps, 0) << placement;
     EXPECT_EQ(r.summary.distance_m, 0.0) << placement;
   }

@@ -12,8 +12,8 @@
 
 namespace {
 
-using traverse::Mode;
-using traverse::Session;
+using traverse::engine::Mode;
+using traverse::engine::Session;
 using traverse::geo::reconstruct_walk;
 using traverse::geo::WalkOptions;
 
@@ -26,9 +26,9 @@ Session loop(std::uint64_t seed) {
 TEST(ReconstructWalk, IsTheSequenceSpeltOut) {
   for (const Mode mode : {Mode::realtime, Mode::post}) {
     Session s = loop(1);
-    auto config = traverse::config_for(s);
+    auto config = traverse::engine::config_for(s);
     const std::string note = traverse::geo::resolve_earth_field(s, config);
-    const auto r = traverse::reconstruct(s, config, mode);
+    const auto r = traverse::engine::reconstruct(s, config, mode);
     const auto placement = traverse::geo::place(r.steps, r.summary.anchor, "UTM");
 
     WalkOptions o;
@@ -58,13 +58,14 @@ TEST(ReconstructWalk, TheOverridesReachTheEngineThroughTheSession) {
   EXPECT_EQ(s.calibration.declination_deg, 3.5);
   EXPECT_EQ(walk.reconstruction.summary.declination_deg, 3.5);
   // The walker's own model keeps the seeded scatter.
-  const auto seeded = traverse::seed_step_model(traverse::kNaN, traverse::kNaN);
+  const auto seeded =
+      traverse::engine::seed_step_model(traverse::engine::kNaN, traverse::engine::kNaN);
   EXPECT_EQ(o.step_model->sigma_k, seeded.sigma_k);
   EXPECT_EQ(o.step_model->a_m, 0.3);
 }
 
 TEST(ReconstructWalk, TheGridIsGivenOrLearntFromEarlierWalks) {
-  traverse::WallEvidence pooled;
+  traverse::engine::WallEvidence pooled;
   for (const std::uint64_t seed : {1u, 2u, 3u}) {
     Session s = loop(seed);
     const auto walk = reconstruct_walk(s, {});
@@ -72,7 +73,7 @@ TEST(ReconstructWalk, TheGridIsGivenOrLearntFromEarlierWalks) {
     pooled.merge(*walk.reconstruction.summary.walls);
   }
   ASSERT_EQ(pooled.sessions, 3);
-  ASSERT_TRUE(traverse::learnt_grid_azimuth_deg(pooled));
+  ASSERT_TRUE(traverse::engine::learnt_grid_azimuth_deg(pooled));
 
   Session s = loop(4);
   WalkOptions learnt;

@@ -67,7 +67,7 @@ std::vector<Sample> decode(const std::uint8_t* data, std::size_t size) {
   return out;
 }
 
-void add(Vec3Series& series, const Sample& s) {
+void add(engine::Vec3Series& series, const Sample& s) {
   series.t.push_back(s.t);
   series.x.push_back(s.v[0]);
   series.y.push_back(s.v[1]);
@@ -78,7 +78,7 @@ void add(Vec3Series& series, const Sample& s) {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::vector<Sample> samples = decode(data, size);
-  Session session;
+  engine::Session session;
   for (const auto& s : samples) {
     switch (s.stream) {
       case 0:
@@ -97,7 +97,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       default:
         for (auto* field :
              {&session.gnss.v_acc_m, &session.gnss.speed_mps, &session.gnss.course_deg})
-          field->push_back(kNaN);
+          field->push_back(engine::kNaN);
         session.gnss.t.push_back(s.t);
         session.gnss.lat.push_back(s.v[0]);
         session.gnss.lon.push_back(s.v[1]);
@@ -105,10 +105,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         session.gnss.h_acc_m.push_back(s.v[2]);
     }
   }
-  EngineConfig config = config_for(session);
+  engine::EngineConfig config = config_for(session);
   config.storey_height_m = 3.0;
-  Engine engine(config);
-  std::vector<Step> live;
+  engine::Engine engine(config);
+  std::vector<engine::Step> live;
   for (const auto& s : samples) {
     switch (s.stream) {
       case 0:
@@ -133,7 +133,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   (void)engine.take_fixes();
   (void)engine.summary();
   if (!validate(session).usable()) return 0;
-  const Reconstruction realtime = reconstruct(session, config, Mode::realtime);
+  const engine::Reconstruction realtime = reconstruct(session, config, engine::Mode::realtime);
   const auto& r = realtime.steps;
   for (std::size_t i = 0; i < std::max(r.size(), live.size()); ++i) {
     if (i < r.size() && i < live.size() && r[i].t == live[i].t && r[i].e_m == live[i].e_m &&
@@ -149,6 +149,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                    live[i].n_m, live[i].azimuth_deg);
     std::abort();
   }
-  (void)reconstruct(session, config, Mode::post);
+  (void)reconstruct(session, config, engine::Mode::post);
   return 0;
 }

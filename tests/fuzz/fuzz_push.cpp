@@ -13,7 +13,7 @@ using namespace traverse;
 
 namespace {
 
-void feed(Engine& engine, const std::vector<api::SensorSample>& samples) {
+void feed(engine::Engine& engine, const std::vector<api::SensorSample>& samples) {
   for (const auto& s : samples) api::push_to(engine, s);
   (void)engine.take_steps();
   (void)engine.take_fixes();
@@ -24,7 +24,7 @@ void feed(Engine& engine, const std::vector<api::SensorSample>& samples) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   std::string_view rest(reinterpret_cast<const char*>(data), size);
   api::PushAssembler assembler;
-  Engine engine{EngineConfig{}};
+  engine::Engine engine{engine::EngineConfig{}};
   std::size_t released = 0;
   while (!rest.empty()) {
     const auto cut = rest.find('\x1e');

@@ -22,17 +22,17 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   } catch (const api::ParseError&) {
     return 0;
   }
-  Session& s = parsed.session;
+  engine::Session& s = parsed.session;
   if (!validate(s).usable()) return 0;
   // A few thousand samples over at most ten minutes: enough for steps, GNSS and floors.
   if (s.accelerometer.size() > 4000 || s.accelerometer.empty() ||
       s.accelerometer.t.back() - s.accelerometer.t.front() > 600)
     return 0;
-  for (const Mode mode : {Mode::realtime, Mode::post}) {
+  for (const engine::Mode mode : {engine::Mode::realtime, engine::Mode::post}) {
     geo::WalkOptions options;
     options.mode = mode;
     const geo::PlacedWalk walk = geo::reconstruct_walk(s, options);
-    const Reconstruction& r = walk.reconstruction;
+    const engine::Reconstruction& r = walk.reconstruction;
     api::TrajectoryInfo info{&s, &r.summary, &r.steps, &walk.placement, mode, &r.fixes};
     (void)api::write_trajectory_geojson(info);
   }

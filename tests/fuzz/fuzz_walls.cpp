@@ -8,9 +8,9 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);
   try {
-    traverse::WallEvidence walls = traverse::api::walls_from_json(text);
+    traverse::engine::WallEvidence walls = traverse::api::walls_from_json(text);
     walls.merge(walls);
-    (void)traverse::learnt_grid_azimuth_deg(walls);
+    (void)traverse::engine::learnt_grid_azimuth_deg(walls);
   } catch (const traverse::api::ParseError&) {
   }
   return 0;

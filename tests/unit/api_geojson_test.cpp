@@ -15,9 +15,9 @@ using traverse::api::TrajectoryInfo;
 using traverse::api::write_trajectory_geojson;
 
 struct OneStep {
-  traverse::Session session;
-  traverse::EngineSummary summary;
-  std::vector<traverse::Step> steps{1};
+  traverse::engine::Session session;
+  traverse::engine::EngineSummary summary;
+  std::vector<traverse::engine::Step> steps{1};
   traverse::geo::Placement placement;
 
   OneStep() {

@@ -8,10 +8,10 @@
 #include "tests/data_dir.hpp"
 #include "tests/unit/api_parse_error_of.hpp"
 
-using traverse::Session;
 using traverse::api::parse_getsensordata;
 using traverse::api::ParsedSession;
 using traverse::api::ParseError;
+using traverse::engine::Session;
 
 namespace {
 

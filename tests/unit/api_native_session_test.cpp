@@ -11,10 +11,10 @@
 #include "engine/step_length.hpp"
 #include "tests/unit/api_parse_error_of.hpp"
 
-using traverse::Session;
 using traverse::api::parse_native_session;
 using traverse::api::ParsedSession;
 using traverse::api::write_native_session;
+using traverse::engine::Session;
 
 namespace {
 
@@ -258,13 +258,13 @@ TEST(NativeSession, DeviceAndSubject) {
 TEST(NativeSession, SizesReadAreSizesTheStepModelTakes) {
   auto model_takes = [](double height, double leg) {
     try {
-      traverse::seed_step_model(height, leg);
+      traverse::engine::seed_step_model(height, leg);
       return true;
     } catch (const std::invalid_argument&) {
       return false;
     }
   };
-  const double nan = traverse::kNaN;
+  const double nan = traverse::engine::kNaN;
   for (int cm = 10; cm <= 300; ++cm) {
     const std::string m = std::to_string(cm / 100.0);
     EXPECT_EQ(error_of(document(R"("subject":{"height_m":)" + m + "}")) == "accepted",
@@ -372,7 +372,7 @@ Session varied_session() {
     s.barometer.t.push_back(i * 0.25);
     s.barometer.pressure_hpa.push_back(976.2 + i * 0.013);
   }
-  const double nan = traverse::kNaN;
+  const double nan = traverse::engine::kNaN;
   s.gnss.t = {1, 2, 3};
   s.gnss.lat = {49.461269, -89.999999, 0};
   s.gnss.lon = {11.111049, 179.5, -180};
@@ -381,13 +381,13 @@ Session varied_session() {
   s.gnss.v_acc_m = {nan, nan, nan};
   s.gnss.speed_mps = {0.1, 0, nan};
   s.gnss.course_deg = {79.5, nan, 359.9};
-  traverse::ControlPoint a;
+  traverse::engine::ControlPoint a;
   a.t = 61.4235;
   a.lat = 49.461316433032;
   a.lon = 11.11096444258;
   a.floor = -2;
   a.name = "POSI 1";
-  traverse::ControlPoint b;
+  traverse::engine::ControlPoint b;
   b.t = 70;
   b.lat = 1;
   b.lon = 2;
@@ -422,10 +422,10 @@ TEST(NativeSessionWriter, RoundTripIsBitIdentical) {
   EXPECT_EQ(r.subject.id, s.subject.id);
   EXPECT_EQ(r.subject.height_m, s.subject.height_m);
   EXPECT_EQ(r.subject.leg_length_m, s.subject.leg_length_m);
-  const std::pair<const traverse::Vec3Series*, const traverse::Vec3Series*> vec3[] = {
-      {&s.accelerometer, &r.accelerometer},
-      {&s.gyroscope, &r.gyroscope},
-      {&s.magnetometer, &r.magnetometer}};
+  const std::pair<const traverse::engine::Vec3Series*, const traverse::engine::Vec3Series*> vec3[] =
+      {{&s.accelerometer, &r.accelerometer},
+       {&s.gyroscope, &r.gyroscope},
+       {&s.magnetometer, &r.magnetometer}};
   for (const auto& [a, b] : vec3) {
     EXPECT_TRUE(same_bits(a->t, b->t));
     EXPECT_TRUE(same_bits(a->x, b->x));
@@ -435,9 +435,10 @@ TEST(NativeSessionWriter, RoundTripIsBitIdentical) {
   EXPECT_TRUE(same_bits(s.barometer.t, r.barometer.t));
   EXPECT_TRUE(same_bits(s.barometer.pressure_hpa, r.barometer.pressure_hpa));
   for (auto column :
-       {&traverse::GnssSeries::t, &traverse::GnssSeries::lat, &traverse::GnssSeries::lon,
-        &traverse::GnssSeries::alt, &traverse::GnssSeries::h_acc_m, &traverse::GnssSeries::v_acc_m,
-        &traverse::GnssSeries::speed_mps, &traverse::GnssSeries::course_deg})
+       {&traverse::engine::GnssSeries::t, &traverse::engine::GnssSeries::lat,
+        &traverse::engine::GnssSeries::lon, &traverse::engine::GnssSeries::alt,
+        &traverse::engine::GnssSeries::h_acc_m, &traverse::engine::GnssSeries::v_acc_m,
+        &traverse::engine::GnssSeries::speed_mps, &traverse::engine::GnssSeries::course_deg})
     EXPECT_TRUE(same_bits(s.gnss.*column, r.gnss.*column));
   ASSERT_EQ(r.control_points.size(), 2u);
   EXPECT_EQ(r.control_points[0].t, 61.4235);
@@ -464,7 +465,7 @@ TEST(NativeSessionWriter, ShortestNumbersAndNullForMissingGnss) {
   s.gnss.t = {5};
   s.gnss.lat = {49.5};
   s.gnss.lon = {11.25};
-  s.gnss.alt = {traverse::kNaN};
+  s.gnss.alt = {traverse::engine::kNaN};
   s.gnss.h_acc_m = {3};
   const std::string bytes = write_native_session(s);
   EXPECT_NE(bytes.find(R"("accelerometer":{)"
@@ -491,7 +492,7 @@ TEST(NativeSessionWriter, ShortestNumbersAndNullForMissingGnss) {
   s.gnss.t.push_back(6);
   s.gnss.lat.push_back(49.6);
   s.gnss.lon.push_back(11.3);
-  s.gnss.h_acc_m.push_back(traverse::kNaN);
+  s.gnss.h_acc_m.push_back(traverse::engine::kNaN);
   s.gnss.alt.push_back(300);
   const std::string two = write_native_session(s);
   EXPECT_NE(two.find(R"("alt":[null,300],)"
@@ -511,7 +512,7 @@ TEST(NativeSessionWriter, RefusesWhatTheFormatCannotCarry) {
     return std::string("written");
   };
   Session s;
-  s.accelerometer = {{0, 1}, {0, traverse::kNaN}, {0, 0}, {0, 0}};
+  s.accelerometer = {{0, 1}, {0, traverse::engine::kNaN}, {0, 0}, {0, 0}};
   EXPECT_EQ(message(s),
             "streams.accelerometer.x[1]: NaN cannot be written (JSON numbers are finite)");
   s.accelerometer.x[1] = 0;

@@ -7,13 +7,13 @@
 #include "api/zip_writer.hpp"
 #include "tests/unit/api_sensorlogger_fixture.hpp"
 
-using traverse::Session;
 using traverse::api::parse_sensorlogger_files;
 using traverse::api::parse_sensorlogger_zip;
 using traverse::api::ParsedSession;
 using traverse::api::ParseError;
 using traverse::api::SensorLoggerFile;
 using traverse::api::ZipWriter;
+using traverse::engine::Session;
 
 namespace {
 

@@ -10,8 +10,8 @@
 
 namespace traverse::testing {
 
-inline Session synthetic_walk(double seconds = 10.0) {
-  Session s;
+inline engine::Session synthetic_walk(double seconds = 10.0) {
+  engine::Session s;
   s.format = "test";
   s.t0_unix = 1'767'225'600.123456;
   s.device.id = "phone-7";
@@ -40,10 +40,10 @@ inline Session synthetic_walk(double seconds = 10.0) {
     s.gnss.lat.push_back(47.3769 + 1e-5 * i);
     s.gnss.lon.push_back(8.5417 + 2e-5 * i);
     s.gnss.alt.push_back(450.0 + 0.1 * i);
-    s.gnss.h_acc_m.push_back(i == 2 || i == 5 ? kNaN : 4.0 + 0.5 * i);
+    s.gnss.h_acc_m.push_back(i == 2 || i == 5 ? engine::kNaN : 4.0 + 0.5 * i);
     s.gnss.v_acc_m.push_back(6.0);
     s.gnss.speed_mps.push_back(1.3);
-    s.gnss.course_deg.push_back(i == 0 ? kNaN : 63.0);
+    s.gnss.course_deg.push_back(i == 0 ? engine::kNaN : 63.0);
   }
   return s;
 }

@@ -41,7 +41,7 @@ TEST(SensorLoggerJson, ReadsTheDocumentedExample) {
 }
 
 TEST(SensorLoggerJson, RoundTripOfASimulatedWalk) {
-  const traverse::Session sim = traverse::testing::synthetic_walk(3);
+  const traverse::engine::Session sim = traverse::testing::synthetic_walk(3);
   const auto p = parse_sensorlogger_json(traverse::api::write_sensorlogger_json(sim));
   const auto& s = p.session;
   ASSERT_EQ(s.accelerometer.size(), sim.accelerometer.size());

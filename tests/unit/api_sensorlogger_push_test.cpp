@@ -105,7 +105,7 @@ TEST(SensorLoggerPush, DuplicatesAndReorderingGiveOneOrderedSession) {
   for (int id : {2, 0, 1, 3}) EXPECT_TRUE(a.add(parse_sensorlogger_push(message(id))));
   EXPECT_FALSE(a.add(parse_sensorlogger_push(message(1))));  // a repeat
   EXPECT_EQ(a.duplicates(), 1u);
-  const traverse::Session s = a.build();
+  const traverse::engine::Session s = a.build();
   ASSERT_EQ(s.accelerometer.size(), 40u);
   for (std::size_t i = 1; i < s.accelerometer.size(); ++i)
     ASSERT_GT(s.accelerometer.t[i], s.accelerometer.t[i - 1]);
@@ -183,7 +183,7 @@ TEST(SensorLoggerPush, AccelerometerPlusGravityLive) {
 }
 
 TEST(SensorLoggerPush, ReplayOfASimulatedWalk) {
-  const traverse::Session sim = traverse::testing::synthetic_walk(4);
+  const traverse::engine::Session sim = traverse::testing::synthetic_walk(4);
   const auto messages = traverse::api::write_sensorlogger_push(sim, "sess", "dev", 0.5);
   ASSERT_EQ(messages.size(), 8u);
   PushAssembler a;
@@ -199,7 +199,7 @@ TEST(SensorLoggerPush, ReplayOfASimulatedWalk) {
   EXPECT_TRUE(time_ordered(live));
   EXPECT_EQ(live.size(), sim.accelerometer.size() + sim.gyroscope.size() + sim.magnetometer.size() +
                              sim.barometer.size() + sim.gnss.size());
-  const traverse::Session s = a.build();
+  const traverse::engine::Session s = a.build();
   ASSERT_EQ(s.accelerometer.size(), sim.accelerometer.size());
   for (std::size_t i = 0; i < s.accelerometer.size(); ++i)
     ASSERT_EQ(s.accelerometer.y[i], sim.accelerometer.y[i]);

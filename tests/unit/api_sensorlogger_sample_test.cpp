@@ -113,8 +113,9 @@ TEST(SensorLoggerSample, EngineCountsTheSteps) {
     if (!sample_dir(name))
       GTEST_SKIP() << "no ../shared/data/sensorlogger-sample/" << name << " (set TRAVERSE_DATA)";
     const ParsedSession p = traverse::api::parse_sensorlogger_zip(zip_of(name));
-    for (const auto mode : {traverse::Mode::post, traverse::Mode::realtime}) {
-      const auto r = traverse::reconstruct(p.session, traverse::config_for(p.session), mode);
+    for (const auto mode : {traverse::engine::Mode::post, traverse::engine::Mode::realtime}) {
+      const auto r =
+          traverse::engine::reconstruct(p.session, traverse::engine::config_for(p.session), mode);
       std::printf("[ sample   ] engine steps on %s: %d (truth 28), %d while handled\n",
                   name.c_str(), r.summary.steps, r.summary.steps_while_handled);
       EXPECT_NEAR(r.summary.steps, 28, 2) << name;

@@ -12,7 +12,7 @@
 #include "engine/adjustment.hpp"
 #include "engine/traverse.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
@@ -380,4 +380,4 @@ TEST(AdjustmentTiming, TenThousandStepsFiveKnownPoints) {
 }
 
 }  // namespace
-}  // namespace traverse
+}  // namespace traverse::engine

@@ -9,7 +9,7 @@
 #include "engine/altitude_datum.hpp"
 #include "engine/step.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 namespace {
 
 TEST(AltitudeDatum, TheFilterIsRelativeToTheStartUntilAReference) {
@@ -44,4 +44,4 @@ TEST(AltitudeDatum, PostProcessingMovesOnlyTheStepsRelativeToTheStart) {
 }
 
 }  // namespace
-}  // namespace traverse
+}  // namespace traverse::engine

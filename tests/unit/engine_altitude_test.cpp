@@ -9,7 +9,7 @@
 
 #include "engine/altitude.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 namespace {
 
 using traverse::testing::Normal;
@@ -273,4 +273,4 @@ TEST(AltitudeHorizontalFactor, ClippedForImpossibleRises) {
 }
 
 }  // namespace
-}  // namespace traverse
+}  // namespace traverse::engine

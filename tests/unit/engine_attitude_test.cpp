@@ -6,7 +6,7 @@
 
 #include "engine/attitude.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
@@ -138,4 +138,4 @@ TEST(GravityEstimate, LongGyroscopeGapIsNotIntegrated) {
 }
 
 }  // namespace
-}  // namespace traverse
+}  // namespace traverse::engine

@@ -10,7 +10,7 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 }
 
 TEST(BuildingGrid, SnapsToTheNearestOfTheFourDirections) {
-  traverse::BuildingGrid g;
+  traverse::engine::BuildingGrid g;
   EXPECT_FALSE(g.snap(10 * kDeg));  // no grid, nothing to snap to
   g.set_azimuth(249.5 * kDeg);      // the same walls as 69.5°
   EXPECT_NEAR(g.azimuth_rad / kDeg, 69.5, 1e-12);
@@ -26,7 +26,7 @@ TEST(BuildingGrid, SnapsToTheNearestOfTheFourDirections) {
 }
 
 TEST(StraightWalk, NeedsTheLastStepsWithinTheTolerance) {
-  traverse::StraightWalk w;
+  traverse::engine::StraightWalk w;
   const double tol = 4 * kDeg;
   // The body swings 3° to either side at alternate steps: still straight.
   const double swing[] = {3 * kDeg, -3 * kDeg};

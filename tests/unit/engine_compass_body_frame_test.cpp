@@ -8,7 +8,7 @@
 
 #include "engine/body_frame.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
@@ -98,4 +98,4 @@ TEST(Attitude, RecoversAnyRotationOfGravity) {
 }
 
 }  // namespace
-}  // namespace traverse
+}  // namespace traverse::engine

@@ -8,7 +8,7 @@
 #include "engine/body_frame.hpp"
 #include "engine/compass.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
@@ -139,4 +139,4 @@ TEST(Compass, PhoneFlatInHandFacingNorthEast) {
 }
 
 }  // namespace
-}  // namespace traverse
+}  // namespace traverse::engine

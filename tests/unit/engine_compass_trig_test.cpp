@@ -6,7 +6,7 @@
 #include "engine/body_frame.hpp"
 #include "engine/compass.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 namespace {
 
 TEST(AttitudeTrig, MatchesTheAnglesAndEquationOne) {
@@ -34,4 +34,4 @@ TEST(AttitudeTrig, MatchesTheAnglesAndEquationOne) {
 }
 
 }  // namespace
-}  // namespace traverse
+}  // namespace traverse::engine

@@ -13,7 +13,7 @@
 
 #include "engine/engine.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
@@ -97,9 +97,9 @@ TEST(EngineCore, WalkingNorthGivesStepsAtTheGaitRateHeadingNorth) {
   EXPECT_NEAR(r.summary.distance_m, walked, 1e-9);
   EXPECT_EQ(r.summary.disturbed_steps, 0);
   EXPECT_EQ(r.summary.declination_source, "none");
-  EXPECT_EQ(r.summary.samples[traverse::Sensor::accelerometer], s.accelerometer.size());
-  EXPECT_EQ(r.summary.samples[traverse::Sensor::gyroscope], s.gyroscope.size());
-  EXPECT_EQ(r.summary.samples[traverse::Sensor::magnetometer], s.magnetometer.size());
+  EXPECT_EQ(r.summary.samples[traverse::engine::Sensor::accelerometer], s.accelerometer.size());
+  EXPECT_EQ(r.summary.samples[traverse::engine::Sensor::gyroscope], s.gyroscope.size());
+  EXPECT_EQ(r.summary.samples[traverse::engine::Sensor::magnetometer], s.magnetometer.size());
   EXPECT_TRUE(r.summary.issues.empty());
 }
 
@@ -457,7 +457,7 @@ TEST(EngineCore, NaNSampleIsDroppedAndReported) {
   }
   e.finish();
   const EngineSummary sum = e.summary();
-  EXPECT_EQ(sum.samples[traverse::Sensor::accelerometer], a.size() - 1);
+  EXPECT_EQ(sum.samples[traverse::engine::Sensor::accelerometer], a.size() - 1);
   const ValidationIssue* issue = nullptr;
   for (const auto& i : sum.issues)
     if (i.kind == "non_finite") issue = &i;
@@ -514,11 +514,11 @@ TEST(EngineCore, TimeBackwardsSampleIsDroppedNotFatal) {
   e.push_accelerometer(0.02, 0, 0, 9.81);
   e.finish();
   const EngineSummary sum = e.summary();
-  EXPECT_EQ(sum.samples[traverse::Sensor::accelerometer], 3u);
+  EXPECT_EQ(sum.samples[traverse::engine::Sensor::accelerometer], 3u);
   ASSERT_EQ(sum.issues.size(), 1u);
   EXPECT_EQ(sum.issues[0].kind, "time_backwards");
   EXPECT_EQ(sum.issues[0].index, 2u);
 }
 
 }  // namespace
-}  // namespace traverse
+}  // namespace traverse::engine

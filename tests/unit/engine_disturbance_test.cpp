@@ -5,7 +5,7 @@
 
 #include "engine/disturbance.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 namespace {
 
 // One step of 20 magnetometer samples at a constant magnitude and dip.
@@ -147,4 +147,4 @@ TEST(DisturbanceDetector, StepWithoutSamplesDoesNotDisturb) {
 }
 
 }  // namespace
-}  // namespace traverse
+}  // namespace traverse::engine

@@ -10,7 +10,7 @@
 #include "engine/step_length.hpp"
 #include "test_normal.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
@@ -284,4 +284,4 @@ TEST(GnssAdaptation, TheModelIsCarriedToTheNextSession) {
 }
 
 }  // namespace
-}  // namespace traverse
+}  // namespace traverse::engine

@@ -6,7 +6,7 @@
 #include "engine/gnss_screening.hpp"
 #include "test_normal.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 namespace {
 
 LocalFix fix_at(double t, double e, double n, double h = 5.0) {
@@ -181,4 +181,4 @@ TEST(GnssScreening, ReacquiresAfterDeadReckoningDrift) {
 }
 
 }  // namespace
-}  // namespace traverse
+}  // namespace traverse::engine

@@ -8,7 +8,7 @@
 
 #include "engine/gyro_bias.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
@@ -190,4 +190,4 @@ TEST(GyroBias, StoredBiasIsReportedAsStoredUntilAStillPeriodReplacesIt) {
 }
 
 }  // namespace
-}  // namespace traverse
+}  // namespace traverse::engine

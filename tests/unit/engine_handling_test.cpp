@@ -9,8 +9,8 @@
 
 namespace {
 
-using traverse::HandlingDetector;
-using traverse::Vec3;
+using traverse::engine::HandlingDetector;
+using traverse::engine::Vec3;
 
 constexpr double kPi = 3.14159265358979323846;
 const Vec3 kUp{0, 0, 1};

@@ -5,7 +5,7 @@
 
 #include "engine/heading_filter.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
@@ -261,4 +261,4 @@ TEST(WrapAngle, Wrap2PiOfATinyNegativeAngleIsBelowTwoPi) {
 }
 
 }  // namespace
-}  // namespace traverse
+}  // namespace traverse::engine

@@ -9,7 +9,7 @@
 #include "engine/heading_filter.hpp"
 #include "engine/heading_smoother.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
@@ -85,4 +85,4 @@ TEST(HeadingSmoother, ABrokenChainStartsAgainFromTheFilter) {
 }
 
 }  // namespace
-}  // namespace traverse
+}  // namespace traverse::engine

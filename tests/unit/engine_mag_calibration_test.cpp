@@ -16,7 +16,7 @@
 #include "engine/mag_calibration.hpp"
 #include "tests/data_dir.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
@@ -409,4 +409,4 @@ TEST(HorizontalCalibrationCollector, HardIronLargerThanTheHorizontalField) {
 }
 
 }  // namespace
-}  // namespace traverse
+}  // namespace traverse::engine

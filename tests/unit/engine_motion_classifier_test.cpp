@@ -10,7 +10,7 @@
 #include "engine/motion_dictionary.hpp"
 #include "engine/motion_type.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
@@ -225,4 +225,4 @@ TEST(EngineMotionClassifier, RingStaysBounded) {
 }
 
 }  // namespace
-}  // namespace traverse
+}  // namespace traverse::engine

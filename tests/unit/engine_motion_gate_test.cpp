@@ -3,9 +3,9 @@
 #include <gtest/gtest.h>
 
 namespace {
-using traverse::MotionGate;
-using traverse::MotionType;
-using traverse::VerticalEvidence;
+using traverse::engine::MotionGate;
+using traverse::engine::MotionType;
+using traverse::engine::VerticalEvidence;
 }  // namespace
 
 TEST(MotionGate, ForwardStepsSetTheWalkingAcceleration) {

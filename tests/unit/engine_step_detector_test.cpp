@@ -9,7 +9,7 @@
 
 #include "engine/step_detector.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 namespace {
 
 constexpr double kG = 9.81;
@@ -274,4 +274,4 @@ TEST(StepDetector, NonFiniteSamplesAreIgnored) {
 }
 
 }  // namespace
-}  // namespace traverse
+}  // namespace traverse::engine

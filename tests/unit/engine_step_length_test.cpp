@@ -7,7 +7,7 @@
 #include "engine/session.hpp"
 #include "engine/step_length.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 namespace {
 
 // Hand-computed from the documented ratios: leg = 0.53·H, b = 0.19/0.53 per m of leg,
@@ -82,4 +82,4 @@ TEST(StepLength, ImplausibleInputIsAPreciseError) {
 }
 
 }  // namespace
-}  // namespace traverse
+}  // namespace traverse::engine

@@ -7,7 +7,7 @@
 #include "tests/bench/oxford_trace.hpp"
 #include "tests/data_dir.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 namespace {
 
 TEST(StepOxford, EveryPlacementWithinTwoPercent) {
@@ -51,4 +51,4 @@ TEST(StepOxford, MalformedLineIsAPreciseError) {
 }
 
 }  // namespace
-}  // namespace traverse
+}  // namespace traverse::engine

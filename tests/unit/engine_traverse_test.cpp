@@ -9,7 +9,7 @@
 
 #include "engine/traverse.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
@@ -200,4 +200,4 @@ TEST(TraversePositionUpdate, ACertainTraverseDoesNotMove) {
 }
 
 }  // namespace
-}  // namespace traverse
+}  // namespace traverse::engine

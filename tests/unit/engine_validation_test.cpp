@@ -6,7 +6,7 @@
 
 #include "engine/validation.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 namespace {
 
 // A clean session: 100 samples of each IMU stream at 50 Hz, a device lying flat.
@@ -212,7 +212,7 @@ TEST(Validation, ImpossibleAltitudesAreAnError) {
   s.gnss.t = {1, 2, 3};
   s.gnss.lat = {46.5, 46.5, 46.5};
   s.gnss.lon = {6.6, 6.6, 6.6};
-  s.gnss.alt = {400, traverse::kNaN, 400};
+  s.gnss.alt = {400, traverse::engine::kNaN, 400};
   s.control_points.push_back({});
   s.control_points[0].t = 1, s.control_points[0].lat = 46.5, s.control_points[0].lon = 6.6;
   EXPECT_TRUE(validate(s).usable());
@@ -334,4 +334,4 @@ TEST(StreamValidator, NoLimitsAcceptsAnyFiniteValue) {
 }
 
 }  // namespace
-}  // namespace traverse
+}  // namespace traverse::engine

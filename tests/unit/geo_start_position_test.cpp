@@ -9,30 +9,31 @@
 namespace traverse::geo {
 namespace {
 
-void add_fix(Session& s, double t, double lat, double lon, double h_acc_m, double alt = kNaN) {
+void add_fix(engine::Session& s, double t, double lat, double lon, double h_acc_m,
+             double alt = engine::kNaN) {
   auto& g = s.gnss;
   g.t.push_back(t);
   g.lat.push_back(lat);
   g.lon.push_back(lon);
   g.alt.push_back(alt);
   g.h_acc_m.push_back(h_acc_m);
-  g.v_acc_m.push_back(kNaN);
-  g.speed_mps.push_back(kNaN);
-  g.course_deg.push_back(kNaN);
+  g.v_acc_m.push_back(engine::kNaN);
+  g.speed_mps.push_back(engine::kNaN);
+  g.course_deg.push_back(engine::kNaN);
 }
 
 TEST(StartPosition, AWalkInItsOwnFrameHasNone) {
-  Session s;
+  engine::Session s;
   EXPECT_FALSE(start_position(s));
-  add_fix(s, 1, kNaN, kNaN, 5);
+  add_fix(s, 1, engine::kNaN, engine::kNaN, 5);
   add_fix(s, 2, 95.0, 6.6, 5);  // not on the Earth
   EXPECT_FALSE(start_position(s));
 }
 
 TEST(StartPosition, TheEarliestControlPointWinsOverFixesAndTheOrderListed) {
-  Session s;
+  engine::Session s;
   add_fix(s, 0.5, 46.0, 6.0, 3, 400);
-  ControlPoint late, early;
+  engine::ControlPoint late, early;
   late.t = 90;
   late.lat = 46.52;
   late.lon = 6.63;
@@ -50,8 +51,8 @@ TEST(StartPosition, TheEarliestControlPointWinsOverFixesAndTheOrderListed) {
 }
 
 TEST(StartPosition, ABoundedLookupWaitsForAFixKnownWellEnough) {
-  Session s;
-  add_fix(s, 1, 46.50, 6.60, kNaN, 410);  // no accuracy reported
+  engine::Session s;
+  add_fix(s, 1, 46.50, 6.60, engine::kNaN, 410);  // no accuracy reported
   add_fix(s, 2, 46.51, 6.61, 65);
   add_fix(s, 3, 46.52, 6.62, 12);
   const auto any = start_position(s);
@@ -67,8 +68,8 @@ TEST(StartPosition, ABoundedLookupWaitsForAFixKnownWellEnough) {
 }
 
 TEST(StartPosition, PlacesNeedsAnAccuracyOnlyWhenBounded) {
-  EXPECT_TRUE(places(46.5, 6.6, kNaN));
-  EXPECT_FALSE(places(46.5, 6.6, kNaN, 30.0));
+  EXPECT_TRUE(places(46.5, 6.6, engine::kNaN));
+  EXPECT_FALSE(places(46.5, 6.6, engine::kNaN, 30.0));
   EXPECT_TRUE(places(46.5, 6.6, 30.0, 30.0));
   EXPECT_FALSE(places(46.5, 6.6, 30.5, 30.0));
   EXPECT_FALSE(places(46.5, 181.0, 3.0));

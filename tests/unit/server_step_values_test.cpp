@@ -22,18 +22,19 @@ std::vector<std::string> values_of(traverse::db::FeatureTable t, const std::stri
 template <class E>
 std::vector<std::string> names(std::initializer_list<E> all) {
   std::vector<std::string> out;
-  for (const E e : all) out.emplace_back(traverse::to_string(e));
+  for (const E e : all) out.emplace_back(traverse::engine::to_string(e));
   return out;
 }
 
 }  // namespace
 
 TEST(StepValues, AreTheEnginesNames) {
-  using traverse::AzimuthSource;
-  using traverse::VerticalMode;
   using traverse::db::FeatureTable;
+  using traverse::engine::AzimuthSource;
+  using traverse::engine::VerticalMode;
   std::vector<std::string> motions;
-  for (const auto m : traverse::kAllMotionTypes) motions.emplace_back(traverse::to_string(m));
+  for (const auto m : traverse::engine::kAllMotionTypes)
+    motions.emplace_back(traverse::engine::to_string(m));
   EXPECT_EQ(values_of(FeatureTable::steps, "motion"), motions);
   EXPECT_EQ(values_of(FeatureTable::steps, "azimuth_source"),
             names({AzimuthSource::compass, AzimuthSource::gyro, AzimuthSource::fused,
@@ -41,8 +42,9 @@ TEST(StepValues, AreTheEnginesNames) {
   EXPECT_EQ(values_of(FeatureTable::steps, "vertical_mode"),
             names({VerticalMode::level, VerticalMode::slope, VerticalMode::stairs,
                    VerticalMode::elevator}));
-  EXPECT_EQ(values_of(FeatureTable::steps, "altitude_datum"),
-            names({traverse::AltitudeDatum::start, traverse::AltitudeDatum::ellipsoid}));
+  EXPECT_EQ(
+      values_of(FeatureTable::steps, "altitude_datum"),
+      names({traverse::engine::AltitudeDatum::start, traverse::engine::AltitudeDatum::ellipsoid}));
   EXPECT_EQ(values_of(FeatureTable::trajectories, "mode"),
             (std::vector<std::string>{"post", "realtime"}));
   EXPECT_TRUE(values_of(FeatureTable::steps, "session_id").empty());  // any text

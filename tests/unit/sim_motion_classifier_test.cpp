@@ -13,7 +13,7 @@
 
 #include "tests/unit/sim_motion_walk.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 namespace {
 
 using Confusion = std::array<std::array<int, kMotionTypes>, kMotionTypes>;  // [truth][decided]
@@ -139,4 +139,4 @@ TEST(SimMotionClassifier, StandingIsNoStepOrStanding) {
 }
 
 }  // namespace
-}  // namespace traverse
+}  // namespace traverse::engine

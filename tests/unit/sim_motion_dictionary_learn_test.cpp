@@ -19,7 +19,7 @@
 
 #include "tests/unit/sim_motion_walk.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 namespace {
 
 constexpr std::uint64_t kLearningSeeds[] = {101, 102, 103, 104, 105, 106};
@@ -54,7 +54,7 @@ std::string as_cpp(const std::vector<MotionTemplate>& templates,
       "// regenerate): the mean step pattern of each motion in the simulator's labelled\n"
       "// `motion-patterns` walk, seeds 101-106, belt then hand. Do not edit by hand.\n"
       "#include <array>\n\n#include \"engine/motion_dictionary.hpp\"\n\n"
-      "namespace traverse {\n\nnamespace {\n\n";
+      "namespace traverse::engine {\n\nnamespace {\n\n";
   out += "constexpr std::array<MotionTemplate, " + std::to_string(templates.size()) +
          "> kTemplates{{\n";
   // templates() orders by motion, then variant, leaving out groups with too few steps.
@@ -121,4 +121,4 @@ TEST(SimMotionDictionaryLearning, StoredDictionaryCoversTheMotions) {
 }
 
 }  // namespace
-}  // namespace traverse
+}  // namespace traverse::engine

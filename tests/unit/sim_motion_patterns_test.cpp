@@ -25,8 +25,8 @@ Simulation motion_patterns(std::uint64_t seed) {
   return simulate("motion-patterns", o);
 }
 
-std::vector<std::pair<MotionType, int>> runs(const Truth& t) {
-  std::vector<std::pair<MotionType, int>> r;
+std::vector<std::pair<engine::MotionType, int>> runs(const Truth& t) {
+  std::vector<std::pair<engine::MotionType, int>> r;
   for (const TruthStep& s : t.steps)
     if (r.empty() || r.back().first != s.motion)
       r.emplace_back(s.motion, 1);
@@ -41,9 +41,10 @@ double wrap180(double d) {
 
 TEST(SimMotionPatterns, EveryMotionInOrderAndASecondSeedDiffers) {
   const Truth a = motion_patterns(1).truth, b = motion_patterns(2).truth;
-  const MotionType order[] = {MotionType::forward,     MotionType::backward, MotionType::side_left,
-                              MotionType::side_right,  MotionType::turning,  MotionType::stairs_up,
-                              MotionType::stairs_down, MotionType::forward};
+  const engine::MotionType order[] = {
+      engine::MotionType::forward,     engine::MotionType::backward, engine::MotionType::side_left,
+      engine::MotionType::side_right,  engine::MotionType::turning,  engine::MotionType::stairs_up,
+      engine::MotionType::stairs_down, engine::MotionType::forward};
   for (const Truth* t : {&a, &b}) {
     const auto r = runs(*t);
     ASSERT_EQ(r.size(), 8u);
@@ -77,7 +78,7 @@ TEST(SimMotionPatterns, EachMotionMovesItsWay) {
   for (std::size_t i = 0; i < t.steps.size(); ++i) {
     const TruthStep& s = t.steps[i];
     const double mid = s.t - 0.5 / s.frequency_hz;
-    if (s.motion == MotionType::turning) {
+    if (s.motion == engine::MotionType::turning) {
       EXPECT_EQ(s.length_m, 0);  // no displacement in truth
       EXPECT_NEAR(s.e_m, e, 1e-9);
       EXPECT_NEAR(s.n_m, n, 1e-9);
@@ -93,19 +94,19 @@ TEST(SimMotionPatterns, EachMotionMovesItsWay) {
   }
   EXPECT_NEAR(wrap180(turned_to - turned_from), 180, 2);
   // Backwards and sideways the steps are shorter; a stair's going is fixed.
-  std::array<double, kMotionTypes> sum{}, count{};
+  std::array<double, engine::kMotionTypes> sum{}, count{};
   for (const TruthStep& s : t.steps) {
     sum[index_of(s.motion)] += s.length_m;
     ++count[index_of(s.motion)];
-    if (s.motion == MotionType::stairs_up || s.motion == MotionType::stairs_down) {
+    if (s.motion == engine::MotionType::stairs_up || s.motion == engine::MotionType::stairs_down) {
       EXPECT_NEAR(s.length_m, kStairGoingM, 1e-9);
     }
   }
-  auto mean = [&](MotionType m) { return sum[index_of(m)] / count[index_of(m)]; };
-  EXPECT_NEAR(mean(MotionType::forward), 0.74, 0.05);
-  EXPECT_NEAR(mean(MotionType::backward), 0.6 * 0.74, 0.05);
-  EXPECT_NEAR(mean(MotionType::side_left), 0.5 * 0.74, 0.05);
-  EXPECT_NEAR(mean(MotionType::side_right), 0.5 * 0.74, 0.05);
+  auto mean = [&](engine::MotionType m) { return sum[index_of(m)] / count[index_of(m)]; };
+  EXPECT_NEAR(mean(engine::MotionType::forward), 0.74, 0.05);
+  EXPECT_NEAR(mean(engine::MotionType::backward), 0.6 * 0.74, 0.05);
+  EXPECT_NEAR(mean(engine::MotionType::side_left), 0.5 * 0.74, 0.05);
+  EXPECT_NEAR(mean(engine::MotionType::side_right), 0.5 * 0.74, 0.05);
 }
 
 TEST(SimMotionPatterns, StairsReachTheBarometer) {
@@ -124,16 +125,16 @@ TEST(SimMotionPatterns, StairsReachTheBarometer) {
   for (const TruthStep& s : t.steps) {
     const auto i = static_cast<std::size_t>(std::lround(s.t * 10));
     const double u = t.path[i].u_m;  // within 0.1 s of the foot strike: nearly the stair's
-    if (s.motion == MotionType::stairs_up) {
+    if (s.motion == engine::MotionType::stairs_up) {
       EXPECT_NEAR(u - previous, kStairRiseM, 0.05);
     }
-    if (s.motion == MotionType::stairs_down) {
+    if (s.motion == engine::MotionType::stairs_down) {
       EXPECT_NEAR(u - previous, -kStairRiseM, 0.05);
     }
     previous = u;
   }
   // Pressure on the landing against the start, 5 samples each side averaged (σ 0.02 hPa).
-  const PressureSeries& b = sim.session.barometer;
+  const engine::PressureSeries& b = sim.session.barometer;
   auto mean_between = [&](double from, double to) {
     double sum = 0;
     int k = 0;
@@ -160,12 +161,12 @@ struct StepStats {
   double h1 = 0, h2 = 0, phase1 = 0;  // vertical harmonics: amplitudes, phase of the first
 };
 
-std::vector<std::pair<MotionType, StepStats>> gait_stats() {
+std::vector<std::pair<engine::MotionType, StepStats>> gait_stats() {
   const Script script = scenario_script("motion-patterns");
   Random walk(5, 1), body(5, 2);
   StepModel model;
   Motion m(plan_walk(script, model, walk), placement_named("belt"), {}, 0, 0, 9.81, body);
-  std::vector<std::pair<MotionType, StepStats>> out;
+  std::vector<std::pair<engine::MotionType, StepStats>> out;
   const auto& steps = m.plan().steps;
   for (const PlannedStep& s : steps) {
     if (s.bout_first || s.bout_last) continue;  // ramped in or out
@@ -203,45 +204,45 @@ std::vector<std::pair<MotionType, StepStats>> gait_stats() {
 TEST(SimMotionPatterns, GaitAccelerationsDifferAsBodiesDo) {
   const auto stats = gait_stats();
   // Mean vertical RMS per motion: stairs do more vertical work than level walking.
-  std::array<double, kMotionTypes> up{}, count{};
+  std::array<double, engine::kMotionTypes> up{}, count{};
   for (const auto& [m, s] : stats) {
     up[index_of(m)] += s.up_rms;
     ++count[index_of(m)];
   }
-  for (std::size_t k = 0; k < kMotionTypes - 1; ++k) {
-    ASSERT_GE(count[k], 2) << to_string(kAllMotionTypes[k]);
+  for (std::size_t k = 0; k < engine::kMotionTypes - 1; ++k) {
+    ASSERT_GE(count[k], 2) << to_string(engine::kAllMotionTypes[k]);
     up[k] /= count[k];
   }
-  const double forward_up = up[index_of(MotionType::forward)];
-  EXPECT_GT(up[index_of(MotionType::stairs_up)], 1.15 * forward_up);
-  EXPECT_GT(up[index_of(MotionType::stairs_down)], 1.15 * forward_up);
-  EXPECT_LT(up[index_of(MotionType::turning)], 0.6 * forward_up);
+  const double forward_up = up[index_of(engine::MotionType::forward)];
+  EXPECT_GT(up[index_of(engine::MotionType::stairs_up)], 1.15 * forward_up);
+  EXPECT_GT(up[index_of(engine::MotionType::stairs_down)], 1.15 * forward_up);
+  EXPECT_LT(up[index_of(engine::MotionType::turning)], 0.6 * forward_up);
   for (const auto& [m, s] : stats) {
     const std::string name(to_string(m));
     switch (m) {
-      case MotionType::forward:
+      case engine::MotionType::forward:
         EXPECT_LT(s.surge_sin, -0.3) << "braking after the strike";
         EXPECT_GT(s.forward_rms, 2 * std::abs(s.lateral_sin));
         EXPECT_LT(s.h2, 0.5 * s.h1);
         EXPECT_NEAR(s.phase1, 0, 0.2);
         break;
-      case MotionType::backward:
+      case engine::MotionType::backward:
         EXPECT_GT(s.surge_sin, 0.3) << "braking and propulsion swapped";
         break;
-      case MotionType::side_left:
-      case MotionType::side_right:
+      case engine::MotionType::side_left:
+      case engine::MotionType::side_right:
         EXPECT_GT(s.left_rms, 1.5 * s.forward_rms) << name;
         // Moving left, the strike brakes towards the right (negative left), and vice versa.
-        EXPECT_LT((m == MotionType::side_left ? 1 : -1) * s.lateral_sin, -0.25) << name;
+        EXPECT_LT((m == engine::MotionType::side_left ? 1 : -1) * s.lateral_sin, -0.25) << name;
         break;
-      case MotionType::stairs_up:
+      case engine::MotionType::stairs_up:
         EXPECT_NEAR(s.phase1, 0.9, 0.2) << "the lift after the contact";
         EXPECT_LT(s.forward_rms, 0.7 * 1.3);
         break;
-      case MotionType::stairs_down:
+      case engine::MotionType::stairs_down:
         EXPECT_GT(s.h2, 0.6 * s.h1) << "a sharp landing";
         break;
-      case MotionType::turning:
+      case engine::MotionType::turning:
         EXPECT_LT(s.forward_rms, 0.1);
         break;
       default:
@@ -259,7 +260,7 @@ TEST(SimMotionPatterns, TruthJsonCarriesTheMotion) {
        at = j.find("\"side_left\"", at + 1))
     ++side_left;
   int truth_side_left = 0;
-  for (const TruthStep& s : t.steps) truth_side_left += s.motion == MotionType::side_left;
+  for (const TruthStep& s : t.steps) truth_side_left += s.motion == engine::MotionType::side_left;
   EXPECT_EQ(side_left, truth_side_left);
   EXPECT_NE(j.find(R"("stairs_down","stairs_down")"), std::string::npos);
 }

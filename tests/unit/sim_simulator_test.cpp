@@ -19,7 +19,7 @@ struct Mean3 {
 };
 
 // Mean of a stream over [from, to].
-Mean3 mean_over(const Vec3Series& s, double from, double to) {
+Mean3 mean_over(const engine::Vec3Series& s, double from, double to) {
   Mean3 m;
   for (std::size_t i = 0; i < s.size(); ++i)
     if (s.t[i] >= from && s.t[i] <= to) {
@@ -64,7 +64,7 @@ TEST(SimSimulator, NamesAndErrors) {
   EXPECT_THROW(simulate("straight", teacup), std::invalid_argument);
 }
 
-bool same(const Vec3Series& a, const Vec3Series& b) {
+bool same(const engine::Vec3Series& a, const engine::Vec3Series& b) {
   return a.t == b.t && a.x == b.x && a.y == b.y && a.z == b.z;
 }
 
@@ -89,7 +89,7 @@ TEST(SimSimulator, SameSeedSameSession) {
 
 TEST(SimSimulator, SessionShape) {
   const Simulation& sim = cached("loop");
-  const Session& s = sim.session;
+  const engine::Session& s = sim.session;
   EXPECT_EQ(s.format, "traverse-session/1");
   EXPECT_EQ(s.device.id, "sim-belt");
   EXPECT_EQ(s.device.placement, "belt");
@@ -246,7 +246,7 @@ TEST(SimSimulator, StillPeriodCompassPointsAlongTheTruthHeading) {
 // Strapdown: integrate the bias-corrected gyroscope from the still attitude and follow the
 // heading of the device's forward axis.
 double integrated_heading_change(const Simulation& sim, double until, Vec3 forward) {
-  const Session& s = sim.session;
+  const engine::Session& s = sim.session;
   const auto [from, to] = sim.truth.still.front();
   const Mean3 a = mean_over(s.accelerometer, from, to);
   // World up in the device frame from gravity; any yaw will do for a heading change.
@@ -340,7 +340,7 @@ TEST(SimSimulator, StandingHasNoSteps) {
 }
 
 // A plain detector: peaks of the acceleration norm above g + 1.5 m/s², 0.3 s apart at least.
-int count_peaks(const Vec3Series& a) {
+int count_peaks(const engine::Vec3Series& a) {
   int peaks = 0;
   double last = -1;
   for (std::size_t i = 1; i + 1 < a.size(); ++i) {
@@ -375,7 +375,7 @@ TEST(SimSimulator, DisturbedStreetHasDisturbances) {
     EXPECT_GT(a, sim.truth.still.front().second);
   }
   // The magnetometer magnitude really moves there: tens of µT.
-  const Vec3Series& m = sim.session.magnetometer;
+  const engine::Vec3Series& m = sim.session.magnetometer;
   auto magnitude = [&](std::size_t i) {
     return std::sqrt(m.x[i] * m.x[i] + m.y[i] * m.y[i] + m.z[i] * m.z[i]);
   };
@@ -422,7 +422,7 @@ TEST(SimSimulator, IntermittentGnssHasLongOutages) {
 
 TEST(SimSimulator, GnssErrorsMatchTheReportedAccuracy) {
   const Simulation& sim = cached("loop");
-  const Session& s = sim.session;
+  const engine::Session& s = sim.session;
   const Truth& t = sim.truth;
   // Back to the tangent plane with the local radii (metre-level accuracy suffices here).
   const double m_per_deg_lat = 111132.954 - 559.822 * std::cos(2 * t.lat0 * kDegree);

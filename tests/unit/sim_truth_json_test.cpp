@@ -16,7 +16,7 @@ Truth small_truth() {
   t.h0 = 500;
   t.field = {21167.1, 1072.3, 42509.0};
   t.steps = {{1.5, 0.1 + 0.2, -3, 0.74, 359.99, 1.8}};
-  t.path = {{0, 0, 0, 0, 12.5}, {0.1, 1e-300, kNaN, 0, 0}};
+  t.path = {{0, 0, 0, 0, 12.5}, {0.1, 1e-300, engine::kNaN, 0, 0}};
   t.disturbed = {{3, 4.5}};
   t.placement = "belt";
   return t;
