@@ -70,7 +70,7 @@ class Record {
   // Empty → NaN: the app leaves fields it has no value for empty.
   double optional_number(int i, int last_needed) {
     const std::string_view text = field(i, last_needed);
-    if (text.empty()) return kNaN;
+    if (text.empty()) return engine::kNaN;
     return number(i, last_needed);
   }
 
@@ -196,7 +196,7 @@ bool is_tag(std::string_view tag) {
 }
 
 // Every field is read before anything is stored, so a record that fails leaves no trace.
-void read_vec3(Record& r, Vec3Series& s) {
+void read_vec3(Record& r, engine::Vec3Series& s) {
   const double t = r.number(1, 5), x = r.number(3, 5), y = r.number(4, 5), z = r.number(5, 5);
   s.t.push_back(t);
   s.x.push_back(x);
@@ -381,7 +381,7 @@ class LogReader {
 
 ParsedSession parse_getsensordata(std::string_view text) {
   ParsedSession parsed;
-  Session& s = parsed.session;
+  engine::Session& s = parsed.session;
   s.format = "getsensordata";
   s.gyroscope_bias_removed = true;  // GYRO is Android's calibrated gyroscope
   s.device.placement = "hand";
@@ -389,7 +389,7 @@ ParsedSession parse_getsensordata(std::string_view text) {
 
   // A typical log is ~55 bytes a record, a quarter of them accelerometer samples.
   const std::size_t guess = text.size() / 55 / 4;
-  for (Vec3Series* v : {&s.accelerometer, &s.gyroscope, &s.magnetometer})
+  for (engine::Vec3Series* v : {&s.accelerometer, &s.gyroscope, &s.magnetometer})
     for (auto* c : {&v->t, &v->x, &v->y, &v->z}) c->reserve(guess);
 
   LogReader log(parsed);

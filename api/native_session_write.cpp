@@ -168,7 +168,7 @@ void write_subject(Writer& w, const Subject& subject) {
 void write_streams(Writer& w, const Session& s) {
   w.open_section("streams");
   bool first = true;
-  const auto vec3 = [&](std::string_view name, const Vec3Series& v, bool required) {
+  const auto vec3 = [&](std::string_view name, const engine::Vec3Series& v, bool required) {
     if (v.empty() && !required) return;
     write_stream(w, name, {{"t", &v.t}, {"x", &v.x}, {"y", &v.y}, {"z", &v.z}}, first);
   };
@@ -179,7 +179,7 @@ void write_streams(Writer& w, const Session& s) {
     write_stream(w, "barometer",
                  {{"t", &s.barometer.t}, {"pressure_hpa", &s.barometer.pressure_hpa}}, first);
   if (!s.gnss.empty()) {
-    const GnssSeries& g = s.gnss;
+    const engine::GnssSeries& g = s.gnss;
     write_stream(w, "gnss",
                  {{"t", &g.t},
                   {"lat", &g.lat},

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace traverse {
+namespace traverse::engine {
 
 std::string_view to_string(FixReason r) {
   switch (r) {
@@ -289,4 +289,4 @@ bool GnssScreener::reacquired(const LocalFix& f, const DrState& dr, double re, d
   return true;
 }
 
-}  // namespace traverse
+}  // namespace traverse::engine

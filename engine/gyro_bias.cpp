@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace traverse {
+namespace traverse::engine {
 
 namespace {
 
@@ -104,4 +104,4 @@ void GyroBias::close_period() {
   count_ = 0;
 }
 
-}  // namespace traverse
+}  // namespace traverse::engine

@@ -10,7 +10,7 @@
 
 #include "engine/motion_dictionary.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 namespace {
 
 // The stored dictionary is what learning makes: a unit-norm template for every motion that
@@ -33,4 +33,4 @@ TEST(SimMotionDictionaryLearning, StoredDictionaryCoversTheMotions) {
 }
 
 }  // namespace
-}  // namespace traverse
+}  // namespace traverse::engine
