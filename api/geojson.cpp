@@ -48,8 +48,8 @@ void point(JsonWriter& w, const geo::PlacedPoint& p, bool geographic, double z) 
 
 // Who walked, what was read, how far and when.
 void session_properties(JsonWriter& w, const TrajectoryInfo& in) {
-  const EngineSummary& s = *in.summary;
-  const Session& ses = *in.session;
+  const engine::EngineSummary& s = *in.summary;
+  const engine::Session& ses = *in.session;
   w.field("kind", "trajectory");
   if (!ses.id.empty()) w.field("session_id", ses.id);
   if (!ses.device.id.empty()) w.field("device_id", ses.device.id);
@@ -69,15 +69,16 @@ void session_properties(JsonWriter& w, const TrajectoryInfo& in) {
   }
   w.field("disturbed_steps", s.disturbed_steps);
   w.object("steps_by_azimuth_source", [&] {
-    for (const AzimuthSource a :
-         {AzimuthSource::compass, AzimuthSource::gyro, AzimuthSource::fused, AzimuthSource::held})
+    for (const engine::AzimuthSource a :
+         {engine::AzimuthSource::compass, engine::AzimuthSource::gyro, engine::AzimuthSource::fused,
+          engine::AzimuthSource::held})
       w.field(to_string(a), s.steps_by_source[a]);
   });
   w.field("georeferenced", in.placement->georeferenced);
   w.field("crs", in.placement->crs);
   w.object("start", [&] {
     w.field("kind", to_string(s.anchor.kind));
-    if (s.anchor.kind != Anchor::Kind::none) {
+    if (s.anchor.kind != engine::Anchor::Kind::none) {
       w.field("name", s.anchor.name);
       w.field("t", s.anchor.t);
       w.field("lat", s.anchor.lat);
@@ -87,7 +88,7 @@ void session_properties(JsonWriter& w, const TrajectoryInfo& in) {
   });
 }
 
-void gyro_bias_properties(JsonWriter& w, const EngineSummary& s) {
+void gyro_bias_properties(JsonWriter& w, const engine::EngineSummary& s) {
   w.field("source", s.gyro_bias_source);
   const double bias[3] = {s.gyro_bias_rad_s.x, s.gyro_bias_rad_s.y, s.gyro_bias_rad_s.z};
   w.numbers("rad_s", bias);
@@ -95,7 +96,7 @@ void gyro_bias_properties(JsonWriter& w, const EngineSummary& s) {
   w.field("residual_vertical_deg_s", s.heading_bias_residual_deg_s);
 }
 
-void magnetometer_properties(JsonWriter& w, const EngineSummary& s) {
+void magnetometer_properties(JsonWriter& w, const engine::EngineSummary& s) {
   w.field("method", s.mag_calibration);
   w.field("orientation_coverage", s.mag_coverage);
   w.field("restarts", s.mag_calibration_restarts);
@@ -118,7 +119,7 @@ void magnetometer_properties(JsonWriter& w, const EngineSummary& s) {
 }
 
 // The heading's references: declination, misalignment, the building's grid and walls.
-void heading_reference_properties(JsonWriter& w, const EngineSummary& s) {
+void heading_reference_properties(JsonWriter& w, const engine::EngineSummary& s) {
   w.object("declination", [&] {
     w.field("deg", s.declination_deg);
     w.field("source", s.declination_source);
@@ -144,7 +145,8 @@ void heading_reference_properties(JsonWriter& w, const EngineSummary& s) {
     });
 }
 
-void gnss_properties(JsonWriter& w, const EngineSummary& s, const std::vector<ScreenedFix>* fixes) {
+void gnss_properties(JsonWriter& w, const engine::EngineSummary& s,
+                     const std::vector<engine::ScreenedFix>* fixes) {
   w.field("seen", s.fixes);
   w.field("accepted", s.fixes_accepted);
   w.field("position_updates", s.position_updates);
@@ -155,7 +157,7 @@ void gnss_properties(JsonWriter& w, const EngineSummary& s, const std::vector<Sc
   w.field("heading_drift_deg_s", s.gnss_heading_drift_deg_s);
   w.field("heading_drift_sigma_deg_s", s.gnss_heading_drift_sigma_deg_s);
   if (!fixes) return;
-  w.objects("fixes", *fixes, [&](const ScreenedFix& f) {
+  w.objects("fixes", *fixes, [&](const engine::ScreenedFix& f) {
     w.field("t", f.fix.t);
     w.field("lat", f.fix.lat);
     w.field("lon", f.fix.lon);
@@ -166,12 +168,12 @@ void gnss_properties(JsonWriter& w, const EngineSummary& s, const std::vector<Sc
   });
 }
 
-void altitude_properties(JsonWriter& w, const EngineSummary& s) {
+void altitude_properties(JsonWriter& w, const engine::EngineSummary& s) {
   w.field("barometer", s.barometer);
   w.field("storey_height_m", s.storey_height_m);
   w.field("start_height_m", s.start_height_m);
   w.field("steps_during_rides", s.steps_during_rides);
-  w.objects("elevator_rides", s.elevator_rides, [&](const ElevatorRide& ride) {
+  w.objects("elevator_rides", s.elevator_rides, [&](const engine::ElevatorRide& ride) {
     w.field("t_start", ride.t_start);
     w.field("t_end", ride.t_end);
     w.field("height_m", ride.height_m);
@@ -181,7 +183,7 @@ void altitude_properties(JsonWriter& w, const EngineSummary& s) {
 // What was calibrated and learnt: the sensors, the heading's references, the GNSS, the altitude
 // and the step model.
 void calibration_properties(JsonWriter& w, const TrajectoryInfo& in) {
-  const EngineSummary& s = *in.summary;
+  const engine::EngineSummary& s = *in.summary;
   w.object("calibration", [&] {
     w.object("gyro_bias", [&] { gyro_bias_properties(w, s); });
     w.object("magnetometer", [&] { magnetometer_properties(w, s); });
@@ -197,9 +199,9 @@ void calibration_properties(JsonWriter& w, const TrajectoryInfo& in) {
   });
 }
 
-void issue_properties(JsonWriter& w, const EngineSummary& s) {
-  w.objects("issues", s.issues, [&](const ValidationIssue& i) {
-    w.field("severity", i.severity == Severity::error ? "error" : "warning");
+void issue_properties(JsonWriter& w, const engine::EngineSummary& s) {
+  w.objects("issues", s.issues, [&](const engine::ValidationIssue& i) {
+    w.field("severity", i.severity == engine::Severity::error ? "error" : "warning");
     w.field("stream", i.stream);
     w.field("index", i.index);
     w.field("kind", i.kind);
@@ -226,7 +228,7 @@ void crs_member(JsonWriter& w, const geo::Placement& pl) {
   });
 }
 
-void step_feature(JsonWriter& w, const Step& s, const geo::PlacedPoint& p, bool geographic,
+void step_feature(JsonWriter& w, const engine::Step& s, const geo::PlacedPoint& p, bool geographic,
                   const std::optional<double>& t0_unix) {
   w.open('{');
   w.field("type", "Feature");

@@ -204,15 +204,15 @@ void read_vec3(Record& r, engine::Vec3Series& s) {
   s.z.push_back(z);
 }
 
-void read_pressure(Record& r, PressureSeries& b) {
+void read_pressure(Record& r, engine::PressureSeries& b) {
   const double t = r.number(1, 3), hpa = r.number(3, 3);
   b.t.push_back(t);
   b.pressure_hpa.push_back(hpa);
 }
 
 // A POSI record: a landmark the walker marked, at a known floor.
-ControlPoint read_landmark(Record& r) {
-  ControlPoint cp;
+engine::ControlPoint read_landmark(Record& r) {
+  engine::ControlPoint cp;
   cp.t = r.number(1, 5);
   std::string_view counter, floor;
   if (!r.integer(2, 5, counter))
@@ -220,9 +220,10 @@ ControlPoint read_landmark(Record& r) {
   cp.lat = r.bounded(3, 5, -90, 90, kLatitude);
   cp.lon = r.bounded(4, 5, -180, 180, kLongitude);
   const std::optional<int> f = r.integer(5, 5, floor);
-  if (!f || *f < kLowestFloor || *f > kHighestFloor)
-    r.fail(5, "expected an integer floor between " + std::to_string(kLowestFloor) + " and " +
-                  std::to_string(kHighestFloor) + ", found " + quote_excerpt(floor));
+  if (!f || *f < engine::kLowestFloor || *f > engine::kHighestFloor)
+    r.fail(5, "expected an integer floor between " + std::to_string(engine::kLowestFloor) +
+                  " and " + std::to_string(engine::kHighestFloor) + ", found " +
+                  quote_excerpt(floor));
   cp.floor = *f;
   cp.sigma_m = 0.5;
   cp.name = "POSI " + std::string(counter);
@@ -298,11 +299,11 @@ class LogReader {
 
  private:
   ParsedSession& parsed_;
-  Session& s_;
+  engine::Session& s_;
   std::map<std::string, std::size_t, std::less<>> skipped_;
   std::string_view previous_fix_;  // a GNSS line after its AppTimestamp
   std::size_t repeated_fixes_ = 0;
-  double first_fix_utc_ = kNaN, first_fix_t_ = kNaN;
+  double first_fix_utc_ = engine::kNaN, first_fix_t_ = engine::kNaN;
   std::string_view creation_;
 
   void read_comment(std::string_view line) {
@@ -365,13 +366,13 @@ class LogReader {
     }
     previous_fix_ = fix;
     if (s_.gnss.empty()) first_fix_utc_ = utc, first_fix_t_ = t;
-    GnssSeries& g = s_.gnss;
+    engine::GnssSeries& g = s_.gnss;
     g.t.push_back(t);
     g.lat.push_back(lat);
     g.lon.push_back(lon);
     g.alt.push_back(alt);
     g.h_acc_m.push_back(accuracy);
-    g.v_acc_m.push_back(kNaN);
+    g.v_acc_m.push_back(engine::kNaN);
     g.speed_mps.push_back(speed);
     g.course_deg.push_back(bearing);
   }

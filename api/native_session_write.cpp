@@ -128,7 +128,7 @@ void check_one_of(const std::string& value, std::initializer_list<std::string_vi
                               "\" is not a value traverse-session/1 allows");
 }
 
-void write_head(Writer& w, const Session& s) {
+void write_head(Writer& w, const engine::Session& s) {
   w.raw("{");
   w.member("format");
   w.string(kNativeFormat);
@@ -165,7 +165,7 @@ void write_subject(Writer& w, const Subject& subject) {
   w.raw("}");
 }
 
-void write_streams(Writer& w, const Session& s) {
+void write_streams(Writer& w, const engine::Session& s) {
   w.open_section("streams");
   bool first = true;
   const auto vec3 = [&](std::string_view name, const engine::Vec3Series& v, bool required) {
@@ -194,11 +194,11 @@ void write_streams(Writer& w, const Session& s) {
   w.raw("}");
 }
 
-void write_control_points(Writer& w, const std::vector<ControlPoint>& points) {
+void write_control_points(Writer& w, const std::vector<engine::ControlPoint>& points) {
   if (points.empty()) return;
   w.open_section("control_points", '[');
   for (std::size_t i = 0; i < points.size(); ++i) {
-    const ControlPoint& cp = points[i];
+    const engine::ControlPoint& cp = points[i];
     const std::string path = element("control_points", i);
     w.raw(i == 0 ? "\n{" : ",\n{");
     w.member("t");
@@ -218,7 +218,7 @@ void write_control_points(Writer& w, const std::vector<ControlPoint>& points) {
   w.raw("]");
 }
 
-void write_calibration(Writer& w, const StoredCalibration& c, bool gyroscope_bias_removed) {
+void write_calibration(Writer& w, const engine::StoredCalibration& c, bool gyroscope_bias_removed) {
   if (!c.mag_offset_ut && !c.mag_soft_iron && !c.gyro_bias_rad_s && !gyroscope_bias_removed &&
       !c.declination_deg && !c.misalignment_deg)
     return;
@@ -271,14 +271,14 @@ void write_calibration(Writer& w, const StoredCalibration& c, bool gyroscope_bia
 
 }  // namespace
 
-std::string write_native_session(const Session& s) {
+std::string write_native_session(const engine::Session& s) {
   check_one_of(s.device.placement, {"belt", "hand", "pocket", "bag", "chest", "ear", "unknown"},
                "device.placement");
   check_one_of(s.device.forward_axis, {"+x", "-x", "+y", "-y", "+z", "-z"}, "device.forward_axis");
 
   Writer w;
   std::size_t samples = s.barometer.size() * 2 + s.gnss.size() * 8;
-  for (const Vec3Series* v : {&s.accelerometer, &s.gyroscope, &s.magnetometer})
+  for (const engine::Vec3Series* v : {&s.accelerometer, &s.gyroscope, &s.magnetometer})
     samples += v->size() * 4;
   w.out.reserve(4096 + samples * 20);
 

@@ -38,7 +38,7 @@ std::optional<ColumnError> read_columns(const StreamInfo& info, const std::vecto
     if (m == nullptr || m->null || (m->scalar && m->text.empty())) {
       if (column.required)
         return ColumnError{k, m, m ? "expected a number, found an empty value" : ""};
-      values[k] = kNaN;
+      values[k] = engine::kNaN;
       continue;
     }
     if (!m->scalar || !parse_number(m->text, values[k]))

@@ -297,7 +297,7 @@ double acceleration_sign(const Recording& rec, std::vector<std::string>& notes) 
   return flip ? -1.0 : 1.0;
 }
 
-void fill_barometer(PressureSeries& out, const RawSeries& b, std::int64_t t0) {
+void fill_barometer(engine::PressureSeries& out, const RawSeries& b, std::int64_t t0) {
   out.t.reserve(b.time.size());
   for (std::size_t i = 0; i < b.time.size(); ++i) {
     out.t.push_back(seconds_between(b.time[i], t0));
@@ -307,12 +307,12 @@ void fill_barometer(PressureSeries& out, const RawSeries& b, std::int64_t t0) {
 
 // Location records as fixes: the app's placeholder before a first fix is dropped, negative
 // (invalid) accuracies, speeds and bearings become NaN; each is said in a note.
-void fill_gnss(GnssSeries& g, const RawSeries& l, std::int64_t t0,
+void fill_gnss(engine::GnssSeries& g, const RawSeries& l, std::int64_t t0,
                std::vector<std::string>& notes) {
   std::size_t bad_h = 0, bad_v = 0, bad_speed = 0, bad_bearing = 0, null_island = 0;
   auto valid = [](double v, std::size_t& bad) {
-    if (std::isnan(v)) return kNaN;
-    if (v < 0) return ++bad, kNaN;
+    if (std::isnan(v)) return engine::kNaN;
+    if (v < 0) return ++bad, engine::kNaN;
     return v;
   };
   for (std::size_t i = 0; i < l.time.size(); ++i) {
@@ -347,8 +347,8 @@ void fill_gnss(GnssSeries& g, const RawSeries& l, std::int64_t t0,
 }
 
 // A stream recorded on another clock than the accelerometer shows as a disjoint time span.
-void check_clock(const Vec3Series& acc, const std::vector<double>& t, const std::string& source,
-                 std::vector<std::string>& notes) {
+void check_clock(const engine::Vec3Series& acc, const std::vector<double>& t,
+                 const std::string& source, std::vector<std::string>& notes) {
   if (t.empty()) return;
   const double acc_first = acc.t.front(), acc_last = acc.t.back();
   constexpr double kMargin = 60;

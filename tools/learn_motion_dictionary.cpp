@@ -16,7 +16,7 @@
 
 #include "tests/unit/sim_motion_walk.hpp"
 
-namespace traverse {
+namespace traverse::engine {
 namespace {
 
 constexpr const char* kUsage =
@@ -94,7 +94,7 @@ std::string as_cpp(const std::vector<MotionTemplate>& templates,
       "// (tools/README.md). The mean step pattern of each motion in the simulator's labelled\n"
       "// `motion-patterns` walk, seeds 101-106, belt then hand. Do not edit by hand.\n"
       "#include <array>\n\n#include \"engine/motion_dictionary.hpp\"\n\n"
-      "namespace traverse {\n\nnamespace {\n\n";
+      "namespace traverse::engine {\n\nnamespace {\n\n";
   out += "constexpr std::array<MotionTemplate, " + std::to_string(templates.size()) +
          "> kTemplates{{\n";
   // templates() orders by motion, then variant, leaving out groups with too few steps.
@@ -121,7 +121,7 @@ std::string as_cpp(const std::vector<MotionTemplate>& templates,
   }
   out +=
       "}};\n\n}  // namespace\n\nstd::span<const MotionTemplate> default_motion_dictionary() {\n"
-      "  return kTemplates;\n}\n\n}  // namespace traverse\n";
+      "  return kTemplates;\n}\n\n}  // namespace traverse::engine\n";
   return out;
 }
 
@@ -164,8 +164,8 @@ int run(int argc, char** argv) {
 }
 
 }  // namespace
-}  // namespace traverse
+}  // namespace traverse::engine
 
 int main(int argc, char** argv) {
-  return traverse::run(argc, argv);
+  return traverse::engine::run(argc, argv);
 }
