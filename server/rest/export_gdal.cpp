@@ -294,93 +294,95 @@ void write_geojson(GDALDataset& src, const std::string& id, const std::string& d
     throw ExportError(500, "GDAL could not write GeoJSON: " + errors.text());
 }
 
+DatasetPtr open_store(const std::string& gpkg_path) {
+  GdalErrors errors;
+  const char* drivers[] = {"GPKG", nullptr};
+  DatasetPtr src(GDALDataset::FromHandle(
+      GDALOpenEx(gpkg_path.c_str(), GDAL_OF_VECTOR | GDAL_OF_READONLY, drivers, nullptr, nullptr)));
+  if (!src) throw ExportError(500, "GDAL cannot open the store: " + errors.text());
+  return src;
+}
+
+// Where the export is written and what it reads from.
+struct Export {
+  GDALDataset& src;
+  const std::string& id;
+  const TargetCrs& crs;
+  const ScratchDir& scratch;
+  std::string in_scratch(const std::string& name) const { return (scratch.path() / name).string(); }
+};
+
+// A format GDAL writes as one file: the layers into `file_name`, read back.
+ExportedFile one_file(const Export& e, const std::string& file_name, const char* content_type,
+                      const std::vector<Layer>& layers, const std::vector<std::string>& args) {
+  const std::string dest = e.in_scratch(file_name);
+  translate_all(e.src, dest, layers, args, e.crs);
+  return {read_file(dest), content_type, file_name, e.crs.label};
+}
+
+// A shapefile has one layer: one per layer, their parts zipped together in name order.
+ExportedFile zipped_shapefiles(const Export& e) {
+  const std::string& id = e.id;
+  const std::vector<Layer> layers = {{"steps", steps_sql(id, true)},
+                                     {"trajectory", trajectory_sql(id, true)},
+                                     {"gnss_fixes", fixes_sql(id, true)},
+                                     {"control_points", control_points_sql(id)}};
+  for (const Layer& l : layers)
+    translate_all(e.src, e.in_scratch(l.name + ".shp"), {l},
+                  {"-f", "ESRI Shapefile", "-lco", "ENCODING=UTF-8"}, e.crs);
+  std::vector<fs::path> parts;
+  for (const auto& entry : fs::directory_iterator(e.scratch.path())) parts.push_back(entry.path());
+  std::sort(parts.begin(), parts.end());
+  api::ZipWriter zip;
+  for (const auto& p : parts) zip.add(p.filename().string(), read_file(p));
+  return {zip.finish(), "application/zip", id + ".shp.zip", e.crs.label};
+}
+
+ExportedFile write_export(const Export& e, ExportFormat format) {
+  const std::string& id = e.id;
+  switch (format) {
+    case ExportFormat::gpkg:
+      return one_file(e, id + ".gpkg", "application/geopackage+sqlite3",
+                      {{"steps", steps_sql(id, false)},
+                       {"trajectory", trajectory_sql(id, false)},
+                       {"gnss_fixes", fixes_sql(id, false)},
+                       {"control_points", control_points_sql(id)}},
+                      {"-f", "GPKG"});
+    case ExportFormat::gpx:
+      return one_file(e, id + ".gpx", "application/gpx+xml", {{"track_points", gpx_sql(id)}},
+                      {"-f", "GPX", "-dsco", "GPX_USE_EXTENSIONS=YES"});
+    case ExportFormat::kml:
+      return one_file(e, id + ".kml", "application/vnd.google-earth.kml+xml",
+                      {{"trajectory", kml_trajectory_sql(id)}, {"steps", kml_steps_sql(id)}},
+                      {"-f", "KML", "-dsco", "AltitudeMode=absolute"});
+    case ExportFormat::geojson: {
+      const std::string dest = e.in_scratch(id + ".geojson");
+      write_geojson(e.src, id, dest);
+      return {read_file(dest), "application/geo+json", id + ".geojson", e.crs.label};
+    }
+    case ExportFormat::csv:
+      return one_file(e, id + ".csv", "text/csv", {{"steps", steps_sql(id, true)}},
+                      {"-f", "CSV", "-lco", "GEOMETRY=AS_XYZ", "-lco", "STRING_QUOTING=IF_NEEDED"});
+    case ExportFormat::fgb:
+      // No spatial index: it would reorder the features, and a walk is read in step order.
+      return one_file(e, id + ".fgb", "application/flatgeobuf", {{"steps", steps_sql(id, false)}},
+                      {"-f", "FlatGeobuf", "-lco", "SPATIAL_INDEX=NO"});
+    case ExportFormat::shp:
+      return zipped_shapefiles(e);
+  }
+  return {{}, {}, {}, e.crs.label};  // not reached: every format is a case
+}
+
 }  // namespace
 
 ExportedFile export_session(const ExportRequest& q) {
   if (!is_session_id(q.session_id))
     throw ExportError(400, "not a session id: '" + q.session_id + "' (expected 32 hex digits)");
   register_drivers();
-  const std::string& id = q.session_id;
-  DatasetPtr src;
-  {
-    GdalErrors errors;
-    const char* drivers[] = {"GPKG", nullptr};
-    src.reset(GDALDataset::FromHandle(GDALOpenEx(
-        q.gpkg_path.c_str(), GDAL_OF_VECTOR | GDAL_OF_READONLY, drivers, nullptr, nullptr)));
-    if (!src) throw ExportError(500, "GDAL cannot open the store: " + errors.text());
-  }
+  DatasetPtr src = open_store(q.gpkg_path);
   const TargetCrs crs = target_crs(q, *src);
   ScratchDir scratch(q.temp_root);
-  auto in_scratch = [&](const std::string& name) { return (scratch.path() / name).string(); };
-  ExportedFile file;
-  file.crs = crs.label;
-  switch (q.format) {
-    case ExportFormat::gpkg: {
-      const std::string dest = in_scratch(id + ".gpkg");
-      translate_all(*src, dest,
-                    {{"steps", steps_sql(id, false)},
-                     {"trajectory", trajectory_sql(id, false)},
-                     {"gnss_fixes", fixes_sql(id, false)},
-                     {"control_points", control_points_sql(id)}},
-                    {"-f", "GPKG"}, crs);
-      file = {read_file(dest), "application/geopackage+sqlite3", id + ".gpkg", crs.label};
-      break;
-    }
-    case ExportFormat::gpx: {
-      const std::string dest = in_scratch(id + ".gpx");
-      translate_all(*src, dest, {{"track_points", gpx_sql(id)}},
-                    {"-f", "GPX", "-dsco", "GPX_USE_EXTENSIONS=YES"}, crs);
-      file = {read_file(dest), "application/gpx+xml", id + ".gpx", crs.label};
-      break;
-    }
-    case ExportFormat::kml: {
-      const std::string dest = in_scratch(id + ".kml");
-      translate_all(*src, dest,
-                    {{"trajectory", kml_trajectory_sql(id)}, {"steps", kml_steps_sql(id)}},
-                    {"-f", "KML", "-dsco", "AltitudeMode=absolute"}, crs);
-      file = {read_file(dest), "application/vnd.google-earth.kml+xml", id + ".kml", crs.label};
-      break;
-    }
-    case ExportFormat::geojson: {
-      const std::string dest = in_scratch(id + ".geojson");
-      write_geojson(*src, id, dest);
-      file = {read_file(dest), "application/geo+json", id + ".geojson", crs.label};
-      break;
-    }
-    case ExportFormat::csv: {
-      const std::string dest = in_scratch(id + ".csv");
-      translate_all(*src, dest, {{"steps", steps_sql(id, true)}},
-                    {"-f", "CSV", "-lco", "GEOMETRY=AS_XYZ", "-lco", "STRING_QUOTING=IF_NEEDED"},
-                    crs);
-      file = {read_file(dest), "text/csv", id + ".csv", crs.label};
-      break;
-    }
-    case ExportFormat::fgb: {
-      // No spatial index: it would reorder the features, and a walk is read in step order.
-      const std::string dest = in_scratch(id + ".fgb");
-      translate_all(*src, dest, {{"steps", steps_sql(id, false)}},
-                    {"-f", "FlatGeobuf", "-lco", "SPATIAL_INDEX=NO"}, crs);
-      file = {read_file(dest), "application/flatgeobuf", id + ".fgb", crs.label};
-      break;
-    }
-    case ExportFormat::shp: {
-      const std::vector<Layer> layers = {{"steps", steps_sql(id, true)},
-                                         {"trajectory", trajectory_sql(id, true)},
-                                         {"gnss_fixes", fixes_sql(id, true)},
-                                         {"control_points", control_points_sql(id)}};
-      for (const Layer& l : layers)
-        translate_all(*src, in_scratch(l.name + ".shp"), {l},
-                      {"-f", "ESRI Shapefile", "-lco", "ENCODING=UTF-8"}, crs);
-      std::vector<fs::path> parts;
-      for (const auto& e : fs::directory_iterator(scratch.path())) parts.push_back(e.path());
-      std::sort(parts.begin(), parts.end());
-      api::ZipWriter zip;
-      for (const auto& p : parts) zip.add(p.filename().string(), read_file(p));
-      file = {zip.finish(), "application/zip", id + ".shp.zip", crs.label};
-      break;
-    }
-  }
-  return file;
+  return write_export({*src, q.session_id, crs, scratch}, q.format);
 }
 
 }  // namespace traverse::server
