@@ -130,88 +130,27 @@ bool WorkerPool::requeue_stranded(int worker) {
   return true;
 }
 
-void WorkerPool::process(const db::Job& job, int worker) {
-  const auto t0 = std::chrono::steady_clock::now();
-  auto seconds = [&] {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  };
-  std::string failure;
-  bool requeued = false;
+// What became of a job, for the metrics and the log.
+struct WorkerPool::Outcome {
+  std::string failure;    // empty: done
+  bool requeued = false;  // back in the queue (a full disk): not counted as a job
   bool stranded = false;  // kept in stranded_ until its requeue can be stored
   int steps = 0;
+};
+
+void WorkerPool::process(const db::Job& job, int worker) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Outcome outcome;
   try {
-    const auto record = store_.session(job.session_id);
-    if (!record) return;  // deleted meanwhile: its job went with it
-    std::string perr;
-    const auto params = parse_params(record->params_json, perr);
-    if (!params) throw std::invalid_argument(perr);
-    Session session;
-    std::shared_ptr<Session> handed;
-    {
-      std::lock_guard lock(mu_);
-      for (auto it = handed_.begin(); it != handed_.end(); ++it)
-        if (it->first == job.session_id) {
-          handed = std::move(it->second);
-          handed_.erase(it);
-          break;
-        }
-    }
-    if (handed && job.attempts <= 1) {
-      session = std::move(*handed);  // only this worker holds it now
-      handed.reset();
-    } else if (record->format == "sensorlogger-push") {
-      // Each message was checked when it came; the session they make is checked here, as an
-      // upload is before its 201.
-      session = push_(job.session_id);
-      const ValidationReport report = validate(session);
-      if (!report.usable()) throw std::invalid_argument(report.first_error());
-    } else {
-      const std::string raw = store_.read_raw(record->raw.sha256);
-      InputError error;
-      auto parsed = parse_upload(raw, record->format, error);
-      if (!parsed) throw std::invalid_argument(error.detail);
-      session = std::move(parsed->session);
-    }
-    const std::string subject_id =
-        !record->subject_id.empty() ? record->subject_id : session.subject.id;
-    if (session.subject.id.empty()) session.subject.id = subject_id;
-    const auto subject = subject_id.empty() ? std::nullopt : store_.subject(subject_id);
-    std::optional<db::Subject> learnt;
-    WallEvidence walls;
-    if (params->learn_walls && !params->grid_azimuth_deg)
-      if (const auto at = geo::start_position(session, kBuildingStartAccuracyM))
-        walls = walls_near(store_, at->lat_deg, at->lon_deg, job.session_id);
-    db::SessionResult result =
-        reconstruct_session(std::move(session), *params, subject, &learnt, walls);
-    steps = static_cast<int>(result.steps.size());
-    if (learnt && !learnt->id.empty()) result.learnt_subject = std::move(learnt);
-    store_.finish_job(job, result);
+    const auto steps = reconstruct(job);
+    if (!steps) return;  // deleted meanwhile: its job went with it
+    outcome.steps = *steps;
   } catch (const db::StorageFull& e) {
-    // Not the session's fault: it goes back to the queue, and no worker claims a job until
-    // the pause is over, so the log is not flooded while the disk stays full.
-    failure = e.what();
-    pause_for_storage();
-    const std::string why = kWaitingForStorage + std::string(": ") + failure;
-    requeued = true;
-    try {
-      store_.requeue_job(job, why);
-      failure = why;
-    } catch (const db::StorageFull& e2) {
-      // No room even to say so: the job stays processing until a worker can put it back.
-      std::lock_guard lock(mu_);
-      stranded_.push_back(job);
-      failure = std::string("the disk is full (") + e2.what() +
-                "); it goes back in the queue once space is freed";
-      stranded = true;
-    } catch (const std::exception& e2) {
-      requeued = false;
-      log_("worker " + std::to_string(worker) + ": cannot put job " + std::to_string(job.id) +
-           " back in the queue (it runs again at the next start): " + e2.what());
-    }
+    outcome = requeue_for_storage(job, worker, e);
   } catch (const std::exception& e) {
-    failure = e.what();
+    outcome.failure = e.what();
     try {
-      store_.fail_job(job, failure);
+      store_.fail_job(job, outcome.failure);
     } catch (const std::exception& e2) {
       log_("worker " + std::to_string(worker) + ": cannot record the failure of job " +
            std::to_string(job.id) + ": " + e2.what());
@@ -219,17 +158,101 @@ void WorkerPool::process(const db::Job& job, int worker) {
   }
   // Give the pages of an hour's samples back to the system between jobs.
   malloc_trim(0);
-  const double s = seconds();
-  if (!requeued) metrics_.job(failure.empty(), s);
-  const std::string outcome = stranded          ? "waiting for storage"
-                              : requeued        ? "back in the queue"
-                              : failure.empty() ? "done, " + std::to_string(steps) + " steps"
-                                                : "failed";
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!outcome.requeued) metrics_.job(outcome.failure.empty(), s);
+  log_outcome(job, worker, outcome, s);
+}
+
+std::optional<int> WorkerPool::reconstruct(const db::Job& job) {
+  const auto record = store_.session(job.session_id);
+  if (!record) return std::nullopt;
+  std::string perr;
+  const auto params = parse_params(record->params_json, perr);
+  if (!params) throw std::invalid_argument(perr);
+  Session session = session_of(job, *record);
+  const std::string subject_id =
+      !record->subject_id.empty() ? record->subject_id : session.subject.id;
+  if (session.subject.id.empty()) session.subject.id = subject_id;
+  const auto subject = subject_id.empty() ? std::nullopt : store_.subject(subject_id);
+  std::optional<db::Subject> learnt;
+  WallEvidence walls;
+  if (params->learn_walls && !params->grid_azimuth_deg)
+    if (const auto at = geo::start_position(session, kBuildingStartAccuracyM))
+      walls = walls_near(store_, at->lat_deg, at->lon_deg, job.session_id);
+  db::SessionResult result =
+      reconstruct_session(std::move(session), *params, subject, &learnt, walls);
+  const int steps = static_cast<int>(result.steps.size());
+  if (learnt && !learnt->id.empty()) result.learnt_subject = std::move(learnt);
+  store_.finish_job(job, result);
+  return steps;
+}
+
+std::shared_ptr<Session> WorkerPool::take_handed(const std::string& session_id) {
+  std::lock_guard lock(mu_);
+  for (auto it = handed_.begin(); it != handed_.end(); ++it)
+    if (it->first == session_id) {
+      std::shared_ptr<Session> handed = std::move(it->second);
+      handed_.erase(it);
+      return handed;
+    }
+  return nullptr;
+}
+
+Session WorkerPool::session_of(const db::Job& job, const db::SessionRecord& record) {
+  std::shared_ptr<Session> handed = take_handed(job.session_id);
+  if (handed && job.attempts <= 1) return std::move(*handed);  // only this worker holds it now
+  if (record.format == "sensorlogger-push") {
+    // Each message was checked when it came; the session they make is checked here, as an
+    // upload is before its 201.
+    Session session = push_(job.session_id);
+    const ValidationReport report = validate(session);
+    if (!report.usable()) throw std::invalid_argument(report.first_error());
+    return session;
+  }
+  const std::string raw = store_.read_raw(record.raw.sha256);
+  InputError error;
+  auto parsed = parse_upload(raw, record.format, error);
+  if (!parsed) throw std::invalid_argument(error.detail);
+  return std::move(parsed->session);
+}
+
+// Not the session's fault: it goes back to the queue, and no worker claims a job until the
+// pause is over, so the log is not flooded while the disk stays full.
+WorkerPool::Outcome WorkerPool::requeue_for_storage(const db::Job& job, int worker,
+                                                    const db::StorageFull& e) {
+  Outcome outcome;
+  outcome.failure = e.what();
+  pause_for_storage();
+  const std::string why = kWaitingForStorage + std::string(": ") + outcome.failure;
+  outcome.requeued = true;
+  try {
+    store_.requeue_job(job, why);
+    outcome.failure = why;
+  } catch (const db::StorageFull& e2) {
+    // No room even to say so: the job stays processing until a worker can put it back.
+    std::lock_guard lock(mu_);
+    stranded_.push_back(job);
+    outcome.failure = std::string("the disk is full (") + e2.what() +
+                      "); it goes back in the queue once space is freed";
+    outcome.stranded = true;
+  } catch (const std::exception& e2) {
+    outcome.requeued = false;
+    log_("worker " + std::to_string(worker) + ": cannot put job " + std::to_string(job.id) +
+         " back in the queue (it runs again at the next start): " + e2.what());
+  }
+  return outcome;
+}
+
+void WorkerPool::log_outcome(const db::Job& job, int worker, const Outcome& o, double seconds) {
+  const std::string outcome = o.stranded          ? "waiting for storage"
+                              : o.requeued        ? "back in the queue"
+                              : o.failure.empty() ? "done, " + std::to_string(o.steps) + " steps"
+                                                  : "failed";
   char line[160];
   std::snprintf(line, sizeof line, "job %lld session %s %s: %s in %.3f s (worker %d)",
                 static_cast<long long>(job.id), job.session_id.c_str(), job.kind.c_str(),
-                outcome.c_str(), s, worker);
-  log_(failure.empty() ? line : std::string(line) + ": " + failure);
+                outcome.c_str(), seconds, worker);
+  log_(o.failure.empty() ? line : std::string(line) + ": " + o.failure);
 }
 
 }  // namespace traverse::server

@@ -8,6 +8,7 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -36,7 +37,16 @@ class WorkerPool {
 
  private:
   void loop(int worker);
+  struct Outcome;
   void process(const db::Job& job, int worker);
+  // The job's reconstruction, stored; its number of steps (nullopt: the session is gone).
+  std::optional<int> reconstruct(const db::Job& job);
+  // The job's session: as handed over at upload, assembled from its push messages, or parsed
+  // from its raw bytes.
+  Session session_of(const db::Job& job, const db::SessionRecord& record);
+  std::shared_ptr<Session> take_handed(const std::string& session_id);
+  Outcome requeue_for_storage(const db::Job& job, int worker, const db::StorageFull& e);
+  void log_outcome(const db::Job& job, int worker, const Outcome& o, double seconds);
   // Pauses the claims after a full disk; true when the disk was not known full before.
   bool pause_for_storage();
   // Puts back the jobs whose requeue found the disk full; false (paused) while it still is.
