@@ -8,17 +8,24 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "db/session_result.hpp"
 #include "db/store_error.hpp"
 
 namespace traverse::db {
 
+// What queued a job: an upload or a reprocess, or a push session that closed. The workers
+// reconstruct both alike; the kind is for the log.
+enum class JobKind { reconstruct, finish };
+std::string_view to_string(JobKind k);
+std::optional<JobKind> job_kind_from(std::string_view s);
+
 struct Job {
   std::int64_t id = 0;
   std::string session_id;
-  std::string kind = "reconstruct";  // reconstruct | finish (a push session closed)
-  int attempts = 0;                  // including this one
+  JobKind kind = JobKind::reconstruct;
+  int attempts = 0;  // including this one
 };
 struct JobCounts {
   int queued = 0, processing = 0, done = 0, failed = 0;

@@ -156,8 +156,8 @@ CreateResult SqliteStore::create_session(const NewSession& s) {
   if (s.status != SessionStatus::live) {
     sqlite::Statement job(writer_,
                           "INSERT INTO jobs (session_id, kind, status, created_at) "
-                          "VALUES (?, 'reconstruct', 'queued', ?)");
-    job.bind(r.id).bind(r.created_at).run();
+                          "VALUES (?, ?, 'queued', ?)");
+    job.bind(r.id).bind(to_string(JobKind::reconstruct)).bind(r.created_at).run();
     touch_contents(writer_, "jobs");
   }
   touch_contents(writer_, "sessions");
@@ -263,9 +263,9 @@ bool SqliteStore::reprocess(const std::string& id, const std::string& params_jso
   // A job still waiting will read the new parameters: one queued job per session is enough.
   sqlite::Statement job(writer_,
                         "INSERT INTO jobs (session_id, kind, status, created_at) "
-                        "SELECT ?1, 'reconstruct', 'queued', ?2 WHERE NOT EXISTS "
+                        "SELECT ?1, ?3, 'queued', ?2 WHERE NOT EXISTS "
                         "(SELECT 1 FROM jobs WHERE session_id = ?1 AND status = 'queued')");
-  job.bind(id).bind(now).run();
+  job.bind(id).bind(now).bind(to_string(JobKind::reconstruct)).run();
   touch_contents(writer_, "sessions");
   touch_contents(writer_, "jobs");
   tx.commit();

@@ -19,7 +19,8 @@ std::optional<Job> SqliteStore::claim_job() {
     if (!st.step()) return std::nullopt;
     job.id = st.integer(0);
     job.session_id = st.text(1);
-    job.kind = st.text(2);
+    // Both kinds are reconstructed alike: a word only another version writes reads as the first.
+    job.kind = job_kind_from(st.text(2)).value_or(JobKind::reconstruct);
     job.attempts = static_cast<int>(st.integer(3)) + 1;
   }
   const auto now = now_iso();
@@ -205,8 +206,8 @@ bool SqliteStore::close_push(const std::string& session_id) {
   if (writer_.changes() == 0) return false;  // no such session, or already closed
   sqlite::Statement job(writer_,
                         "INSERT INTO jobs (session_id, kind, status, created_at) "
-                        "VALUES (?, 'finish', 'queued', ?)");
-  job.bind(session_id).bind(now).run();
+                        "VALUES (?, ?, 'queued', ?)");
+  job.bind(session_id).bind(to_string(JobKind::finish)).bind(now).run();
   touch_contents(writer_, "sessions");
   touch_contents(writer_, "jobs");
   tx.commit();

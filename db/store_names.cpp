@@ -1,6 +1,7 @@
-// The words the catalogue stores for statuses and roles.
+// The words the catalogue stores for statuses, roles and job kinds.
 #include "db/accounts.hpp"
 #include "db/catalogue.hpp"
+#include "db/job_queue.hpp"
 
 namespace traverse::db {
 
@@ -41,6 +42,16 @@ std::string_view to_string(Role r) {
 
 std::optional<Role> role_from(std::string_view s) {
   for (auto v : {Role::device, Role::reader, Role::admin})
+    if (to_string(v) == s) return v;
+  return std::nullopt;
+}
+
+std::string_view to_string(JobKind k) {
+  return k == JobKind::finish ? "finish" : "reconstruct";
+}
+
+std::optional<JobKind> job_kind_from(std::string_view s) {
+  for (auto v : {JobKind::reconstruct, JobKind::finish})
     if (to_string(v) == s) return v;
   return std::nullopt;
 }

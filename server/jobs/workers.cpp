@@ -250,8 +250,8 @@ void WorkerPool::log_outcome(const db::Job& job, int worker, const Outcome& o, d
                                                   : "failed";
   char line[160];
   std::snprintf(line, sizeof line, "job %lld session %s %s: %s in %.3f s (worker %d)",
-                static_cast<long long>(job.id), job.session_id.c_str(), job.kind.c_str(),
-                outcome.c_str(), seconds, worker);
+                static_cast<long long>(job.id), job.session_id.c_str(),
+                std::string(db::to_string(job.kind)).c_str(), outcome.c_str(), seconds, worker);
   log_(o.failure.empty() ? line : std::string(line) + ": " + o.failure);
 }
 

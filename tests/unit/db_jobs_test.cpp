@@ -15,7 +15,7 @@ TEST_F(JobsTest, LifecycleOldestFirst) {
   auto job = store_->claim_job();
   ASSERT_TRUE(job);
   EXPECT_EQ(job->session_id, a);
-  EXPECT_EQ(job->kind, "reconstruct");
+  EXPECT_EQ(to_string(job->kind), "reconstruct");
   EXPECT_EQ(job->attempts, 1);
   EXPECT_EQ(store_->session(a)->status, SessionStatus::processing);
   EXPECT_EQ(store_->job_counts().processing, 1);
@@ -180,7 +180,7 @@ TEST_F(JobsTest, PushSessionLiveThenFinished) {
   EXPECT_TRUE(store_->idle_live_sessions(0).empty());
   auto job = store_->claim_job();
   ASSERT_TRUE(job);
-  EXPECT_EQ(job->kind, "finish");
+  EXPECT_EQ(to_string(job->kind), "finish");
   store_->finish_job(*job, sample_result(8));
   EXPECT_EQ(store_->session(id)->status, SessionStatus::done);
   EXPECT_EQ(store_->count_features("steps", id), 8);
