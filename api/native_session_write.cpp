@@ -112,8 +112,8 @@ void check_one_of(const std::string& value, std::initializer_list<std::string_vi
 }  // namespace
 
 std::string write_native_session(const Session& s) {
-  check_one_of(s.device.placement, {"belt", "hand", "pocket", "bag", "chest", "ear", "unknown"},
-               "device.placement");
+  check_one_of(std::string(to_string(s.device.placement)),
+               {"belt", "hand", "pocket", "bag", "chest", "ear", "unknown"}, "device.placement");
   check_one_of(s.device.forward_axis, {"+x", "-x", "+y", "-y", "+z", "-z"}, "device.forward_axis");
 
   Writer w;
@@ -145,7 +145,7 @@ std::string write_native_session(const Session& s) {
   w.string(s.device.model);
   w.raw(",");
   w.member("placement");
-  w.string(s.device.placement);
+  w.string(to_string(s.device.placement));
   w.raw(",");
   w.member("forward_axis");
   w.string(s.device.forward_axis);

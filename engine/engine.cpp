@@ -37,11 +37,11 @@ Engine::Impl::Impl(EngineConfig c) : config(std::move(c)) {
   step_model = config.step_model
                    ? *config.step_model
                    : seed_step_model(config.subject.height_m, config.subject.leg_length_m);
-  sum.step_model_source = config.step_model ? "subject" : "seeded";
-  if (!config.step_model && config.device.placement == "hand") {
+  sum.step_model_source = config.step_model ? StepModelSource::subject : StepModelSource::seeded;
+  if (!config.step_model && config.device.placement == DevicePlacement::hand) {
     step_model.a_m *= kReadingStepFactor;
     step_model.b_m_per_hz *= kReadingStepFactor;
-    sum.step_model_source = "seeded (hand-held: reading posture)";
+    sum.step_model_source = StepModelSource::seeded_reading_posture;
   }
   gnss.adaptation.initialise(step_model);
   // With the raw MEMS prior the filter would fit the compass's errors as a bias.
@@ -75,8 +75,9 @@ Engine::Impl::Impl(EngineConfig c) : config(std::move(c)) {
   if (config.grid_azimuth_deg) grid.set_azimuth(*config.grid_azimuth_deg * kDeg);
   compass.cos_offset = std::cos(compass.declination_rad);
   compass.sin_offset = std::sin(compass.declination_rad);
-  const auto& pl = config.device.placement;
-  estimate_misalignment_freely = !cal.misalignment_deg && pl != "belt" && pl != "hand";
+  const DevicePlacement pl = config.device.placement;
+  estimate_misalignment_freely =
+      !cal.misalignment_deg && pl != DevicePlacement::belt && pl != DevicePlacement::hand;
   // The first known point, whatever its time, is the start of the traverse.
   const ControlPoint* first = nullptr;
   for (const auto& cp : config.control_points)

@@ -100,7 +100,7 @@ struct EngineSummary {
   double misalignment_estimate_deg = kNaN;   // from the acceleration pattern, used or not
   double misalignment_axis_ratio = 0;        // its confidence (principal / minor variance)
   StepModel step_model{};
-  std::string step_model_source;
+  StepModelSource step_model_source = StepModelSource::seeded;
 
   bool barometer = false;
   double storey_height_m = 0;

@@ -29,7 +29,7 @@ EngineSummary Engine::Impl::summary() const {
   if (const auto m = misalignment.estimate_rad()) s.misalignment_estimate_deg = *m / kDeg;
   s.misalignment_axis_ratio = misalignment.estimate_rad() ? misalignment.axis_ratio() : 0;
   s.step_model = step_model;
-  if (sum.step_model_adapted) s.step_model_source = "adapted to GNSS";
+  if (sum.step_model_adapted) s.step_model_source = StepModelSource::adapted_to_gnss;
   {
     const auto c = gnss.adaptation.counts();
     s.step_model_updates = c.length_updates;

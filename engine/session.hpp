@@ -7,6 +7,7 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace traverse {
@@ -48,10 +49,59 @@ struct ControlPoint {  // a known point the walker passed: survey mark, landmark
   std::string name;
 };
 
+// Where the device is carried. traverse-session/1 names the first seven (formats.md); the
+// simulator also carries a phone in a back pocket and in a hand swinging at the side. The engine
+// tells the belt and the hand (held in front, read while walking) from all the others.
+enum class DevicePlacement {
+  belt,
+  hand,
+  pocket,
+  bag,
+  chest,
+  ear,
+  unknown,
+  back_pocket,
+  swinging_hand
+};
+
+constexpr std::string_view to_string(DevicePlacement p) {
+  switch (p) {
+    case DevicePlacement::belt:
+      return "belt";
+    case DevicePlacement::hand:
+      return "hand";
+    case DevicePlacement::pocket:
+      return "pocket";
+    case DevicePlacement::bag:
+      return "bag";
+    case DevicePlacement::chest:
+      return "chest";
+    case DevicePlacement::ear:
+      return "ear";
+    case DevicePlacement::unknown:
+      return "unknown";
+    case DevicePlacement::back_pocket:
+      return "back-pocket";
+    case DevicePlacement::swinging_hand:
+      return "swinging-hand";
+  }
+  return "unknown";
+}
+
+constexpr std::optional<DevicePlacement> placement_from_string(std::string_view s) {
+  for (auto p :
+       {DevicePlacement::belt, DevicePlacement::hand, DevicePlacement::pocket, DevicePlacement::bag,
+        DevicePlacement::chest, DevicePlacement::ear, DevicePlacement::unknown,
+        DevicePlacement::back_pocket, DevicePlacement::swinging_hand})
+    if (to_string(p) == s) return p;
+  return std::nullopt;
+}
+
+// The device as the recording describes it (the stored account is db::DeviceRecord).
 struct Device {
   std::string id, model;
-  std::string placement = "unknown";  // belt, hand, pocket, bag, chest, ear, unknown
-  std::string forward_axis = "+y";    // device axis roughly along the walking direction
+  DevicePlacement placement = DevicePlacement::unknown;
+  std::string forward_axis = "+y";  // device axis roughly along the walking direction
 };
 
 struct Subject {

@@ -6,6 +6,8 @@
 //   d(f) = a + b·f              a, b ∝ leg length (per person, later refined with GPS, §5)
 //   σ_d(f) = sigma_k / f²       fitted to Table 1 (see step_length.cpp)
 
+#include <string_view>
+
 namespace traverse {
 
 struct StepModel {
@@ -13,6 +15,26 @@ struct StepModel {
   double b_m_per_hz = 0;  // growth of the length with the frequency, m/Hz
   double sigma_k = 0;     // scatter of single steps: σ_d = sigma_k / f², m·Hz²
 };
+
+// Where a walk's step model came from: the seed's for the walker's size (shorter steps for a
+// phone held in the hand and read while walking), the subject's learnt one, or either adapted
+// to GNSS during the walk.
+enum class StepModelSource { seeded, seeded_reading_posture, subject, adapted_to_gnss };
+
+// The words of the trajectory summary's step_model.source.
+constexpr std::string_view to_string(StepModelSource s) {
+  switch (s) {
+    case StepModelSource::seeded:
+      return "seeded";
+    case StepModelSource::seeded_reading_posture:
+      return "seeded (hand-held: reading posture)";
+    case StepModelSource::subject:
+      return "subject";
+    case StepModelSource::adapted_to_gnss:
+      return "adapted to GNSS";
+  }
+  return "seeded";
+}
 
 // The sizes of a walker the model is made for (the leg is about 0.53 of the height). Every reader
 // of a height or leg length (session files, the CLI, the server's parameters and subjects) checks

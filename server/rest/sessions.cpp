@@ -207,7 +207,7 @@ void remember_device(Context& c, const Device& device) {
   db::Device d;
   d.id = device.id;
   d.model = device.model;
-  d.placement = device.placement;
+  d.placement = std::string(to_string(device.placement));
   d.forward_axis = device.forward_axis;
   c.store.touch_device(d);
 }

@@ -118,7 +118,7 @@ TEST(Gnss, StepModelIsAdaptedToTheWalker) {
   const double truth = sim.truth.step_a + sim.truth.step_b * 1.8;
   std::printf("step at 1.8 Hz: learnt %.3f m, true %.3f m (%d updates)\n", learnt, truth,
               r.summary.step_model_updates);
-  EXPECT_EQ(r.summary.step_model_source, "adapted to GNSS");
+  EXPECT_EQ(to_string(r.summary.step_model_source), "adapted to GNSS");
   EXPECT_NEAR(learnt, truth, 0.05 * truth);
 }
 

@@ -48,7 +48,7 @@ TEST(GetSensorData, HandWrittenLog) {
   EXPECT_EQ(s.format, "getsensordata");
   EXPECT_TRUE(s.gyroscope_bias_removed);  // GYRO is Android's calibrated gyroscope
   EXPECT_EQ(s.device.model, "SM-A520F");
-  EXPECT_EQ(s.device.placement, "hand");
+  EXPECT_EQ(to_string(s.device.placement), "hand");
   EXPECT_EQ(s.device.forward_axis, "+y");
   ASSERT_EQ(s.accelerometer.size(), 2u);
   EXPECT_EQ(s.accelerometer.t[0], 0.0542);  // AppTimestamp, not the sensor's clock

@@ -44,7 +44,7 @@ TEST(NativeSession, MinimalDocument) {
   EXPECT_EQ(s.accelerometer.z[2], 3.0);
   EXPECT_TRUE(s.gyroscope.empty());
   EXPECT_FALSE(s.t0_unix.has_value());
-  EXPECT_EQ(s.device.placement, "unknown");
+  EXPECT_EQ(to_string(s.device.placement), "unknown");
   EXPECT_TRUE(p.notes.empty());
 }
 
@@ -77,7 +77,7 @@ TEST(NativeSession, AllMembers) {
   EXPECT_EQ(*s.t0_unix, 1795167000.25);
   EXPECT_EQ(s.device.id, "pns-17");
   EXPECT_EQ(s.device.model, "PNS \"belt\"");
-  EXPECT_EQ(s.device.placement, "belt");
+  EXPECT_EQ(to_string(s.device.placement), "belt");
   EXPECT_EQ(s.device.forward_axis, "-z");
   EXPECT_EQ(s.subject.id, "walker-a");
   EXPECT_EQ(s.subject.height_m, 1.78);
@@ -353,7 +353,7 @@ Session varied_session() {
   s.format = "traverse-session/1";
   s.id = "id with \"quotes\" and \\ and \n";
   s.t0_unix = 1795167000.1;
-  s.device = {"pns-17", "Model ü", "pocket", "-x"};
+  s.device = {"pns-17", "Model ü", traverse::DevicePlacement::pocket, "-x"};
   s.subject = {"walker", 1.78, 0.92};
   std::mt19937_64 rng(42);
   std::uniform_real_distribution<double> u(-20, 20);
@@ -518,9 +518,10 @@ TEST(NativeSessionWriter, RefusesWhatTheFormatCannotCarry) {
   s.accelerometer.z.pop_back();
   EXPECT_EQ(message(s), "streams.accelerometer: t has 2 values, z has 1");
   s.accelerometer.z.push_back(0);
-  s.device.placement = "wrist";
-  EXPECT_EQ(message(s), "device.placement: \"wrist\" is not a value traverse-session/1 allows");
-  s.device.placement = "hand";
+  s.device.placement = traverse::DevicePlacement::back_pocket;  // only the simulator has it
+  EXPECT_EQ(message(s),
+            "device.placement: \"back-pocket\" is not a value traverse-session/1 allows");
+  s.device.placement = traverse::DevicePlacement::hand;
   s.gnss = {{1}, {2}, {3}, {std::numeric_limits<double>::infinity()}, {}, {}, {}, {}};
   EXPECT_EQ(message(s),
             "streams.gnss.alt[0]: infinity cannot be written (JSON numbers are finite)");

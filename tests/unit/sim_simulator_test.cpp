@@ -92,7 +92,7 @@ TEST(SimSimulator, SessionShape) {
   const Session& s = sim.session;
   EXPECT_EQ(s.format, "traverse-session/1");
   EXPECT_EQ(s.device.id, "sim-belt");
-  EXPECT_EQ(s.device.placement, "belt");
+  EXPECT_EQ(to_string(s.device.placement), "belt");
   EXPECT_EQ(s.device.forward_axis, "-z");
   EXPECT_DOUBLE_EQ(*s.t0_unix, 1780304400);  // 2026-06-01T09:00:00Z
   EXPECT_DOUBLE_EQ(s.subject.height_m, 1.78);
