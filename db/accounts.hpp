@@ -12,7 +12,10 @@
 
 namespace traverse::db {
 
-struct Subject {
+// A walker as the accounts keep them, across sessions: the sizes given (PUT /subjects) and the
+// step model their walks with GNSS taught. Not the engine's traverse::Subject, which is what one
+// recording says about its walker; the server fills the one from the other where they meet.
+struct SubjectRecord {
   std::string id;
   std::optional<double> height_m, leg_length_m;
   std::optional<double> step_a_m, step_b_m_per_hz;  // step model length = a + b f
@@ -20,7 +23,11 @@ struct Subject {
   std::string updated_at;
 };
 
-struct Device {
+// A device as the accounts keep it: the row of the devices table, its columns as text. An empty
+// field is one an upload did not give, and keeps what was known (touch_device); the engine's
+// traverse::Device is one recording's description, its placement an enum, converted at the
+// server (the store does not see the engine).
+struct DeviceRecord {
   std::string id, model, placement, forward_axis, calibration_json = "{}", last_seen;
 };
 
@@ -40,10 +47,10 @@ class Accounts {
   virtual ~Accounts() = default;
 
   // Subjects and devices.
-  virtual std::optional<Subject> subject(const std::string& id) const = 0;
-  virtual void put_subject(const Subject& s) = 0;  // insert or replace
-  virtual void touch_device(const Device& d) = 0;  // insert or update, last_seen = now
-  virtual std::optional<Device> device(const std::string& id) const = 0;
+  virtual std::optional<SubjectRecord> subject(const std::string& id) const = 0;
+  virtual void put_subject(const SubjectRecord& s) = 0;  // insert or replace
+  virtual void touch_device(const DeviceRecord& d) = 0;  // insert or update, last_seen = now
+  virtual std::optional<DeviceRecord> device(const std::string& id) const = 0;
 
   // Tokens: only the SHA-256 of a token is stored. create_token returns the record; the token
   // itself is made by the caller (and shown once).

@@ -57,7 +57,7 @@ struct SessionResult {
   std::string geojson;  // the FeatureCollection `traverse reconstruct` writes (EPSG:4326)
   // The subject's step model as this walk taught it (GNSS calibration): stored with the result,
   // so that whoever sees the session done also sees what it taught.
-  std::optional<Subject> learnt_subject;
+  std::optional<SubjectRecord> learnt_subject;
 };
 
 }  // namespace traverse::db

@@ -67,10 +67,10 @@ class SqliteStore final : public Store {
   void store_partial(const std::string& session_id, const SessionResult& partial) override;
 
   // Accounts
-  std::optional<Subject> subject(const std::string& id) const override;
-  void put_subject(const Subject& s) override;
-  void touch_device(const Device& d) override;
-  std::optional<Device> device(const std::string& id) const override;
+  std::optional<SubjectRecord> subject(const std::string& id) const override;
+  void put_subject(const SubjectRecord& s) override;
+  void touch_device(const DeviceRecord& d) override;
+  std::optional<DeviceRecord> device(const std::string& id) const override;
 
   TokenRecord create_token(const std::string& token, const std::string& name, Role role) override;
   std::optional<TokenRecord> find_token(const std::string& token) const override;
@@ -91,7 +91,7 @@ class SqliteStore final : public Store {
   // summary columns and trajectory document; inside the caller's transaction.
   void write_result(const std::string& session_id, const SessionResult& r);
   // Inserts or replaces the subject; inside the caller's transaction.
-  void write_subject(const Subject& s);
+  void write_subject(const SubjectRecord& s);
   // Session status once a job ends: processing or queued while another job of it is pending.
   void end_job(const Job& job, bool ok, const std::string& error);
 };

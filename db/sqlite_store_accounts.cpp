@@ -6,14 +6,14 @@
 
 namespace traverse::db {
 
-std::optional<Subject> SqliteStore::subject(const std::string& id) const {
+std::optional<SubjectRecord> SqliteStore::subject(const std::string& id) const {
   auto c = readers_.acquire();
   sqlite::Statement st(*c,
                        "SELECT id, height_m, leg_length_m, step_a_m, step_b_m_per_hz, "
                        "sessions_learnt, updated_at FROM subjects WHERE id = ?");
   st.bind(id);
   if (!st.step()) return std::nullopt;
-  Subject s;
+  SubjectRecord s;
   s.id = st.text(0);
   s.height_m = st.optional_real(1);
   s.leg_length_m = st.optional_real(2);
@@ -24,7 +24,7 @@ std::optional<Subject> SqliteStore::subject(const std::string& id) const {
   return s;
 }
 
-void SqliteStore::put_subject(const Subject& s) {
+void SqliteStore::put_subject(const SubjectRecord& s) {
   if (s.id.empty()) throw StoreError("a subject needs an id");
   std::lock_guard lock(write_mutex_);
   sqlite::WriteTransaction tx(writer_);
@@ -32,7 +32,7 @@ void SqliteStore::put_subject(const Subject& s) {
   tx.commit();
 }
 
-void SqliteStore::write_subject(const Subject& s) {
+void SqliteStore::write_subject(const SubjectRecord& s) {
   if (s.id.empty()) throw StoreError("a subject needs an id");
   sqlite::Statement st(
       writer_,
@@ -47,7 +47,7 @@ void SqliteStore::write_subject(const Subject& s) {
   touch_contents(writer_, "subjects");
 }
 
-void SqliteStore::touch_device(const Device& d) {
+void SqliteStore::touch_device(const DeviceRecord& d) {
   if (d.id.empty()) throw StoreError("a device needs an id");
   std::lock_guard lock(write_mutex_);
   sqlite::WriteTransaction tx(writer_);
@@ -67,14 +67,14 @@ void SqliteStore::touch_device(const Device& d) {
   tx.commit();
 }
 
-std::optional<Device> SqliteStore::device(const std::string& id) const {
+std::optional<DeviceRecord> SqliteStore::device(const std::string& id) const {
   auto c = readers_.acquire();
   sqlite::Statement st(*c,
                        "SELECT id, model, placement, forward_axis, calibration, last_seen "
                        "FROM devices WHERE id = ?");
   st.bind(id);
   if (!st.step()) return std::nullopt;
-  return Device{st.text(0), st.text(1), st.text(2), st.text(3), st.text(4), st.text(5)};
+  return DeviceRecord{st.text(0), st.text(1), st.text(2), st.text(3), st.text(4), st.text(5)};
 }
 
 namespace {

@@ -104,7 +104,7 @@ struct Device {
   std::string forward_axis = "+y";  // device axis roughly along the walking direction
 };
 
-struct Subject {
+struct Subject {  // the walker, as the recording describes them (stored: db::SubjectRecord)
   std::string id;
   double height_m = kNaN, leg_length_m = kNaN;
 };

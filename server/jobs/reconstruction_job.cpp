@@ -201,8 +201,8 @@ std::optional<ParsedUpload> parse_upload(std::string_view bytes, std::string_vie
 }
 
 db::SessionResult reconstruct_session(Session session, const ReconstructionParams& params,
-                                      const std::optional<db::Subject>& subject,
-                                      std::optional<db::Subject>* learnt,
+                                      const std::optional<db::SubjectRecord>& subject,
+                                      std::optional<db::SubjectRecord>* learnt,
                                       const WallEvidence& building_walls) {
   if (subject) {
     if (subject->height_m && !std::isfinite(session.subject.height_m))
@@ -228,7 +228,7 @@ db::SessionResult reconstruct_session(Session session, const ReconstructionParam
   const Reconstruction& r = walk.reconstruction;
   db::SessionResult out = result_rows(session, r, walk.placement, params.mode, walk.field_note);
   if (learnt && r.summary.step_model_adapted) {
-    db::Subject s = subject.value_or(db::Subject{});
+    db::SubjectRecord s = subject.value_or(db::SubjectRecord{});
     s.id = session.subject.id;
     s.step_a_m = r.summary.step_model.a_m;
     s.step_b_m_per_hz = r.summary.step_model.b_m_per_hz;

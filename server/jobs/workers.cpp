@@ -174,7 +174,7 @@ std::optional<int> WorkerPool::reconstruct(const db::Job& job) {
       !record->subject_id.empty() ? record->subject_id : session.subject.id;
   if (session.subject.id.empty()) session.subject.id = subject_id;
   const auto subject = subject_id.empty() ? std::nullopt : store_.subject(subject_id);
-  std::optional<db::Subject> learnt;
+  std::optional<db::SubjectRecord> learnt;
   WallEvidence walls;
   if (params->learn_walls && !params->grid_azimuth_deg)
     if (const auto at = geo::start_position(session, kBuildingStartAccuracyM))

@@ -136,7 +136,7 @@ Response LivePush::message(const Request& r, const std::string& device_hint,
                          "); start a new recording");
     }
     if (!device.empty()) {
-      db::Device d;
+      db::DeviceRecord d;
       d.id = device;
       d.model = "Sensor Logger";
       store_.touch_device(d);

@@ -201,10 +201,10 @@ ReceivedUpload parse_while_storing(Context& c, Request& r, const std::string& fo
   return up;
 }
 
-// The device an upload names, as the accounts keep it.
+// The device an upload names, as the accounts keep it: its words, which the devices table holds.
 void remember_device(Context& c, const Device& device) {
   if (device.id.empty()) return;
-  db::Device d;
+  db::DeviceRecord d;
   d.id = device.id;
   d.model = device.model;
   d.placement = std::string(to_string(device.placement));

@@ -12,7 +12,7 @@ namespace {
 
 using nlohmann::json;
 
-json subject_json(const db::Subject& s) {
+json subject_json(const db::SubjectRecord& s) {
   auto opt = [](const std::optional<double>& v) { return v ? json(*v) : json(nullptr); };
   json model = nullptr;
   if (s.step_a_m && s.step_b_m_per_hz)
@@ -76,7 +76,7 @@ Response handle_subjects(Context& c, Request& r, std::string_view rest) {
                      "id: the body's id " + api::json_excerpt(j["id"]) +
                          " is not the subject of the URL ('" + id + "')");
     const auto existing = c.store.subject(id);
-    db::Subject s = existing.value_or(db::Subject{});
+    db::SubjectRecord s = existing.value_or(db::SubjectRecord{});
     s.id = id;
     std::string error;
     if (!member(j, "height_m", kMinHeightM, kMaxHeightM, s.height_m, error) ||

@@ -44,7 +44,7 @@ TEST_F(AccountsTest, NamesAreUniqueAndRevokeByIdOrName) {
 
 TEST_F(AccountsTest, SubjectsAndDevices) {
   EXPECT_FALSE(store_->subject("ann"));
-  Subject s;
+  SubjectRecord s;
   s.id = "ann";
   s.height_m = 1.7;
   s.step_a_m = 0.3;
@@ -60,13 +60,13 @@ TEST_F(AccountsTest, SubjectsAndDevices) {
   EXPECT_EQ(back->sessions_learnt, 3);
   EXPECT_FALSE(back->updated_at.empty());
 
-  Device d;
+  DeviceRecord d;
   d.id = "belt-7";
   d.model = "NavBelt";
   d.placement = "belt";
   d.calibration_json = R"({"mag":[1,2,3]})";
   store_->touch_device(d);
-  Device bare;
+  DeviceRecord bare;
   bare.id = "belt-7";  // a later upload that says nothing more
   store_->touch_device(bare);
   const auto dev = store_->device("belt-7");

@@ -56,7 +56,7 @@ TEST_F(JobsTest, WhatAWalkTaughtIsStoredWithItsResult) {
   auto job = store_->claim_job();
   ASSERT_TRUE(job);
   SessionResult r = sample_result(5);
-  Subject learnt;
+  SubjectRecord learnt;
   learnt.id = "walker-7";
   learnt.step_a_m = 0.31;
   learnt.step_b_m_per_hz = 0.22;
