@@ -194,7 +194,7 @@ void calibration_properties(JsonWriter& w, const TrajectoryInfo& in) {
       w.field("a_m", s.step_model.a_m);
       w.field("b_m_per_hz", s.step_model.b_m_per_hz);
       w.field("sigma_k", s.step_model.sigma_k);
-      w.field("source", s.step_model_source);
+      w.field("source", to_string(s.step_model_source));
     });
   });
 }

@@ -385,7 +385,7 @@ ParsedSession parse_getsensordata(std::string_view text) {
   engine::Session& s = parsed.session;
   s.format = "getsensordata";
   s.gyroscope_bias_removed = true;  // GYRO is Android's calibrated gyroscope
-  s.device.placement = DevicePlacement::hand;
+  s.device.placement = engine::DevicePlacement::hand;
   s.device.forward_axis = "+y";
 
   // A typical log is ~55 bytes a record, a quarter of them accelerometer samples.

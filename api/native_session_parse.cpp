@@ -325,7 +325,7 @@ class Reader : OnDemandReader {
         if (key == "id") d.id = string_of(m, path);
         if (key == "model") d.model = string_of(m, path);
         if (key == "placement")  // each of kPlacements names a placement
-          d.placement = *placement_from_string(one_of(m, path, kPlacements));
+          d.placement = *engine::placement_from_string(one_of(m, path, kPlacements));
         if (key == "forward_axis") d.forward_axis = one_of(m, path, kAxes);
       } else {
         ignore("device", key);

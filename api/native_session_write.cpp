@@ -144,17 +144,17 @@ void write_head(Writer& w, const engine::Session& s) {
   }
 }
 
-void write_device(Writer& w, const Device& d) {
+void write_device(Writer& w, const engine::Device& d) {
   w.open_section("device");
   w.member("id");
   w.string(d.id);
   w.next_string("model", d.model);
-  w.next_string("placement", d.placement);
+  w.next_string("placement", to_string(d.placement));
   w.next_string("forward_axis", d.forward_axis);
   w.raw("}");
 }
 
-void write_subject(Writer& w, const Subject& subject) {
+void write_subject(Writer& w, const engine::Subject& subject) {
   w.open_section("subject");
   w.member("id");
   w.string(subject.id);
@@ -272,8 +272,8 @@ void write_calibration(Writer& w, const engine::StoredCalibration& c, bool gyros
 }  // namespace
 
 std::string write_native_session(const engine::Session& s) {
-  check_one_of(s.device.placement, {"belt", "hand", "pocket", "bag", "chest", "ear", "unknown"},
-               "device.placement");
+  check_one_of(std::string(to_string(s.device.placement)),
+               {"belt", "hand", "pocket", "bag", "chest", "ear", "unknown"}, "device.placement");
   check_one_of(s.device.forward_axis, {"+x", "-x", "+y", "-y", "+z", "-z"}, "device.forward_axis");
 
   Writer w;

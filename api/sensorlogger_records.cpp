@@ -394,7 +394,7 @@ ParsedSession assemble(Recording rec, std::string_view format) {
       static_cast<double>(t0 / 1'000'000'000) + static_cast<double>(t0 % 1'000'000'000) * 1e-9;
   s.device.id = rec.device_id;
   s.device.model = rec.device_model;
-  s.device.placement = DevicePlacement::hand;
+  s.device.placement = engine::DevicePlacement::hand;
   s.device.forward_axis = "+y";
   notes.push_back("t0 from the earliest sample: " + base::format_iso8601_utc(*s.t0_unix) +
                   "; placement assumed hand-held, forward +y (Sensor Logger does not record it)");

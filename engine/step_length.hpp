@@ -6,6 +6,8 @@
 //   d(f) = a + b·f              a, b ∝ leg length (per person, later refined with GPS, §5)
 //   σ_d(f) = sigma_k / f²       fitted to Table 1 (see step_length.cpp)
 
+#include <string_view>
+
 namespace traverse::engine {
 
 struct StepModel {

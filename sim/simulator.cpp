@@ -125,9 +125,10 @@ Simulation simulate(std::string_view scenario, const ScenarioOptions& options) {
   s.format = "traverse-session/1";
   s.id = "sim-" + script.name + "-" + std::to_string(seed);
   s.t0_unix = options.t0_unix;
-  s.device = {"sim-" + placement.name, "traverse-sim",
-              placement_from_string(placement.name).value_or(DevicePlacement::unknown),
-              placement.forward_axis};
+  s.device = {
+      "sim-" + placement.name, "traverse-sim",
+      engine::placement_from_string(placement.name).value_or(engine::DevicePlacement::unknown),
+      placement.forward_axis};
   s.subject = {"sim-walker", options.height_m, 0.53 * options.height_m};
 
   Random accelerometer(seed, kAccelerometer), gyroscope(seed, kGyroscope),

@@ -62,14 +62,17 @@ bool only_known_members(const json& j, std::string& error) {
       return false;
     }
   }
-  if (const auto it = j.find("mode"); it != j.end()) {
-    const auto mode =
-        it->is_string() ? engine::mode_from_string(it->get<std::string>()) : std::nullopt;
-    if (!mode) {
-      error = "mode: expected \"post\" or \"realtime\", found " + api::json_excerpt(*it);
-      return std::nullopt;
-    }
-    p.mode = *mode;
+  return true;
+}
+
+bool take_mode(const json& j, ReconstructionParams& p, std::string& error) {
+  const auto it = j.find("mode");
+  if (it == j.end()) return true;
+  const auto mode =
+      it->is_string() ? engine::mode_from_string(it->get<std::string>()) : std::nullopt;
+  if (!mode) {
+    error = "mode: expected \"post\" or \"realtime\", found " + api::json_excerpt(*it);
+    return false;
   }
   p.mode = *mode;
   return true;
@@ -95,14 +98,16 @@ bool take_subject(const json& j, ReconstructionParams& p, std::string& error) {
             api::json_excerpt(j["subject"]);
     return false;
   }
-  return take_number(j["subject"], "height_m", kMinHeightM, kMaxHeightM, p.height_m, error) &&
-         take_number(j["subject"], "leg_length_m", kMinLegLengthM, kMaxLegLengthM, p.leg_length_m,
-                     error);
+  return take_number(j["subject"], "height_m", engine::kMinHeightM, engine::kMaxHeightM, p.height_m,
+                     error) &&
+         take_number(j["subject"], "leg_length_m", engine::kMinLegLengthM, engine::kMaxLegLengthM,
+                     p.leg_length_m, error);
 }
 
 bool take_numbers(const json& j, ReconstructionParams& p, std::string& error) {
-  return take_number(j, "height_m", kMinHeightM, kMaxHeightM, p.height_m, error) &&
-         take_number(j, "leg_length_m", kMinLegLengthM, kMaxLegLengthM, p.leg_length_m, error) &&
+  return take_number(j, "height_m", engine::kMinHeightM, engine::kMaxHeightM, p.height_m, error) &&
+         take_number(j, "leg_length_m", engine::kMinLegLengthM, engine::kMaxLegLengthM,
+                     p.leg_length_m, error) &&
          take_number(j, "declination_deg", -180, 180, p.declination_deg, error) &&
          take_number(j, "grid_azimuth_deg", -360, 360, p.grid_azimuth_deg, error) &&
          take_number(j, "storey_height_m", 1.5, 10, p.storey_height_m, error);
@@ -143,38 +148,10 @@ std::optional<ReconstructionParams> parse_params(std::string_view text, std::str
     error = std::string("parameters: ") + deep->what();
     return std::nullopt;
   }
-  if (j.contains("subject") && (!take_number(j["subject"], "height_m", engine::kMinHeightM,
-                                             engine::kMaxHeightM, p.height_m, error) ||
-                                !take_number(j["subject"], "leg_length_m", engine::kMinLegLengthM,
-                                             engine::kMaxLegLengthM, p.leg_length_m, error)))
+  const json j = json::parse(text, nullptr, false);
+  if (j.is_discarded() || !j.is_object()) {
+    error = "parameters: expected a JSON object";
     return std::nullopt;
-  if (!take_number(j, "height_m", engine::kMinHeightM, engine::kMaxHeightM, p.height_m, error) ||
-      !take_number(j, "leg_length_m", engine::kMinLegLengthM, engine::kMaxLegLengthM,
-                   p.leg_length_m, error) ||
-      !take_number(j, "declination_deg", -180, 180, p.declination_deg, error) ||
-      !take_number(j, "grid_azimuth_deg", -360, 360, p.grid_azimuth_deg, error) ||
-      !take_number(j, "storey_height_m", 1.5, 10, p.storey_height_m, error))
-    return std::nullopt;
-  if (const auto it = j.find("step_model"); it != j.end() && !it->is_null()) {
-    if (!it->is_object()) {
-      error = "step_model: expected an object {\"a_m\": …, \"b_m_per_hz\": …}";
-      return std::nullopt;
-    }
-    if (!take_number(*it, "a_m", -2, 2, p.step_a_m, error) ||
-        !take_number(*it, "b_m_per_hz", -1, 1, p.step_b_m_per_hz, error))
-      return std::nullopt;
-    if (!p.step_a_m || !p.step_b_m_per_hz) {
-      error = "step_model: expected both a_m and b_m_per_hz";
-      return std::nullopt;
-    }
-    const double at_18 = *p.step_a_m + 1.8 * *p.step_b_m_per_hz;
-    if (!(at_18 > 0.2 && at_18 < 1.5)) {
-      error =
-          "step_model: a_m + 1.8 b_m_per_hz (the step at 1.8 Hz) must be between 0.2 and "
-          "1.5 m, found " +
-          json(at_18).dump();
-      return std::nullopt;
-    }
   }
   if (!only_known_members(j, error) || !take_mode(j, p, error) || !take_learn_walls(j, p, error) ||
       !take_subject(j, p, error) || !take_numbers(j, p, error) || !take_step_model(j, p, error))
@@ -227,8 +204,8 @@ std::optional<ParsedUpload> parse_upload(std::string_view bytes, std::string_vie
 }
 
 db::SessionResult reconstruct_session(engine::Session session, const ReconstructionParams& params,
-                                      const std::optional<db::Subject>& subject,
-                                      std::optional<db::Subject>* learnt,
+                                      const std::optional<db::SubjectRecord>& subject,
+                                      std::optional<db::SubjectRecord>* learnt,
                                       const engine::WallEvidence& building_walls) {
   if (subject) {
     if (subject->height_m && !std::isfinite(session.subject.height_m))

@@ -49,8 +49,8 @@ std::optional<ParsedUpload> parse_upload(std::string_view bytes, std::string_vie
 // `building_walls`: the walls of the stored sessions around the start, used as the building's
 // grid when the parameters give none, allow it, and the evidence is strong enough.
 db::SessionResult reconstruct_session(engine::Session session, const ReconstructionParams& params,
-                                      const std::optional<db::Subject>& subject,
-                                      std::optional<db::Subject>* learnt,
+                                      const std::optional<db::SubjectRecord>& subject,
+                                      std::optional<db::SubjectRecord>* learnt,
                                       const engine::WallEvidence& building_walls = {});
 
 // The rows of a reconstruction (also of a live session's steps so far): `session` gives the

@@ -143,52 +143,9 @@ void WorkerPool::process(const db::Job& job, int worker) {
   const auto t0 = std::chrono::steady_clock::now();
   Outcome outcome;
   try {
-    const auto record = store_.session(job.session_id);
-    if (!record) return;  // deleted meanwhile: its job went with it
-    std::string perr;
-    const auto params = parse_params(record->params_json, perr);
-    if (!params) throw std::invalid_argument(perr);
-    engine::Session session;
-    std::shared_ptr<engine::Session> handed;
-    {
-      std::lock_guard lock(mu_);
-      for (auto it = handed_.begin(); it != handed_.end(); ++it)
-        if (it->first == job.session_id) {
-          handed = std::move(it->second);
-          handed_.erase(it);
-          break;
-        }
-    }
-    if (handed && job.attempts <= 1) {
-      session = std::move(*handed);  // only this worker holds it now
-      handed.reset();
-    } else if (record->format == "sensorlogger-push") {
-      // Each message was checked when it came; the session they make is checked here, as an
-      // upload is before its 201.
-      session = push_(job.session_id);
-      const engine::ValidationReport report = validate(session);
-      if (!report.usable()) throw std::invalid_argument(report.first_error());
-    } else {
-      const std::string raw = store_.read_raw(record->raw.sha256);
-      InputError error;
-      auto parsed = parse_upload(raw, record->format, error);
-      if (!parsed) throw std::invalid_argument(error.detail);
-      session = std::move(parsed->session);
-    }
-    const std::string subject_id =
-        !record->subject_id.empty() ? record->subject_id : session.subject.id;
-    if (session.subject.id.empty()) session.subject.id = subject_id;
-    const auto subject = subject_id.empty() ? std::nullopt : store_.subject(subject_id);
-    std::optional<db::Subject> learnt;
-    engine::WallEvidence walls;
-    if (params->learn_walls && !params->grid_azimuth_deg)
-      if (const auto at = geo::start_position(session, kBuildingStartAccuracyM))
-        walls = walls_near(store_, at->lat_deg, at->lon_deg, job.session_id);
-    db::SessionResult result =
-        reconstruct_session(std::move(session), *params, subject, &learnt, walls);
-    steps = static_cast<int>(result.steps.size());
-    if (learnt && !learnt->id.empty()) result.learnt_subject = std::move(learnt);
-    store_.finish_job(job, result);
+    const auto steps = reconstruct(job);
+    if (!steps) return;  // deleted meanwhile: its job went with it
+    outcome.steps = *steps;
   } catch (const db::StorageFull& e) {
     outcome = requeue_for_storage(job, worker, e);
   } catch (const std::exception& e) {
@@ -213,13 +170,13 @@ std::optional<int> WorkerPool::reconstruct(const db::Job& job) {
   std::string perr;
   const auto params = parse_params(record->params_json, perr);
   if (!params) throw std::invalid_argument(perr);
-  Session session = session_of(job, *record);
+  engine::Session session = session_of(job, *record);
   const std::string subject_id =
       !record->subject_id.empty() ? record->subject_id : session.subject.id;
   if (session.subject.id.empty()) session.subject.id = subject_id;
   const auto subject = subject_id.empty() ? std::nullopt : store_.subject(subject_id);
   std::optional<db::SubjectRecord> learnt;
-  WallEvidence walls;
+  engine::WallEvidence walls;
   if (params->learn_walls && !params->grid_azimuth_deg)
     if (const auto at = geo::start_position(session, kBuildingStartAccuracyM))
       walls = walls_near(store_, at->lat_deg, at->lon_deg, job.session_id);
@@ -231,25 +188,25 @@ std::optional<int> WorkerPool::reconstruct(const db::Job& job) {
   return steps;
 }
 
-std::shared_ptr<Session> WorkerPool::take_handed(const std::string& session_id) {
+std::shared_ptr<engine::Session> WorkerPool::take_handed(const std::string& session_id) {
   std::lock_guard lock(mu_);
   for (auto it = handed_.begin(); it != handed_.end(); ++it)
     if (it->first == session_id) {
-      std::shared_ptr<Session> handed = std::move(it->second);
+      std::shared_ptr<engine::Session> handed = std::move(it->second);
       handed_.erase(it);
       return handed;
     }
   return nullptr;
 }
 
-Session WorkerPool::session_of(const db::Job& job, const db::SessionRecord& record) {
-  std::shared_ptr<Session> handed = take_handed(job.session_id);
+engine::Session WorkerPool::session_of(const db::Job& job, const db::SessionRecord& record) {
+  std::shared_ptr<engine::Session> handed = take_handed(job.session_id);
   if (handed && job.attempts <= 1) return std::move(*handed);  // only this worker holds it now
   if (record.format == "sensorlogger-push") {
     // Each message was checked when it came; the session they make is checked here, as an
     // upload is before its 201.
-    Session session = push_(job.session_id);
-    const ValidationReport report = validate(session);
+    engine::Session session = push_(job.session_id);
+    const engine::ValidationReport report = validate(session);
     if (!report.usable()) throw std::invalid_argument(report.first_error());
     return session;
   }

@@ -43,8 +43,8 @@ class WorkerPool {
   std::optional<int> reconstruct(const db::Job& job);
   // The job's session: as handed over at upload, assembled from its push messages, or parsed
   // from its raw bytes.
-  Session session_of(const db::Job& job, const db::SessionRecord& record);
-  std::shared_ptr<Session> take_handed(const std::string& session_id);
+  engine::Session session_of(const db::Job& job, const db::SessionRecord& record);
+  std::shared_ptr<engine::Session> take_handed(const std::string& session_id);
   Outcome requeue_for_storage(const db::Job& job, int worker, const db::StorageFull& e);
   void log_outcome(const db::Job& job, int worker, const Outcome& o, double seconds);
   // Pauses the claims after a full disk; true when the disk was not known full before.

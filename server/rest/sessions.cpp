@@ -140,7 +140,7 @@ bool is_upload_format(const std::string& format) {
 // The reconstruction parameters an upload may give in its query (the mode); a 400 for others.
 std::optional<Response> take_upload_params(const Request& r, ReconstructionParams& params) {
   if (auto m = r.param("mode")) {
-    const auto mode = mode_from_string(*m);
+    const auto mode = engine::mode_from_string(*m);
     if (!mode)
       return problem(400, "Bad Request", "mode: expected post or realtime, found '" + *m + "'");
     params.mode = *mode;
@@ -202,7 +202,7 @@ ReceivedUpload parse_while_storing(Context& c, Request& r, const std::string& fo
 }
 
 // The device an upload names, as the accounts keep it: its words, which the devices table holds.
-void remember_device(Context& c, const Device& device) {
+void remember_device(Context& c, const engine::Device& device) {
   if (device.id.empty()) return;
   db::DeviceRecord d;
   d.id = device.id;
@@ -217,7 +217,7 @@ void remember_device(Context& c, const Device& device) {
 Response catalogue_upload(Context& c, Request& r, const std::string& scope,
                           const ReconstructionParams& params, ParsedUpload parsed,
                           const db::RawRef& raw) {
-  const Session& s = parsed.session;
+  const engine::Session& s = parsed.session;
   db::NewSession ns;
   ns.client_id = s.id;
   ns.format = parsed.format;
@@ -241,7 +241,8 @@ Response catalogue_upload(Context& c, Request& r, const std::string& scope,
   j["notes"] = parsed.notes;
   if (created.outcome == db::CreateOutcome::created && c.workers) {
     // The worker takes the session as parsed here instead of reading and parsing it again.
-    c.workers->hand_over(created.session.id, std::make_shared<Session>(std::move(parsed.session)));
+    c.workers->hand_over(created.session.id,
+                         std::make_shared<engine::Session>(std::move(parsed.session)));
     c.workers->notify();
   }
   Response resp = json_of(created.outcome == db::CreateOutcome::created ? 201 : 200, j);
@@ -266,87 +267,16 @@ Response upload(Context& c, Request& r) {
                    "sensorlogger-json, found '" +
                        format + "'");
   ReconstructionParams params;
-  if (auto m = r.param("mode")) {
-    const auto mode = engine::mode_from_string(*m);
-    if (!mode)
-      return problem(400, "Bad Request", "mode: expected post or realtime, found '" + *m + "'");
-    params.mode = *mode;
+  if (auto refused = take_upload_params(r, params)) return *refused;
+  const ParseSlot slot;
+  ReceivedUpload up = parse_while_storing(c, r, format);
+  if (!up.parsed) {
+    c.store.drop_raw_if_unreferenced(up.raw.sha256);  // a refused upload's file goes again
+    return problem(up.error.status,
+                   up.error.status == 422 ? "Unprocessable Content" : "Bad Request",
+                   up.error.detail);
   }
-  using Clock = std::chrono::steady_clock;
-  auto since = [](Clock::time_point t) {
-    return std::to_string(static_cast<int>(
-               std::chrono::duration<double, std::milli>(Clock::now() - t).count())) +
-           " ms";
-  };
-  // At most one parse per core at a time: a burst of large uploads waits here instead of
-  // holding every parsed session in memory at once.
-  static std::counting_semaphore<64> parsing(
-      std::clamp(static_cast<std::ptrdiff_t>(std::thread::hardware_concurrency()),
-                 std::ptrdiff_t{1}, std::ptrdiff_t{64}));
-  parsing.acquire();
-  struct Release {
-    std::counting_semaphore<64>& s;
-    ~Release() { s.release(); }
-  } release{parsing};
-  const auto t_parse = Clock::now();
-  // The raw bytes are hashed and written durably while they are parsed (an hour's upload:
-  // 0.2 s to parse, 0.25 s to hash, 0.4 s to reach the disk); a refused upload's file goes again.
-  auto stored =
-      std::async(std::launch::async, [&c, &body = r.body] { return c.store.put_raw(body); });
-  // A zip export may inflate to 4 times the upload limit: Sensor Logger's CSVs deflate about
-  // 2.3:1 (the shared sample export), so an export at the limit inflates to ~2.3 times it;
-  // 4 leaves room for more repetitive data while bounding what a small archive can cost.
-  const api::InflateBudget budget{
-      4 * static_cast<std::uint64_t>(c.options.max_upload_mb * 1024 * 1024),
-      "4 times --max-upload-mb"};
-  InputError error;
-  auto parsed = parse_upload(r.body, format, error, budget);
-  r.log_note =
-      "body " + std::to_string(static_cast<int>(r.body_ms)) + " ms, parse " + since(t_parse);
-  const db::RawRef raw = stored.get();
-  r.log_note += ", durable " + since(t_parse);
-  if (!parsed) c.store.drop_raw_if_unreferenced(raw.sha256);
-  if (!parsed)
-    return problem(error.status, error.status == 422 ? "Unprocessable Content" : "Bad Request",
-                   error.detail);
-  const engine::Session& s = parsed->session;
-  db::NewSession ns;
-  ns.client_id = s.id;
-  ns.format = parsed->format;
-  ns.device_id = s.device.id;
-  ns.subject_id = s.subject.id;
-  ns.params_json = params_json(params);
-  ns.token_id = scope;
-  const auto t_store = Clock::now();
-  ns.raw = raw;
-  const db::CreateResult created = c.store.create_session(ns);
-  r.log_note += ", catalogue " + since(t_store);
-  if (created.outcome == db::CreateOutcome::conflict) {
-    c.store.drop_raw_if_unreferenced(ns.raw.sha256);
-    return problem(409, "Conflict",
-                   "id '" + s.id + "' is already the client id of session " + created.session.id +
-                       ", whose raw bytes differ from this upload's (sha256 " +
-                       created.session.raw.sha256 + " vs " + ns.raw.sha256 + ")");
-  }
-  if (!s.device.id.empty()) {
-    db::Device d;
-    d.id = s.device.id;
-    d.model = s.device.model;
-    d.placement = s.device.placement;
-    d.forward_axis = s.device.forward_axis;
-    c.store.touch_device(d);
-  }
-  json j = session_json(c, created.session, false);
-  j["notes"] = parsed->notes;
-  if (created.outcome == db::CreateOutcome::created && c.workers) {
-    // The worker takes the session as parsed here instead of reading and parsing it again.
-    c.workers->hand_over(created.session.id,
-                         std::make_shared<engine::Session>(std::move(parsed->session)));
-    c.workers->notify();
-  }
-  Response resp = json_of(created.outcome == db::CreateOutcome::created ? 201 : 200, j);
-  resp.headers.emplace_back("Location", c.base_url + "/api/v1/sessions/" + created.session.id);
-  return resp;
+  return catalogue_upload(c, r, scope, params, std::move(*up.parsed), up.raw);
 }
 
 Response list(Context& c, Request& r) {

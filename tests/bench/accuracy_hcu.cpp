@@ -72,7 +72,7 @@ int run_hcu_bench(const std::string& data_dir, bool realtime) {
   traverse::engine::Session s;
   s.format = "ipin21-hcu";
   s.t0_unix = t0_ms / 1000.0;
-  s.device.placement = traverse::DevicePlacement::hand;
+  s.device.placement = traverse::engine::DevicePlacement::hand;
   s.device.forward_axis = "+y";
   // The rates are Android's drift-compensated gyroscope: integrated alone over the 130 s walk,
   // the azimuth stays within 8° of one offset from the true path's (a bias under 0.06°/s).

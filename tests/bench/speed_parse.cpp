@@ -39,7 +39,7 @@ void report(const char* what, std::size_t bytes, double seconds) {
 // simulator writes them; 250 000 samples (~42 min) make about 50 MB.
 traverse::engine::Session synthetic_session(std::size_t samples) {
   traverse::engine::Session s;
-  s.device = {"bench", "synthetic", "belt", "-z"};
+  s.device = {"bench", "synthetic", traverse::engine::DevicePlacement::belt, "-z"};
   s.t0_unix = 1795167000.0;
   std::mt19937_64 rng(7);
   std::normal_distribution<double> noise(0, 1);

@@ -46,7 +46,8 @@ TEST(Misalignment, ATurnedPhoneInAPocketIsFollowed) {
   o.misalignment_deg = 25;  // the device points 25° clockwise of the walk
   const auto sim = traverse::sim::simulate("loop", o);
   traverse::engine::Session s = sim.session;
-  s.device.placement = "pocket";  // the declared axis is only a rough guess: estimate freely
+  s.device.placement = traverse::engine::DevicePlacement::pocket;  // the declared axis is only a
+                                                                   // rough guess: estimate freely
   const auto r = traverse::engine::reconstruct(s, traverse::engine::config_for(s));
   EXPECT_EQ(r.summary.misalignment_source, "estimated");
   EXPECT_NEAR(r.summary.misalignment_deg, -25.0, 6.0);

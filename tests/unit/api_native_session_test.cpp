@@ -353,7 +353,7 @@ Session varied_session() {
   s.format = "traverse-session/1";
   s.id = "id with \"quotes\" and \\ and \n";
   s.t0_unix = 1795167000.1;
-  s.device = {"pns-17", "Model ü", traverse::DevicePlacement::pocket, "-x"};
+  s.device = {"pns-17", "Model ü", traverse::engine::DevicePlacement::pocket, "-x"};
   s.subject = {"walker", 1.78, 0.92};
   std::mt19937_64 rng(42);
   std::uniform_real_distribution<double> u(-20, 20);
@@ -519,10 +519,10 @@ TEST(NativeSessionWriter, RefusesWhatTheFormatCannotCarry) {
   s.accelerometer.z.pop_back();
   EXPECT_EQ(message(s), "streams.accelerometer: t has 2 values, z has 1");
   s.accelerometer.z.push_back(0);
-  s.device.placement = traverse::DevicePlacement::back_pocket;  // only the simulator has it
+  s.device.placement = traverse::engine::DevicePlacement::back_pocket;  // only the simulator has it
   EXPECT_EQ(message(s),
             "device.placement: \"back-pocket\" is not a value traverse-session/1 allows");
-  s.device.placement = traverse::DevicePlacement::hand;
+  s.device.placement = traverse::engine::DevicePlacement::hand;
   s.gnss = {{1}, {2}, {3}, {std::numeric_limits<double>::infinity()}, {}, {}, {}, {}};
   EXPECT_EQ(message(s),
             "streams.gnss.alt[0]: infinity cannot be written (JSON numbers are finite)");
