@@ -103,8 +103,7 @@ CreateResult SqliteStore::create_session(const NewSession& s) {
   if (s.status != SessionStatus::queued && s.status != SessionStatus::live)
     throw StoreError("a new session is queued or live, not " + std::string(to_string(s.status)));
   if (s.format.empty()) throw StoreError("a new session needs its format");
-  std::lock_guard lock(write_mutex_);
-  sqlite::WriteTransaction tx(writer_);
+  Write tx(*this);
   // Checked under the write lock: delete_session removes unreferenced raw files under it too.
   if (!raw_.contains(s.raw.sha256))
     throw StoreError("raw upload " + s.raw.sha256 + " is not in the raw store (put_raw first)");
@@ -252,8 +251,7 @@ bool SqliteStore::delete_session(const std::string& id) {
 }
 
 bool SqliteStore::reprocess(const std::string& id, const std::string& params_json) {
-  std::lock_guard lock(write_mutex_);
-  sqlite::WriteTransaction tx(writer_);
+  Write tx(*this);
   const auto now = now_iso();
   sqlite::Statement up(writer_,
                        "UPDATE sessions SET params = ?, status = 'queued', error = '', "

@@ -84,6 +84,13 @@ class SqliteStore final : public Store {
   RawDirectory raw_;
   mutable std::mutex write_mutex_;  // guards writer_
   sqlite::Connection writer_;
+  // One write: the write lock, then one transaction on writer_, rolled back unless committed.
+  struct Write {
+    explicit Write(SqliteStore& store) : lock(store.write_mutex_), tx(store.writer_) {}
+    void commit() { tx.commit(); }
+    std::lock_guard<std::mutex> lock;
+    sqlite::WriteTransaction tx;
+  };
   mutable ReadPool readers_;  // declared after writer_: closed first
   SqliteFeatureReader feature_reader_{readers_};
 

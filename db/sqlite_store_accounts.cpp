@@ -26,8 +26,7 @@ std::optional<SubjectRecord> SqliteStore::subject(const std::string& id) const {
 
 void SqliteStore::put_subject(const SubjectRecord& s) {
   if (s.id.empty()) throw StoreError("a subject needs an id");
-  std::lock_guard lock(write_mutex_);
-  sqlite::WriteTransaction tx(writer_);
+  Write tx(*this);
   write_subject(s);
   tx.commit();
 }
@@ -49,8 +48,7 @@ void SqliteStore::write_subject(const SubjectRecord& s) {
 
 void SqliteStore::touch_device(const DeviceRecord& d) {
   if (d.id.empty()) throw StoreError("a device needs an id");
-  std::lock_guard lock(write_mutex_);
-  sqlite::WriteTransaction tx(writer_);
+  Write tx(*this);
   // What an upload does not say (empty fields, an empty calibration) keeps what was known.
   sqlite::Statement st(
       writer_,
@@ -98,8 +96,7 @@ TokenRecord SqliteStore::create_token(const std::string& token, const std::strin
   if (token.empty()) throw StoreError("a token cannot be empty");
   if (name.empty()) throw StoreError("a token needs a name");
   const auto hash = sha256_hex(token);
-  std::lock_guard lock(write_mutex_);
-  sqlite::WriteTransaction tx(writer_);
+  Write tx(*this);
   {
     sqlite::Statement st(writer_,
                          "SELECT name = ?, sha256 = ? FROM tokens WHERE name = ? OR sha256 = ?");
@@ -143,8 +140,7 @@ std::vector<TokenRecord> SqliteStore::tokens() const {
 }
 
 bool SqliteStore::revoke_token(const std::string& id_or_name) {
-  std::lock_guard lock(write_mutex_);
-  sqlite::WriteTransaction tx(writer_);
+  Write tx(*this);
   // True when the token exists, revoked now or before (revoking twice is not an error).
   sqlite::Statement st(writer_, "UPDATE tokens SET revoked = 1 WHERE id = ?1 OR name = ?1");
   st.bind(id_or_name).run();

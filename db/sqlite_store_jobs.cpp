@@ -9,8 +9,7 @@
 namespace traverse::db {
 
 std::optional<Job> SqliteStore::claim_job() {
-  std::lock_guard lock(write_mutex_);
-  sqlite::WriteTransaction tx(writer_);
+  Write tx(*this);
   Job job;
   {
     sqlite::Statement st(writer_,
@@ -76,8 +75,7 @@ void SqliteStore::end_job(const Job& job, bool ok, const std::string& error) {
 }
 
 void SqliteStore::finish_job(const Job& job, const SessionResult& result) {
-  std::lock_guard lock(write_mutex_);
-  sqlite::WriteTransaction tx(writer_);
+  Write tx(*this);
   check_processing(writer_, job);
   write_result(job.session_id, result);
   if (result.learnt_subject) write_subject(*result.learnt_subject);
@@ -86,16 +84,14 @@ void SqliteStore::finish_job(const Job& job, const SessionResult& result) {
 }
 
 void SqliteStore::fail_job(const Job& job, const std::string& error) {
-  std::lock_guard lock(write_mutex_);
-  sqlite::WriteTransaction tx(writer_);
+  Write tx(*this);
   check_processing(writer_, job);
   end_job(job, false, error.empty() ? "failed (no reason given)" : error);
   tx.commit();
 }
 
 void SqliteStore::requeue_job(const Job& job, const std::string& why) {
-  std::lock_guard lock(write_mutex_);
-  sqlite::WriteTransaction tx(writer_);
+  Write tx(*this);
   check_processing(writer_, job);
   sqlite::Statement j(writer_, "UPDATE jobs SET status = 'queued', started_at = NULL WHERE id = ?");
   j.bind(job.id).run();
@@ -111,8 +107,7 @@ void SqliteStore::requeue_job(const Job& job, const std::string& why) {
 }
 
 int SqliteStore::recover_jobs() {
-  std::lock_guard lock(write_mutex_);
-  sqlite::WriteTransaction tx(writer_);
+  Write tx(*this);
   const auto now = now_iso();
   sqlite::Statement s(writer_,
                       "UPDATE sessions SET status = 'queued', updated_at = ? WHERE id IN "
@@ -144,8 +139,7 @@ JobCounts SqliteStore::job_counts() const {
 }
 
 bool SqliteStore::add_push_message(const std::string& session_id, const PushMessage& m) {
-  std::lock_guard lock(write_mutex_);
-  sqlite::WriteTransaction tx(writer_);
+  Write tx(*this);
   {
     sqlite::Statement st(writer_, "SELECT 1 FROM sessions WHERE id = ?");
     st.bind(session_id);
@@ -196,8 +190,7 @@ std::optional<SessionRecord> SqliteStore::live_session(const std::string& device
 }
 
 bool SqliteStore::close_push(const std::string& session_id) {
-  std::lock_guard lock(write_mutex_);
-  sqlite::WriteTransaction tx(writer_);
+  Write tx(*this);
   const auto now = now_iso();
   sqlite::Statement up(writer_,
                        "UPDATE sessions SET status = 'queued', updated_at = ? "

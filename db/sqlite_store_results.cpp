@@ -144,8 +144,7 @@ void SqliteStore::write_result(const std::string& session_id, const SessionResul
 }
 
 void SqliteStore::store_partial(const std::string& session_id, const SessionResult& partial) {
-  std::lock_guard lock(write_mutex_);
-  sqlite::WriteTransaction tx(writer_);
+  Write tx(*this);
   write_result(session_id, partial);
   tx.commit();
 }
