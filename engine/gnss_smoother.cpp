@@ -100,6 +100,7 @@ struct Model {
   Vec6 x0 = Vec6::Zero();
   Mat6 p0 = Mat6::Zero();
   double sigma_f0 = 0;
+  double heading_var = 0;  // the heading filter's: the steps' mean σ_α²
 };
 
 struct Smoothed {
@@ -193,17 +194,10 @@ bool leave_out_outliers(const std::vector<Node>& nodes, const std::vector<Offset
   return changed;
 }
 
-}  // namespace
-
-GnssSmootherResult smooth_with_gnss(const std::vector<Step>& steps,
-                                    std::vector<OffsetMeasurement> measurements,
-                                    const GnssSmootherSettings& settings) {
-  GnssSmootherResult out;
-  if (steps.empty() || measurements.empty()) return out;
-  std::stable_sort(
-      measurements.begin(), measurements.end(),
-      [](const OffsetMeasurement& a, const OffsetMeasurement& b) { return a.t < b.t; });
-
+// The walk's constants: the steps' white part per metre, their mean azimuth variance, the first
+// fix's σ for the receiver's error before it.
+Model make_model(const std::vector<Step>& steps, const std::vector<OffsetMeasurement>& m,
+                 const GnssSmootherSettings& settings) {
   Model model;
   model.settings = &settings;
   model.floor2 = settings.measurement_floor_m * settings.measurement_floor_m;
@@ -214,20 +208,108 @@ GnssSmootherResult smooth_with_gnss(const std::vector<Step>& steps,
     var_azimuth += std::pow(s.sigma_azimuth_deg * kDeg, 2);
   }
   model.white_per_m = length > 0 ? var_d / length : 0;
-  for (const OffsetMeasurement& m : measurements)
-    if (m.fix) {
-      model.sigma_f0 = m.sigma_m;
+  model.heading_var = var_azimuth / static_cast<double>(steps.size());
+  for (const OffsetMeasurement& f : m)
+    if (f.fix) {
+      model.sigma_f0 = f.sigma_m;
       break;
     }
+  return model;
+}
 
-  // The span of the fixes: they are averaged over it only if it holds several of their errors.
+// The span of the fixes: they are averaged over it only if it holds several of their errors.
+double fix_span_s(const std::vector<OffsetMeasurement>& m) {
   double first_fix = INFINITY, last_fix = -INFINITY;
-  for (const OffsetMeasurement& m : measurements)
-    if (m.fix) {
-      first_fix = std::min(first_fix, m.t);
-      last_fix = std::max(last_fix, m.t);
+  for (const OffsetMeasurement& f : m)
+    if (f.fix) {
+      first_fix = std::min(first_fix, f.t);
+      last_fix = std::max(last_fix, f.t);
     }
-  const double duration = last_fix - first_fix;
+  return last_fix - first_fix;
+}
+
+// The prior: the start anywhere near the first measurement (σ 100 m: wider than any fix or known
+// point is off), the scale as the step model's spread, the heading unknown or as the heading
+// filter said, the receiver's error as its reported accuracy.
+void set_prior(Model& model, const DeadReckoning& dr, const OffsetMeasurement& first,
+               bool heading_unknown) {
+  const GnssSmootherSettings& settings = *model.settings;
+  const auto [e0, n0] = dr.at(first.t);
+  model.x0 = Vec6::Zero();
+  model.x0(kOe) = first.e_m - e0;
+  model.x0(kOn) = first.n_m - n0;
+  model.p0 = Mat6::Zero();
+  model.p0(kOe, kOe) = model.p0(kOn, kOn) = 1e4;
+  model.p0(kScale, kScale) = settings.prior_sigma_scale * settings.prior_sigma_scale;
+  model.p0(kHeading, kHeading) =
+      heading_unknown ? settings.unknown_heading_sigma_rad * settings.unknown_heading_sigma_rad
+                      : model.heading_var;
+  model.p0(kBe, kBe) = model.p0(kBn, kBn) = model.sigma_f0 * model.sigma_f0;
+}
+
+// The next linearisation's DR: every step rotated and scaled by the (k, θ) smoothed at its end.
+void rotate_and_scale(std::vector<Step>& dr_steps, const std::vector<Node>& nodes,
+                      const Smoothed& s) {
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    if (nodes[i].step < 0) continue;
+    Step& st = dr_steps[static_cast<std::size_t>(nodes[i].step)];
+    const double scale = 1 + s.x[i](kScale), turn = s.x[i](kHeading);
+    st.azimuth_deg += std::atan2(turn, scale) / kDeg;
+    st.length_m *= std::hypot(scale, turn);
+  }
+}
+
+// The last linearisation: smoothed again without the outliers found, until none is.
+Smoothed smooth_without_outliers(const std::vector<Node>& nodes,
+                                 const std::vector<OffsetMeasurement>& m, std::vector<bool>& use,
+                                 const Model& model) {
+  Smoothed s = smooth(nodes, m, use, model);
+  for (int round = 0; round < model.settings->outlier_rounds &&
+                      leave_out_outliers(nodes, m, s, model.settings->gate, use);
+       ++round)
+    s = smooth(nodes, m, use, model);
+  return s;
+}
+
+void count_fixes(const std::vector<OffsetMeasurement>& m, const std::vector<bool>& use,
+                 GnssSmootherResult& out) {
+  for (std::size_t i = 0; i < m.size(); ++i)
+    if (m[i].fix) (use[i] ? out.fixes_used : out.fixes_rejected) += 1;
+}
+
+// The walk per step: DR at the step's end plus the smoothed offset, with the offset's covariance.
+void write_walk(const std::vector<Node>& nodes, const Smoothed& s, std::size_t steps,
+                GnssSmootherResult& out) {
+  out.e.resize(steps);
+  out.n.resize(steps);
+  out.var_e.resize(steps);
+  out.var_n.resize(steps);
+  out.cov_en.resize(steps);
+  out.start_e = s.x[0](kOe);
+  out.start_n = s.x[0](kOn);
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    if (nodes[i].step < 0) continue;
+    const auto j = static_cast<std::size_t>(nodes[i].step);
+    out.e[j] = nodes[i].e + s.x[i](kOe);
+    out.n[j] = nodes[i].n + s.x[i](kOn);
+    out.var_e[j] = s.p[i](kOe, kOe);
+    out.var_n[j] = s.p[i](kOn, kOn);
+    out.cov_en[j] = s.p[i](kOe, kOn);
+  }
+}
+
+}  // namespace
+
+GnssSmootherResult smooth_with_gnss(const std::vector<Step>& steps,
+                                    std::vector<OffsetMeasurement> measurements,
+                                    const GnssSmootherSettings& settings) {
+  GnssSmootherResult out;
+  if (steps.empty() || measurements.empty()) return out;
+  std::stable_sort(
+      measurements.begin(), measurements.end(),
+      [](const OffsetMeasurement& a, const OffsetMeasurement& b) { return a.t < b.t; });
+  Model model = make_model(steps, measurements, settings);
+  const double duration = fix_span_s(measurements);
   // Linearised about DR, the model is exact for a constant rotation and scale ((1 + k) I + θ J
   // is one); a large one (an uncalibrated compass: tens of degrees) is found over a few
   // linearisations, each about the walk rotated and scaled by the last one's (k, θ) step by
@@ -243,56 +325,14 @@ GnssSmootherResult smooth_with_gnss(const std::vector<Step>& steps,
     }
     model.tau_s = out.fix_correlation_s;
     const std::vector<Node> nodes = make_nodes(dr, measurements);
-    // The prior: the start anywhere near the first measurement (σ 100 m: wider than any fix or
-    // known point is off), the scale as the step model's spread, the receiver's error as its
-    // reported accuracy.
-    const auto [e0, n0] = dr.at(measurements.front().t);
-    model.x0 = Vec6::Zero();
-    model.x0(kOe) = measurements.front().e_m - e0;
-    model.x0(kOn) = measurements.front().n_m - n0;
-    model.p0 = Mat6::Zero();
-    model.p0(kOe, kOe) = model.p0(kOn, kOn) = 1e4;
-    model.p0(kScale, kScale) = settings.prior_sigma_scale * settings.prior_sigma_scale;
-    model.p0(kHeading, kHeading) =
-        pass == 0 ? settings.unknown_heading_sigma_rad * settings.unknown_heading_sigma_rad
-                  : var_azimuth / static_cast<double>(steps.size());
-    model.p0(kBe, kBe) = model.p0(kBn, kBn) = model.sigma_f0 * model.sigma_f0;
-
-    Smoothed s = smooth(nodes, measurements, use, model);
+    set_prior(model, dr, measurements.front(), pass == 0);
     if (pass + 1 < settings.linearisations) {
-      for (std::size_t i = 0; i < nodes.size(); ++i) {
-        if (nodes[i].step < 0) continue;
-        Step& st = dr_steps[static_cast<std::size_t>(nodes[i].step)];
-        const double scale = 1 + s.x[i](kScale), turn = s.x[i](kHeading);
-        st.azimuth_deg += std::atan2(turn, scale) / kDeg;
-        st.length_m *= std::hypot(scale, turn);
-      }
+      rotate_and_scale(dr_steps, nodes, smooth(nodes, measurements, use, model));
       continue;
     }
-    // The last linearisation: smoothed again without the outliers found, until none is.
-    for (int round = 0; round < settings.outlier_rounds &&
-                        leave_out_outliers(nodes, measurements, s, settings.gate, use);
-         ++round)
-      s = smooth(nodes, measurements, use, model);
-    for (std::size_t i = 0; i < measurements.size(); ++i)
-      if (measurements[i].fix) (use[i] ? out.fixes_used : out.fixes_rejected) += 1;
-
-    out.e.resize(steps.size());
-    out.n.resize(steps.size());
-    out.var_e.resize(steps.size());
-    out.var_n.resize(steps.size());
-    out.cov_en.resize(steps.size());
-    out.start_e = s.x[0](kOe);
-    out.start_n = s.x[0](kOn);
-    for (std::size_t i = 0; i < nodes.size(); ++i) {
-      if (nodes[i].step < 0) continue;
-      const auto j = static_cast<std::size_t>(nodes[i].step);
-      out.e[j] = nodes[i].e + s.x[i](kOe);
-      out.n[j] = nodes[i].n + s.x[i](kOn);
-      out.var_e[j] = s.p[i](kOe, kOe);
-      out.var_n[j] = s.p[i](kOn, kOn);
-      out.cov_en[j] = s.p[i](kOe, kOn);
-    }
+    const Smoothed s = smooth_without_outliers(nodes, measurements, use, model);
+    count_fixes(measurements, use, out);
+    write_walk(nodes, s, steps.size(), out);
   }
   for (const double v : out.e)
     if (!std::isfinite(v)) return out;
