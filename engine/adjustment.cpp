@@ -122,31 +122,26 @@ void check(const std::vector<Step>& steps, const std::vector<KnownPoint>& known)
   }
 }
 
-}  // namespace
-
-AdjustmentResult adjust_traverse(const std::vector<Step>& steps, double e0, double n0,
-                                 const std::vector<KnownPoint>& known_in,
-                                 const AdjustmentSettings& settings) {
-  check(steps, known_in);
-  std::vector<KnownPoint> known = known_in;
-  if (known.empty()) known.push_back({-1, e0, n0, 0.0});  // nothing known: hold the start
-
-  const std::size_t n = steps.size();
-  std::vector<StepObservation> obs(n);
-  for (std::size_t i = 0; i < n; ++i) {
+std::vector<StepObservation> step_observations(const std::vector<Step>& steps,
+                                               const AdjustmentSettings& settings) {
+  std::vector<StepObservation> obs(steps.size());
+  for (std::size_t i = 0; i < steps.size(); ++i) {
     const Step& s = steps[i];
     const double sd = std::max(s.sigma_length_m, settings.sigma_length_floor_m);
     const double sa = std::max(s.sigma_azimuth_deg * kDeg, settings.sigma_azimuth_floor_rad);
     obs[i] = {s.length_m, s.azimuth_deg * kDeg, sd * sd, sa * sa};
   }
-  const double floor_var = settings.displacement_floor_m * settings.displacement_floor_m;
-  auto weight_of = [&](const KnownPoint& p) {
-    const double s = std::max(p.sigma_m, settings.sigma_known_floor_m);
-    return 1.0 / (s * s);
-  };
-  auto summit_of = [](const KnownPoint& p) { return static_cast<std::size_t>(p.after_step + 1); };
+  return obs;
+}
 
-  // The observed traverse (seed §5), translated onto the most precise known point.
+std::size_t summit_of(const KnownPoint& p) {
+  return static_cast<std::size_t>(p.after_step + 1);
+}
+
+// The observed traverse (seed §5), translated onto the most precise known point.
+std::vector<Vec2> observed_summits(const std::vector<StepObservation>& obs, double e0, double n0,
+                                   const std::vector<KnownPoint>& known) {
+  const std::size_t n = obs.size();
   std::vector<Vec2> x(n + 1);
   x[0] = Vec2(e0, n0);
   for (std::size_t i = 0; i < n; ++i)
@@ -158,16 +153,27 @@ AdjustmentResult adjust_traverse(const std::vector<Step>& steps, double e0, doub
   const Vec2 shift = Vec2(anchor.e_m, anchor.n_m) - x[summit_of(anchor)];
   if (shift.x() != 0 || shift.y() != 0)
     for (Vec2& xi : x) xi += shift;
+  return x;
+}
 
-  AdjustmentResult out;
-  out.redundancy = 2 * static_cast<int>(known.size()) - 2;
+// Every observation of the traverse: its steps and its known points.
+struct Observations {
+  const std::vector<StepObservation>& steps;
+  const std::vector<KnownPoint>& known;
+  const AdjustmentSettings& settings;
+
+  double weight_of(const KnownPoint& p) const {
+    const double s = std::max(p.sigma_m, settings.sigma_known_floor_m);
+    return 1.0 / (s * s);
+  }
 
   // The normal equations for a correction of the summits, linearised at x.
-  auto normals = [&](double* chi_square) {
-    ChainNormals ne(n + 1);
+  ChainNormals normals(const std::vector<Vec2>& x, double* chi_square) const {
+    const double floor_var = settings.displacement_floor_m * settings.displacement_floor_m;
+    ChainNormals ne(steps.size() + 1);
     double chi = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const auto lin = obs[i].linearise(x[i + 1] - x[i], floor_var);
+    for (std::size_t i = 0; i < steps.size(); ++i) {
+      const auto lin = steps[i].linearise(x[i + 1] - x[i], floor_var);
       ne.add_step(i, lin.weight, lin.misfit);
       chi += lin.misfit.dot(lin.weight * lin.misfit);
     }
@@ -179,53 +185,87 @@ AdjustmentResult adjust_traverse(const std::vector<Step>& steps, double e0, doub
     ne.factor();
     if (chi_square) *chi_square = chi;
     return ne;
-  };
-
-  // With no redundancy the translated traverse already fits every observation.
-  if (out.redundancy > 0) {
-    for (int it = 0; it < settings.max_iterations; ++it) {
-      const std::vector<Vec2> dx = normals(nullptr).solve();
-      double largest = 0;
-      for (std::size_t j = 0; j <= n; ++j) {
-        x[j] += dx[j];
-        largest = std::max(largest, dx[j].cwiseAbs().maxCoeff());
-      }
-      out.iterations = it + 1;
-      if (largest < settings.tolerance_m) break;
-    }
   }
+};
 
-  // Posterior covariance and the residuals, at the solution.
-  const ChainNormals ne = normals(&out.chi_square);
-  const std::vector<Mat2> cov = ne.inverse_diagonal();
-  out.variance_factor = out.redundancy > 0 ? out.chi_square / out.redundancy : 1.0;
+// Gauss–Newton from x until no summit moves more than the tolerance; the iterations run.
+int gauss_newton(const Observations& o, std::vector<Vec2>& x) {
+  int iterations = 0;
+  for (int it = 0; it < o.settings.max_iterations; ++it) {
+    const std::vector<Vec2> dx = o.normals(x, nullptr).solve();
+    double largest = 0;
+    for (std::size_t j = 0; j < x.size(); ++j) {
+      x[j] += dx[j];
+      largest = std::max(largest, dx[j].cwiseAbs().maxCoeff());
+    }
+    iterations = it + 1;
+    if (largest < o.settings.tolerance_m) break;
+  }
+  return iterations;
+}
 
-  out.e.resize(n + 1);
-  out.n.resize(n + 1);
-  out.var_e.resize(n + 1);
-  out.var_n.resize(n + 1);
-  out.cov_en.resize(n + 1);
-  for (std::size_t j = 0; j <= n; ++j) {
+void report_summits(const std::vector<Vec2>& x, const std::vector<Mat2>& cov,
+                    AdjustmentResult& out) {
+  out.e.resize(x.size());
+  out.n.resize(x.size());
+  out.var_e.resize(x.size());
+  out.var_n.resize(x.size());
+  out.cov_en.resize(x.size());
+  for (std::size_t j = 0; j < x.size(); ++j) {
     out.e[j] = x[j].x();
     out.n[j] = x[j].y();
     out.var_e[j] = cov[j](0, 0);
     out.var_n[j] = cov[j](1, 1);
     out.cov_en[j] = cov[j](0, 1);
   }
-  out.length_m.resize(n);
-  out.azimuth_rad.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
+}
+
+// The steps between the adjusted summits, each azimuth on its observation's branch.
+void report_steps(const std::vector<Vec2>& x, const std::vector<StepObservation>& obs,
+                  AdjustmentResult& out) {
+  out.length_m.resize(obs.size());
+  out.azimuth_rad.resize(obs.size());
+  for (std::size_t i = 0; i < obs.size(); ++i) {
     const Vec2 d = x[i + 1] - x[i];
     out.length_m[i] = d.norm();
     const double a = std::atan2(d.x(), d.y());
     out.azimuth_rad[i] = obs[i].azimuth_rad + wrap_pi(a - obs[i].azimuth_rad);
   }
-  for (const KnownPoint& p : known_in) {
+}
+
+void report_residuals(const std::vector<Vec2>& x, const std::vector<KnownPoint>& known,
+                      AdjustmentResult& out) {
+  for (const KnownPoint& p : known) {
     const Vec2 r = x[summit_of(p)] - Vec2(p.e_m, p.n_m);
     out.residual_e_m.push_back(r.x());
     out.residual_n_m.push_back(r.y());
     out.residual_m.push_back(r.norm());
   }
+}
+
+}  // namespace
+
+AdjustmentResult adjust_traverse(const std::vector<Step>& steps, double e0, double n0,
+                                 const std::vector<KnownPoint>& known_in,
+                                 const AdjustmentSettings& settings) {
+  check(steps, known_in);
+  std::vector<KnownPoint> known = known_in;
+  if (known.empty()) known.push_back({-1, e0, n0, 0.0});  // nothing known: hold the start
+  const std::vector<StepObservation> obs = step_observations(steps, settings);
+  const Observations observations{obs, known, settings};
+  std::vector<Vec2> x = observed_summits(obs, e0, n0, known);
+
+  AdjustmentResult out;
+  out.redundancy = 2 * static_cast<int>(known.size()) - 2;
+  // With no redundancy the translated traverse already fits every observation.
+  if (out.redundancy > 0) out.iterations = gauss_newton(observations, x);
+
+  // Posterior covariance and the residuals, at the solution.
+  const ChainNormals ne = observations.normals(x, &out.chi_square);
+  out.variance_factor = out.redundancy > 0 ? out.chi_square / out.redundancy : 1.0;
+  report_summits(x, ne.inverse_diagonal(), out);
+  report_steps(x, obs, out);
+  report_residuals(x, known_in, out);
   return out;
 }
 
