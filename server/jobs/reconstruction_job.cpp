@@ -241,26 +241,29 @@ db::SessionResult reconstruct_session(engine::Session session, const Reconstruct
   return out;
 }
 
-db::SessionResult result_rows(const engine::Session& session, const engine::Reconstruction& r,
-                              const geo::Placement& placement, engine::Mode mode,
-                              const std::string& field_note) {
-  db::SessionResult out;
-  api::TrajectoryInfo info{&session, &r.summary, &r.steps, &placement, mode, &r.fixes};
-  out.geojson = api::write_trajectory_geojson(info);
+namespace {
 
-  const std::optional<double> t0 = session.t0_unix;
-  auto unix_at = [&](double t) -> std::optional<double> {
+// A walk's times (seconds since t0) on the UTC clock, once the session knows its t0.
+struct UnixClock {
+  std::optional<double> t0;
+  std::optional<double> at(double t) const {
     if (!t0) return std::nullopt;
     return *t0 + t;
-  };
-  out.steps.reserve(r.steps.size());
-  for (std::size_t i = 0; i < r.steps.size(); ++i) {
-    const engine::Step& s = r.steps[i];
+  }
+};
+
+// One row per step: the engine's step where `placement` puts it.
+std::vector<db::StepRow> step_rows(const std::vector<engine::Step>& steps,
+                                   const geo::Placement& placement, const UnixClock& clock) {
+  std::vector<db::StepRow> rows;
+  rows.reserve(steps.size());
+  for (std::size_t i = 0; i < steps.size(); ++i) {
+    const engine::Step& s = steps[i];
     const geo::PlacedPoint& p = placement.steps[i];
     db::StepRow row;
     row.index = s.index;
     row.t = s.t;
-    row.time_unix = unix_at(s.t);
+    row.time_unix = clock.at(s.t);
     row.lon = p.lon;
     row.lat = p.lat;
     row.alt = s.altitude_m;
@@ -277,26 +280,39 @@ db::SessionResult result_rows(const engine::Session& session, const engine::Reco
     row.rho_en = p.rho_en;
     row.altitude_m = s.altitude_m;
     row.floor = s.floor;
-    out.steps.push_back(std::move(row));
+    rows.push_back(std::move(row));
   }
+  return rows;
+}
 
-  db::TrajectoryRow& tr = out.trajectory;
+// The walk as one line (the start, then every placed step) with the summary's figures; a walk
+// that is not georeferenced has no line.
+db::TrajectoryRow trajectory_row(const engine::Reconstruction& r, const geo::Placement& placement,
+                                 const std::vector<db::StepRow>& steps, engine::Mode mode,
+                                 const UnixClock& clock) {
+  db::TrajectoryRow tr;
   const double start_alt = r.steps.empty() ? 0.0 : r.steps.front().altitude_m;
   if (placement.georeferenced) {
     tr.coordinates.push_back({placement.start.lon, placement.start.lat, start_alt});
-    for (const auto& s : out.steps) tr.coordinates.push_back({s.lon, s.lat, s.alt});
+    for (const auto& s : steps) tr.coordinates.push_back({s.lon, s.lat, s.alt});
   }
   tr.steps = r.summary.steps;
   tr.distance_m = r.summary.distance_m;
   tr.duration_s = r.summary.duration_s;
-  tr.start_unix = std::isfinite(r.summary.t_first) ? unix_at(r.summary.t_first) : std::nullopt;
-  tr.end_unix = std::isfinite(r.summary.t_last) ? unix_at(r.summary.t_last) : std::nullopt;
+  tr.start_unix = std::isfinite(r.summary.t_first) ? clock.at(r.summary.t_first) : std::nullopt;
+  tr.end_unix = std::isfinite(r.summary.t_last) ? clock.at(r.summary.t_last) : std::nullopt;
   tr.mode = std::string(to_string(mode));
+  return tr;
+}
 
-  for (const engine::ScreenedFix& f : r.fixes) {
+// Every GNSS fix the engine screened, with its verdict.
+std::vector<db::FixRow> fix_rows(const std::vector<engine::ScreenedFix>& fixes,
+                                 const UnixClock& clock) {
+  std::vector<db::FixRow> rows;
+  for (const engine::ScreenedFix& f : fixes) {
     db::FixRow row;
     row.t = f.fix.t;
-    row.time_unix = unix_at(f.fix.t);
+    row.time_unix = clock.at(f.fix.t);
     row.lon = f.fix.lon;
     row.lat = f.fix.lat;
     row.alt = std::isfinite(f.fix.alt) ? f.fix.alt : 0.0;
@@ -304,9 +320,15 @@ db::SessionResult result_rows(const engine::Session& session, const engine::Reco
     row.accepted = f.accepted;
     row.reason = f.reason;
     row.innovation_m = finite_or_none(f.innovation_m);
-    out.fixes.push_back(std::move(row));
+    rows.push_back(std::move(row));
   }
-  for (const engine::ControlPoint& c : session.control_points) {
+  return rows;
+}
+
+std::vector<db::ControlPointRow> control_point_rows(
+    const std::vector<engine::ControlPoint>& points) {
+  std::vector<db::ControlPointRow> rows;
+  for (const engine::ControlPoint& c : points) {
     db::ControlPointRow row;
     row.t = c.t;
     row.lon = c.lon;
@@ -315,12 +337,15 @@ db::SessionResult result_rows(const engine::Session& session, const engine::Reco
     row.sigma_m = c.sigma_m;
     row.floor = c.floor;
     row.name = c.name;
-    out.control_points.push_back(std::move(row));
+    rows.push_back(std::move(row));
   }
+  return rows;
+}
 
-  // The session summary is the trajectory's own properties (the fixes live in gnss_fixes).
-  info.fixes = nullptr;
-  json summary = json::parse(api::write_trajectory_summary(info));
+// How far the walk can be trusted: disturbance, GNSS, control points, the issues found, the
+// final position's σ.
+json quality_of(const engine::Reconstruction& r, const geo::Placement& placement,
+                const std::string& field_note) {
   json notes = json::array();
   if (!field_note.empty()) notes.push_back(field_note);
   json issues = json::array();
@@ -341,10 +366,31 @@ db::SessionResult result_rows(const engine::Session& session, const engine::Reco
     quality["final_sigma_m"] =
         std::sqrt(last.sigma_e_m * last.sigma_e_m + last.sigma_n_m * last.sigma_n_m);
   }
-  summary["quality"] = quality;
-  tr.quality_json = quality.dump();
-  out.summary_json = summary.dump();
+  return quality;
+}
 
+}  // namespace
+
+db::SessionResult result_rows(const engine::Session& session, const engine::Reconstruction& r,
+                              const geo::Placement& placement, engine::Mode mode,
+                              const std::string& field_note) {
+  db::SessionResult out;
+  api::TrajectoryInfo info{&session, &r.summary, &r.steps, &placement, mode, &r.fixes};
+  out.geojson = api::write_trajectory_geojson(info);
+
+  const UnixClock clock{session.t0_unix};
+  out.steps = step_rows(r.steps, placement, clock);
+  out.trajectory = trajectory_row(r, placement, out.steps, mode, clock);
+  out.fixes = fix_rows(r.fixes, clock);
+  out.control_points = control_point_rows(session.control_points);
+
+  // The session summary is the trajectory's own properties (the fixes live in gnss_fixes).
+  info.fixes = nullptr;
+  json summary = json::parse(api::write_trajectory_summary(info));
+  const json quality = quality_of(r, placement, field_note);
+  summary["quality"] = quality;
+  out.trajectory.quality_json = quality.dump();
+  out.summary_json = summary.dump();
   return out;
 }
 
