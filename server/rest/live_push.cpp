@@ -27,6 +27,14 @@ std::string quoted(const std::string& s) {
   return out + "\"";
 }
 
+// A message for a recording whose server session is no longer live.
+Response finished_conflict(const std::string& client_id, const db::SessionRecord& session) {
+  return problem(409, "Conflict",
+                 "push session '" + client_id + "' was finished (server session " + session.id +
+                     ", status " + std::string(db::to_string(session.status)) +
+                     "); start a new recording");
+}
+
 }  // namespace
 
 // One live session: its messages so far and a real-time engine fed in time order.
@@ -76,6 +84,28 @@ struct LivePush::Live {
     for (auto& fx : engine->take_fixes()) so_far.fixes.push_back(std::move(fx));
     so_far.summary = engine->summary();
   }
+
+  // The first message this process sees of a session: the recording's ids, and (after a
+  // restart) the messages already stored, replayed before `first`.
+  void resume(const api::PushMessage& first, const std::string& device, const db::Store& store,
+              const std::string& id) {
+    meta.id = first.session_id;
+    meta.format = "sensorlogger-push";
+    meta.gyroscope_bias_removed = true;  // Sensor Logger pushes the OS's calibrated gyroscope
+    meta.device.id = device;
+    for (const auto& m : store.push_messages(id))
+      if (m.message_id != first.message_id)
+        assembler.add(api::parse_sensorlogger_push(store.read_raw(m.raw.sha256)));
+  }
+
+  // The live trajectory is stored at most twice a second: each store rewrites the rows.
+  void store_if_due(db::Store& store, const std::string& id) {
+    const auto now = std::chrono::steady_clock::now();
+    if (!engine || now - stored <= std::chrono::milliseconds(500)) return;
+    const geo::Placement placement = geo::place(so_far.steps, so_far.summary.anchor, "");
+    store.store_partial(id, result_rows(meta, so_far, placement, engine::Mode::realtime, ""));
+    stored = now;
+  }
 };
 
 LivePush::LivePush(db::Store& store, std::function<void(const std::string&)> log)
@@ -103,90 +133,71 @@ Response LivePush::message(const Request& r, const std::string& device_hint,
   const std::string device = !msg.device_id.empty() ? msg.device_id : device_hint;
   std::optional<db::SessionRecord> session = store_.live_session(device, msg.session_id, scope);
   if (session && session->status != db::SessionStatus::live)
-    return problem(409, "Conflict",
-                   "push session '" + msg.session_id + "' was finished (server session " +
-                       session->id + ", status " + std::string(db::to_string(session->status)) +
-                       "); start a new recording");
+    return finished_conflict(msg.session_id, *session);
   if (!session) {
     if (auto refusal = over_live_limits(scope)) return *refusal;
   }
   const db::RawRef raw = store_.put_raw(r.body);
   if (!session) {
-    db::NewSession ns;
-    ns.client_id = msg.session_id;
-    ns.format = "sensorlogger-push";
-    ns.device_id = device;
-    ns.raw = raw;
-    ns.status = db::SessionStatus::live;
-    ns.params_json = params_json(ReconstructionParams{});
-    ns.token_id = scope;
-    const db::CreateResult created = store_.create_session(ns);
-    auto again = store_.live_session(device, msg.session_id, scope);
-    if (created.outcome == db::CreateOutcome::created ||
-        created.session.status == db::SessionStatus::live) {
-      session = created.session;
-    } else if (again && again->status == db::SessionStatus::live) {
-      session = again;  // created meanwhile by a concurrent first message
-    } else {
-      store_.drop_raw_if_unreferenced(raw.sha256);
-      return problem(409, "Conflict",
-                     "push session '" + msg.session_id + "' was finished (server session " +
-                         created.session.id + ", status " +
-                         std::string(db::to_string(created.session.status)) +
-                         "); start a new recording");
-    }
-    if (!device.empty()) {
-      db::DeviceRecord d;
-      d.id = device;
-      d.model = "Sensor Logger";
-      store_.touch_device(d);
-    }
+    session.emplace();
+    if (auto refusal = open_session(msg.session_id, device, scope, raw, *session)) return *refusal;
   }
   const std::string id = session->id;
   if (!store_.add_push_message(id, {msg.message_id, raw}))
     return json_response(200, "{\"session_id\":" + quoted(id) + ",\"duplicate\":true}");
 
-  std::shared_ptr<Live> live;
-  bool fresh = false;
-  {
-    std::lock_guard lock(mu_);
-    auto& slot = live_[id];
-    if (!slot) {
-      slot = std::make_shared<Live>();
-      slot->scope = scope;
-      fresh = true;
-    }
-    live = slot;
-  }
+  const auto [live, fresh] = live_for(id, scope);
   std::lock_guard lock(live->mu);
   try {
-    if (fresh) {
-      // After a restart the messages already stored are replayed first.
-      live->meta.id = msg.session_id;
-      live->meta.format = "sensorlogger-push";
-      live->meta.gyroscope_bias_removed =
-          true;  // Sensor Logger pushes the OS's calibrated gyroscope
-      live->meta.device.id = device;
-      for (const auto& m : store_.push_messages(id))
-        if (m.message_id != msg.message_id)
-          live->assembler.add(api::parse_sensorlogger_push(store_.read_raw(m.raw.sha256)));
-    }
+    if (fresh) live->resume(msg, device, store_, id);
     live->assembler.add(std::move(msg));
     const auto ready = live->assembler.take_ready();
     if (!ready.empty()) live->feed(ready, store_, id);
-    // The live trajectory is stored at most twice a second: each store rewrites the rows.
-    const auto now = std::chrono::steady_clock::now();
-    if (live->engine && now - live->stored > std::chrono::milliseconds(500)) {
-      const engine::Reconstruction& so_far = live->so_far;
-      const geo::Placement placement = geo::place(so_far.steps, so_far.summary.anchor, "");
-      store_.store_partial(id,
-                           result_rows(live->meta, so_far, placement, engine::Mode::realtime, ""));
-      live->stored = now;
-    }
+    live->store_if_due(store_, id);
   } catch (const std::exception& e) {
     log_("push session " + id + ": " + e.what());
   }
   return json_response(200, "{\"session_id\":" + quoted(id) + "}");
+}
+
+std::optional<Response> LivePush::open_session(const std::string& client_id,
+                                               const std::string& device, const std::string& scope,
+                                               const db::RawRef& raw, db::SessionRecord& session) {
+  db::NewSession ns;
+  ns.client_id = client_id;
+  ns.format = "sensorlogger-push";
+  ns.device_id = device;
+  ns.raw = raw;
+  ns.status = db::SessionStatus::live;
+  ns.params_json = params_json(ReconstructionParams{});
+  ns.token_id = scope;
+  const db::CreateResult created = store_.create_session(ns);
+  auto again = store_.live_session(device, client_id, scope);
+  if (created.outcome == db::CreateOutcome::created ||
+      created.session.status == db::SessionStatus::live) {
+    session = created.session;
+  } else if (again && again->status == db::SessionStatus::live) {
+    session = *again;  // created meanwhile by a concurrent first message
+  } else {
+    store_.drop_raw_if_unreferenced(raw.sha256);
+    return finished_conflict(client_id, created.session);
+  }
+  if (!device.empty()) {
+    db::DeviceRecord d;
+    d.id = device;
+    d.model = "Sensor Logger";
+    store_.touch_device(d);
+  }
+  return std::nullopt;
+}
+
+LivePush::LiveSlot LivePush::live_for(const std::string& id, const std::string& scope) {
+  std::lock_guard lock(mu_);
+  auto& slot = live_[id];
+  if (slot) return {slot, false};
+  slot = std::make_shared<Live>();
+  slot->scope = scope;
+  return {slot, true};
 }
 
 std::optional<Response> LivePush::over_live_limits(const std::string& scope) const {

@@ -39,6 +39,17 @@ class LivePush {
 
  private:
   struct Live;
+  // The live server session a recording's first message creates (`session`), or the refusal
+  // when it was finished meanwhile.
+  std::optional<Response> open_session(const std::string& client_id, const std::string& device,
+                                       const std::string& scope, const db::RawRef& raw,
+                                       db::SessionRecord& session);
+  // The session's engine in memory; `fresh` when this message is the first since it was made.
+  struct LiveSlot {
+    std::shared_ptr<Live> live;
+    bool fresh = false;
+  };
+  LiveSlot live_for(const std::string& id, const std::string& scope);
   void close(const std::string& session_id);
   // Every live session holds a real-time engine in memory, so their number is bounded: a
   // device token may have a few open (a phone records one walk at a time; the others are
