@@ -2,6 +2,7 @@
 // read line by line with memchr and from_chars.
 #include <algorithm>
 #include <cstring>
+#include <optional>
 #include <set>
 
 #include "api/sensorlogger.hpp"
@@ -93,6 +94,103 @@ std::string_view strip_bom(std::string_view text) {
   return text;
 }
 
+// One line of a CSV as it is read, for the messages: its file, number, and where it starts.
+struct CsvLine {
+  const std::string& file;
+  std::string_view text;
+  std::size_t number, offset;
+  const std::vector<std::string_view>& fields;
+
+  std::size_t offset_of(std::size_t col) const {
+    return offset + static_cast<std::size_t>(fields[col].data() - text.data());
+  }
+};
+
+// Where a sensor file keeps its columns, from its header (the order varies between versions).
+struct SensorColumns {
+  std::vector<std::string> header;
+  std::size_t time_col = 0;
+  std::vector<std::ptrdiff_t> value_col;  // by the StreamInfo's column; -1 when absent
+  std::size_t needed_fields = 0;          // a row must reach the last column used
+};
+
+SensorColumns find_columns(const CsvLine& line, const StreamInfo& info) {
+  SensorColumns c;
+  for (auto f : line.fields) c.header.emplace_back(trim_field(f));
+  auto find = [&](std::string_view name) -> std::ptrdiff_t {
+    for (std::size_t i = 0; i < c.header.size(); ++i)
+      if (c.header[i] == name) return static_cast<std::ptrdiff_t>(i);
+    return -1;
+  };
+  auto listed = [&] {
+    std::string s;
+    for (const auto& h : c.header) s += (s.empty() ? "" : ", ") + h;
+    return s;
+  };
+  const std::ptrdiff_t t = find("time");
+  if (t < 0)
+    fail(line.file, line.number, "header",
+         "expected a column named time (UTC epoch nanoseconds), found columns " + listed(),
+         line.offset);
+  c.time_col = static_cast<std::size_t>(t);
+  c.needed_fields = c.time_col + 1;
+  c.value_col.assign(info.columns.size(), -1);
+  for (std::size_t k = 0; k < info.columns.size(); ++k) {
+    c.value_col[k] = find(info.columns[k].name);
+    if (c.value_col[k] < 0 && info.columns[k].required)
+      fail(line.file, line.number, "header",
+           "expected a column named " + std::string(info.columns[k].name) + ", found columns " +
+               listed(),
+           line.offset);
+    c.needed_fields = std::max(c.needed_fields, static_cast<std::size_t>(c.value_col[k] + 1));
+  }
+  return c;
+}
+
+// One value of a row: NaN where the file has no such column, or leaves an optional one empty.
+double read_value(const CsvLine& line, const SensorColumns& c, const sensorlogger::Column& column,
+                  std::ptrdiff_t value_col) {
+  if (value_col < 0) return engine::kNaN;
+  const auto col = static_cast<std::size_t>(value_col);
+  double v = 0;
+  if (sensorlogger::parse_number(line.fields[col], v)) return v;
+  // the app leaves a field empty when it has no value
+  if (!column.required && trim_field(line.fields[col]).empty()) return engine::kNaN;
+  fail(line.file, line.number, column_label(col, c.header[col]),
+       trim_field(line.fields[col]).empty()
+           ? std::string("expected a number, found an empty field")
+           : "expected a number, found " + quote_excerpt(line.fields[col]),
+       line.offset_of(col));
+}
+
+// One record: its time (returned) and its values in the StreamInfo's order, checked together.
+std::int64_t read_record(const CsvLine& line, const SensorColumns& c, const StreamInfo& info,
+                         double* values) {
+  if (line.fields.size() < c.needed_fields)
+    fail(line.file, line.number, {},
+         "expected " + std::to_string(c.header.size()) +
+             " comma-separated fields as in the header, found " +
+             std::to_string(line.fields.size()),
+         line.offset);
+  std::int64_t t = 0;
+  if (!sensorlogger::parse_time_ns(line.fields[c.time_col], t))
+    fail(line.file, line.number, column_label(c.time_col, "time"),
+         "expected an integer time in nanoseconds since 1970, found " +
+             quote_excerpt(line.fields[c.time_col]),
+         line.offset_of(c.time_col));
+  const std::size_t width = info.columns.size();
+  for (std::size_t k = 0; k < width; ++k)
+    values[k] = read_value(line, c, info.columns[k], c.value_col[k]);
+  std::size_t bad = 0;
+  if (const std::string why = sensorlogger::check_record(info.stream, {values, width}, bad);
+      !why.empty()) {
+    const auto col = static_cast<std::size_t>(c.value_col[bad]);
+    fail(line.file, line.number, column_label(col, c.header[col]),
+         why + ", found " + quote_excerpt(trim_field(line.fields[col])), line.offset_of(col));
+  }
+  return t;
+}
+
 void read_sensor_csv(const std::string& file, std::string_view text, const StreamInfo& info,
                      Recording& rec) {
   text = strip_bom(text);
@@ -102,91 +200,24 @@ void read_sensor_csv(const std::string& file, std::string_view text, const Strea
   out.source = file;
   const std::size_t width = info.columns.size();
   std::vector<std::string_view> fields;
-  std::vector<std::string> header;
-  std::size_t time_col = 0, needed_fields = 0;
-  std::vector<std::ptrdiff_t> value_col(width, -1);
-  bool have_header = false;
+  std::optional<SensorColumns> columns;  // from the first line
   double values[8];
   // ~45 bytes a line for a 3-axis sensor
   out.time.reserve(text.size() / 45);
   out.values.reserve(text.size() / 45 * width);
 
-  for_each_line(text, [&](std::string_view line, std::size_t line_no, std::size_t offset) {
-    split(line, fields);
-    if (!have_header) {
-      have_header = true;
-      for (auto f : fields) header.emplace_back(trim_field(f));
-      auto find = [&](std::string_view name) -> std::ptrdiff_t {
-        for (std::size_t i = 0; i < header.size(); ++i)
-          if (header[i] == name) return static_cast<std::ptrdiff_t>(i);
-        return -1;
-      };
-      auto listed = [&] {
-        std::string s;
-        for (const auto& h : header) s += (s.empty() ? "" : ", ") + h;
-        return s;
-      };
-      const std::ptrdiff_t t = find("time");
-      if (t < 0)
-        fail(file, line_no, "header",
-             "expected a column named time (UTC epoch nanoseconds), found columns " + listed(),
-             offset);
-      time_col = static_cast<std::size_t>(t);
-      needed_fields = time_col + 1;
-      for (std::size_t k = 0; k < width; ++k) {
-        value_col[k] = find(info.columns[k].name);
-        if (value_col[k] < 0 && info.columns[k].required)
-          fail(file, line_no, "header",
-               "expected a column named " + std::string(info.columns[k].name) + ", found columns " +
-                   listed(),
-               offset);
-        needed_fields = std::max(needed_fields, static_cast<std::size_t>(value_col[k] + 1));
-      }
+  for_each_line(text, [&](std::string_view text_line, std::size_t line_no, std::size_t offset) {
+    split(text_line, fields);
+    const CsvLine line{file, text_line, line_no, offset, fields};
+    if (!columns) {
+      columns = find_columns(line, info);
       return true;
     }
-    if (fields.size() < needed_fields)
-      fail(file, line_no, {},
-           "expected " + std::to_string(header.size()) +
-               " comma-separated fields as in the header, found " + std::to_string(fields.size()),
-           offset);
-    const auto at = [&](std::size_t col) {
-      return offset + static_cast<std::size_t>(fields[col].data() - line.data());
-    };
-    std::int64_t t = 0;
-    if (!sensorlogger::parse_time_ns(fields[time_col], t))
-      fail(file, line_no, column_label(time_col, "time"),
-           "expected an integer time in nanoseconds since 1970, found " +
-               quote_excerpt(fields[time_col]),
-           at(time_col));
-    for (std::size_t k = 0; k < width; ++k) {
-      if (value_col[k] < 0) {
-        values[k] = engine::kNaN;
-        continue;
-      }
-      const auto col = static_cast<std::size_t>(value_col[k]);
-      if (sensorlogger::parse_number(fields[col], values[k])) continue;
-      if (!info.columns[k].required && trim_field(fields[col]).empty()) {
-        values[k] = engine::kNaN;  // the app leaves a field empty when it has no value
-        continue;
-      }
-      fail(file, line_no, column_label(col, header[col]),
-           trim_field(fields[col]).empty()
-               ? std::string("expected a number, found an empty field")
-               : "expected a number, found " + quote_excerpt(fields[col]),
-           at(col));
-    }
-    std::size_t bad = 0;
-    if (const std::string why = sensorlogger::check_record(info.stream, {values, width}, bad);
-        !why.empty()) {
-      const auto col = static_cast<std::size_t>(value_col[bad]);
-      fail(file, line_no, column_label(col, header[col]),
-           why + ", found " + quote_excerpt(trim_field(fields[col])), at(col));
-    }
-    out.time.push_back(t);
+    out.time.push_back(read_record(line, *columns, info, values));
     out.values.insert(out.values.end(), values, values + width);
     return true;
   });
-  if (!have_header) rec.notes.push_back(file + " is empty (no header): no samples");
+  if (!columns) rec.notes.push_back(file + " is empty (no header): no samples");
 }
 
 void read_metadata_csv(const std::string& file, std::string_view text, Recording& rec) {
