@@ -64,7 +64,8 @@ struct MotionTemplate {
   std::array<float, kPatternSize> shape{};  // unit norm
 };
 
-// The dictionary the engine ships with, learnt from the simulator (data/motion_dictionary_data.cpp).
+// The dictionary the engine ships with, learnt from the simulator
+// (data/motion_dictionary_data.cpp).
 std::span<const MotionTemplate> default_motion_dictionary();
 
 // Accumulates labelled step patterns and makes one template per motion and variant (e.g. the
