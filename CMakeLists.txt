@@ -25,6 +25,7 @@ find_package(Boost 1.74 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(GDAL CONFIG REQUIRED)  # server: exports (GPKG, GPX, KML, GeoJSON, CSV, FlatGeobuf, Shapefile)
 find_package(EXPAT REQUIRED)        # server: WFS POST bodies (XML without external entities)
+find_package(PostgreSQL REQUIRED)   # db: the PostgreSQL/PostGIS store (libpq)
 
 # Warnings are errors in the project's own code only (third-party headers come in as SYSTEM).
 add_library(traverse_warnings INTERFACE)
@@ -35,8 +36,9 @@ target_compile_options(traverse_warnings INTERFACE -Wall -Wextra -Wpedantic -Wsh
 target_link_options(traverse_warnings INTERFACE $<$<CONFIG:Release>:-Wno-stringop-overflow>)
 
 # Every folder builds one library; sources are globbed so adding a file needs no CMake edit.
-# server/ keeps its rooms (http, wfs, ogc, rest, jobs) in subfolders, so it is globbed
-# recursively; the other folders hold data or node_modules below them, which must not compile.
+# server/ keeps its rooms (http, wfs, ogc, rest, jobs) in subfolders and db/ its PostgreSQL
+# backend in postgres/, so they are globbed recursively; the other folders hold data or
+# node_modules below them, which must not compile.
 function(traverse_library name dir)
   cmake_parse_arguments(PARSE_ARGV 2 arg "RECURSE" "" "")
   if(arg_RECURSE)
@@ -65,8 +67,9 @@ traverse_library(traverse_api api)
 target_link_libraries(traverse_api PUBLIC traverse_engine traverse_geo PRIVATE traverse_base
                       nlohmann_json::nlohmann_json simdjson::simdjson PkgConfig::LIBZIP)
 
-traverse_library(traverse_db db)
-target_link_libraries(traverse_db PRIVATE traverse_base SQLite::SQLite3 OpenSSL::Crypto Threads::Threads)
+traverse_library(traverse_db db RECURSE)
+target_link_libraries(traverse_db PRIVATE traverse_base SQLite::SQLite3 PostgreSQL::PostgreSQL
+                      OpenSSL::Crypto Threads::Threads)
 
 traverse_library(traverse_sim sim)
 target_link_libraries(traverse_sim PUBLIC traverse_engine PRIVATE traverse_api)

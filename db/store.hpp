@@ -30,6 +30,13 @@ class Store : public RawStore, public Catalogue, public JobQueue, public Account
   virtual const FeatureReader& features() const = 0;
 };
 
+// Opens the store `spec` names: a PostgreSQL URI (postgresql://… or postgres://…, the
+// PostgreSQL/PostGIS store of postgres/store.hpp) or a data directory (DIR/traverse.gpkg, the
+// GeoPackage). Creates and migrates its schema as needed.
+std::unique_ptr<Store> open_store(const std::string& spec);
+// Whether `spec` names a PostgreSQL store.
+bool is_postgres_store(const std::string& spec);
+
 // Opens (creating and migrating as needed) DIR/traverse.gpkg and DIR/raw/.
 std::unique_ptr<Store> open_sqlite_store(const std::string& data_dir);
 // Whether DIR holds a store already (open_sqlite_store would not have to create one).

@@ -11,6 +11,7 @@ packages=(
   libproj-dev proj-bin proj-data  # geo: CRS transformations; cs2cs/projinfo for the tests
   libgdal-dev gdal-bin python3-gdal  # exports; GIS tests (ogr2ogr, osr)
   libsqlite3-dev sqlite3   # storage
+  libpq-dev                # db: the PostgreSQL/PostGIS store (libpq)
   libssl-dev               # db: SHA-256 of raw uploads and tokens
   zlib1g-dev               # server: gzip request bodies
   libzip-dev               # api: Sensor Logger zip exports (reading and writing)
@@ -31,6 +32,9 @@ if [ "${TRAVERSE_DEPS:-all}" != build ]; then
     cgi-mapserver lighttpd wrk  # the feature-server benchmark: MapServer 8 beside Traverse
     chromium                 # the review page's tests (headless, driven by playwright-core)
     clang libclang-rt-14-dev  # the fuzz targets (libFuzzer; tests/fuzz)
+    postgresql-15 postgresql-15-postgis-3 postgresql-client-15  # the PostgreSQL store's tests:
+                             # a real cluster per test run (tests/pg_cluster.py)
+    nginx-light              # two instances behind a load balancer (tests/server)
   )
 fi
 

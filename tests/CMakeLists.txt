@@ -1,6 +1,17 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# A real PostgreSQL with PostGIS for the tests of the PostgreSQL store (tests/pg_cluster.py):
+# started once before the tests that need it, stopped after them. Its admin URI is in
+# TRAVERSE_TEST_PG_DIR/uri; without PostgreSQL installed the start says so and those tests skip.
+set(TRAVERSE_TEST_PG_DIR ${CMAKE_BINARY_DIR}/pg-cluster)
+add_test(NAME postgres.start COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/pg_cluster.py
+         start ${TRAVERSE_TEST_PG_DIR})
+add_test(NAME postgres.stop COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/pg_cluster.py
+         stop ${TRAVERSE_TEST_PG_DIR})
+set_tests_properties(postgres.start PROPERTIES FIXTURES_SETUP postgres TIMEOUT 120)
+set_tests_properties(postgres.stop PROPERTIES FIXTURES_CLEANUP postgres)
+
 # One test executable per folder under test: tests/unit/<folder>_*.cpp.
 foreach(lib base engine geo api sim db server)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/${lib}_*.cpp)
@@ -10,7 +21,8 @@ foreach(lib base engine geo api sim db server)
     target_include_directories(${lib}_tests PRIVATE ${PROJECT_SOURCE_DIR})
     target_compile_definitions(${lib}_tests PRIVATE
       TRAVERSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-    gtest_discover_tests(${lib}_tests DISCOVERY_TIMEOUT 60)
+    gtest_discover_tests(${lib}_tests DISCOVERY_TIMEOUT 60 PROPERTIES FIXTURES_REQUIRED postgres
+                         ENVIRONMENT TRAVERSE_TEST_PG_DIR=${TRAVERSE_TEST_PG_DIR})
   endif()
 endforeach()
 if(TARGET server_tests)  # the executable's allocation policy, tested where it is linked in
@@ -39,8 +51,8 @@ foreach(t ${server_tests})
   get_filename_component(name ${t} NAME_WE)
   add_test(NAME server.${name} COMMAND /usr/bin/python3 -m unittest -v ${name}
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/server)
-  set_tests_properties(server.${name} PROPERTIES TIMEOUT 900 ENVIRONMENT
-    "TRAVERSE_BIN=$<TARGET_FILE:traverse>;TRAVERSE_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1")
+  set_tests_properties(server.${name} PROPERTIES TIMEOUT 900 FIXTURES_REQUIRED postgres ENVIRONMENT
+    "TRAVERSE_BIN=$<TARGET_FILE:traverse>;TRAVERSE_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1;TRAVERSE_TEST_PG_DIR=${TRAVERSE_TEST_PG_DIR}")
 endforeach()
 
 if(TRAVERSE_BENCH)

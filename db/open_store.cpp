@@ -1,0 +1,16 @@
+// The store a --store value names.
+#include "db/postgres/store.hpp"
+#include "db/store.hpp"
+
+namespace traverse::db {
+
+bool is_postgres_store(const std::string& spec) {
+  return pg::is_postgres_uri(spec);
+}
+
+std::unique_ptr<Store> open_store(const std::string& spec) {
+  if (is_postgres_store(spec)) return open_postgres_store(spec);
+  return open_sqlite_store(spec);
+}
+
+}  // namespace traverse::db
