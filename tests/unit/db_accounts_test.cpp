@@ -7,7 +7,7 @@ namespace {
 
 using AccountsTest = StoreTest;
 
-TEST_F(AccountsTest, TokensAreStoredHashedOnly) {
+TEST_P(AccountsTest, TokensAreStoredHashedOnly) {
   const std::string token = "tvs_Secret0123456789abcdefXYZ";
   const auto rec = store_->create_token(token, "field-phone", Role::device);
   EXPECT_FALSE(rec.id.empty());
@@ -26,7 +26,7 @@ TEST_F(AccountsTest, TokensAreStoredHashedOnly) {
   EXPECT_NE(everything.find(sha256_hex(token)), std::string::npos);  // the scan saw the table
 }
 
-TEST_F(AccountsTest, NamesAreUniqueAndRevokeByIdOrName) {
+TEST_P(AccountsTest, NamesAreUniqueAndRevokeByIdOrName) {
   const auto a = store_->create_token("token-aaaaaaaaaaaaaaaa", "admin", Role::admin);
   store_->create_token("token-bbbbbbbbbbbbbbbb", "reader", Role::reader);
   EXPECT_THROW(store_->create_token("token-cccccccccccccccc", "admin", Role::admin), StoreError);
@@ -42,7 +42,7 @@ TEST_F(AccountsTest, NamesAreUniqueAndRevokeByIdOrName) {
   for (const auto& t : store_->tokens()) EXPECT_TRUE(t.revoked) << t.name;
 }
 
-TEST_F(AccountsTest, SubjectsAndDevices) {
+TEST_P(AccountsTest, SubjectsAndDevices) {
   EXPECT_FALSE(store_->subject("ann"));
   SubjectRecord s;
   s.id = "ann";
@@ -76,6 +76,8 @@ TEST_F(AccountsTest, SubjectsAndDevices) {
   EXPECT_FALSE(dev->last_seen.empty());
   EXPECT_FALSE(store_->device("other"));
 }
+
+TRAVERSE_ON_EVERY_STORE(AccountsTest);
 
 }  // namespace
 }  // namespace traverse::db::testing

@@ -12,7 +12,7 @@ namespace {
 
 using ConcurrencyTest = StoreTest;
 
-TEST_F(ConcurrencyTest, EveryJobIsClaimedExactlyOnce) {
+TEST_P(ConcurrencyTest, EveryJobIsClaimedExactlyOnce) {
   constexpr int kUploaders = 4, kPerUploader = 15, kWorkers = 3;
   constexpr int kTotal = kUploaders * kPerUploader;
   std::atomic<int> uploaded{0}, finished{0};
@@ -50,6 +50,8 @@ TEST_F(ConcurrencyTest, EveryJobIsClaimedExactlyOnce) {
   EXPECT_EQ(store_->job_counts().done, kTotal);
   EXPECT_EQ(store_->count_features("steps", ""), 2 * kTotal);
 }
+
+TRAVERSE_ON_EVERY_STORE(ConcurrencyTest);
 
 }  // namespace
 }  // namespace traverse::db::testing

@@ -151,7 +151,7 @@ std::string lower(std::string s) {
 
 // --- schema ---------------------------------------------------------------------------------
 
-TEST_F(FeatureQueryTest, SchemaMatchesTheColumnsOfTheFile) {
+TEST_P(FeatureQueryTest, SchemaMatchesTheColumnsOfTheFile) {
   for (const auto t : {FeatureTable::steps, FeatureTable::trajectories, FeatureTable::gnss_fixes,
                        FeatureTable::control_points}) {
     const auto& s = feature_schema(t);
@@ -192,7 +192,7 @@ TEST_F(FeatureQueryTest, SchemaMatchesTheColumnsOfTheFile) {
 
 // --- rows -----------------------------------------------------------------------------------
 
-TEST_F(FeatureQueryTest, RowsCarryTypedValuesAndCoordinatesInFidOrder) {
+TEST_P(FeatureQueryTest, RowsCarryTypedValuesAndCoordinatesInFidOrder) {
   FeatureQuery q;
   std::vector<FeatureRow> rows;
   reader().read_features(q, [&](const FeatureRow& r) {
@@ -236,7 +236,7 @@ TEST_F(FeatureQueryTest, RowsCarryTypedValuesAndCoordinatesInFidOrder) {
   }
 }
 
-TEST_F(FeatureQueryTest, OtherTablesDecodeTheirGeometries) {
+TEST_P(FeatureQueryTest, OtherTablesDecodeTheirGeometries) {
   FeatureQuery q;
   q.table = FeatureTable::trajectories;
   std::vector<FeatureRow> rows;
@@ -265,7 +265,7 @@ TEST_F(FeatureQueryTest, OtherTablesDecodeTheirGeometries) {
   EXPECT_DOUBLE_EQ(rows[0].coordinates[0][0], 6.56 + 2e-5);
 }
 
-TEST_F(FeatureQueryTest, TrajectoryLineComesBackWhole) {
+TEST_P(FeatureQueryTest, TrajectoryLineComesBackWhole) {
   const auto id = write_session(testing::sample_result(12, 7.0, 47.0), "line");
   FeatureQuery q;
   q.table = FeatureTable::trajectories;
@@ -285,7 +285,7 @@ TEST_F(FeatureQueryTest, TrajectoryLineComesBackWhole) {
   EXPECT_EQ(one->values, rows[0].values);
 }
 
-TEST_F(FeatureQueryTest, FeatureByFid) {
+TEST_P(FeatureQueryTest, FeatureByFid) {
   const auto& w = written_[17];
   const auto r = reader().feature(FeatureTable::steps, w.fid);
   ASSERT_TRUE(r);
@@ -295,13 +295,13 @@ TEST_F(FeatureQueryTest, FeatureByFid) {
   EXPECT_FALSE(reader().feature(FeatureTable::steps, -1));
 }
 
-TEST_F(FeatureQueryTest, VisitorStopsTheStream) {
+TEST_P(FeatureQueryTest, VisitorStopsTheStream) {
   int seen = 0;
   reader().read_features(FeatureQuery{}, [&](const FeatureRow&) { return ++seen < 3; });
   EXPECT_EQ(seen, 3);
 }
 
-TEST_F(FeatureQueryTest, CursorGivesThePageAndItsCount) {
+TEST_P(FeatureQueryTest, CursorGivesThePageAndItsCount) {
   FeatureQuery q;
   q.filter = compare("motion", Filter::Op::eq, std::string("forward"));
   const auto want = expected([](const Written& w) { return w.step.motion == "forward"; });
@@ -315,7 +315,7 @@ TEST_F(FeatureQueryTest, CursorGivesThePageAndItsCount) {
   EXPECT_EQ(cursor->next(), nullptr);  // stays at the end
 }
 
-TEST_F(FeatureQueryTest, CursorKeepsItsSnapshotWhileTheStoreChanges) {
+TEST_P(FeatureQueryTest, CursorKeepsItsSnapshotWhileTheStoreChanges) {
   auto cursor = reader().open_features(FeatureQuery{});
   const std::int64_t before = cursor->matched();
   ASSERT_EQ(before, static_cast<std::int64_t>(written_.size()));
@@ -328,7 +328,7 @@ TEST_F(FeatureQueryTest, CursorKeepsItsSnapshotWhileTheStoreChanges) {
   EXPECT_GT(reader().count_features(FeatureQuery{}), before);  // the snapshot ended with it
 }
 
-TEST_F(FeatureQueryTest, CursorRefusesABadQueryAndLeavesNoTransactionOpen) {
+TEST_P(FeatureQueryTest, CursorRefusesABadQueryAndLeavesNoTransactionOpen) {
   FeatureQuery q;
   q.sort = {{"no_such_column", false}};
   EXPECT_THROW(reader().open_features(q), QueryError);
@@ -339,7 +339,7 @@ TEST_F(FeatureQueryTest, CursorRefusesABadQueryAndLeavesNoTransactionOpen) {
   for (auto& c : open) EXPECT_EQ(c->matched(), static_cast<std::int64_t>(written_.size()));
 }
 
-TEST_F(FeatureQueryTest, CursorsMayNotTakeEveryReaderConnection) {
+TEST_P(FeatureQueryTest, CursorsMayNotTakeEveryReaderConnection) {
   std::vector<std::unique_ptr<FeatureCursor>> open;
   for (int i = 0; i < 64; ++i) {
     try {
@@ -363,7 +363,7 @@ TEST_F(FeatureQueryTest, CursorsMayNotTakeEveryReaderConnection) {
 
 // --- filters --------------------------------------------------------------------------------
 
-TEST_F(FeatureQueryTest, EveryComparisonOperator) {
+TEST_P(FeatureQueryTest, EveryComparisonOperator) {
   using Op = Filter::Op;
   const std::pair<Op, bool (*)(int)> ops[] = {
       {Op::eq, [](int i) { return i == 10; }}, {Op::ne, [](int i) { return i != 10; }},
@@ -384,7 +384,7 @@ TEST_F(FeatureQueryTest, EveryComparisonOperator) {
             expected([&](const Written& w) { return w.fid <= written_[5].fid; }));
 }
 
-TEST_F(FeatureQueryTest, TextComparisonWithAndWithoutCase) {
+TEST_P(FeatureQueryTest, TextComparisonWithAndWithoutCase) {
   using Op = Filter::Op;
   EXPECT_EQ(fids(compare("motion", Op::eq, std::string("forward"))),
             expected([](const Written& w) { return w.step.motion == "forward"; }));
@@ -393,14 +393,14 @@ TEST_F(FeatureQueryTest, TextComparisonWithAndWithoutCase) {
   EXPECT_TRUE(fids(compare("motion", Op::eq, std::string("FORWARD"))).empty());
 }
 
-TEST_F(FeatureQueryTest, Between) {
+TEST_P(FeatureQueryTest, Between) {
   Filter f = compare("t", Filter::Op::eq, 2.0);
   f.kind = Kind::between;
   f.value2 = std::string("5.5");
   EXPECT_EQ(fids(f), expected([](const Written& w) { return w.step.t >= 2 && w.step.t <= 5.5; }));
 }
 
-TEST_F(FeatureQueryTest, LikeWildcardsAndEscapes) {
+TEST_P(FeatureQueryTest, LikeWildcardsAndEscapes) {
   EXPECT_EQ(fids(like("motion", "for*")),
             expected([](const Written& w) { return w.step.motion == "forward"; }));
   EXPECT_EQ(fids(like("motion", "?orward")),
@@ -419,7 +419,7 @@ TEST_F(FeatureQueryTest, LikeWildcardsAndEscapes) {
   EXPECT_THROW(fids(bad), QueryError);
 }
 
-TEST_F(FeatureQueryTest, IsNull) {
+TEST_P(FeatureQueryTest, IsNull) {
   Filter f;
   f.kind = Kind::is_null;
   f.column = "floor";
@@ -430,7 +430,7 @@ TEST_F(FeatureQueryTest, IsNull) {
   EXPECT_TRUE(fids(f).empty());
 }
 
-TEST_F(FeatureQueryTest, NestedAndOrNot) {
+TEST_P(FeatureQueryTest, NestedAndOrNot) {
   using Op = Filter::Op;
   const Filter f = combine(
       Kind::and_,
@@ -451,7 +451,7 @@ TEST_F(FeatureQueryTest, NestedAndOrNot) {
   EXPECT_THROW(fids(combine(Kind::or_, {})), QueryError);
 }
 
-TEST_F(FeatureQueryTest, BboxIsExactlyTheRowsInside) {
+TEST_P(FeatureQueryTest, BboxIsExactlyTheRowsInside) {
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(6.499, 6.511), v(46.499, 46.511);
   for (int k = 0; k < 40; ++k) {
@@ -478,7 +478,7 @@ TEST_F(FeatureQueryTest, BboxIsExactlyTheRowsInside) {
   EXPECT_THROW(fids(bbox(0, NAN, 1, 4)), QueryError);
 }
 
-TEST_F(FeatureQueryTest, IntersectsIsExactlyTheRowsInsideAPolygon) {
+TEST_P(FeatureQueryTest, IntersectsIsExactlyTheRowsInsideAPolygon) {
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> u(6.499, 6.511), v(46.499, 46.511);
   for (int k = 0; k < 30; ++k) {
@@ -505,7 +505,7 @@ TEST_F(FeatureQueryTest, IntersectsIsExactlyTheRowsInsideAPolygon) {
   EXPECT_THROW(fids(none), QueryError);
 }
 
-TEST_F(FeatureQueryTest, LinesMeetABoxOrAPolygonExactlyNotByTheirEnvelope) {
+TEST_P(FeatureQueryTest, LinesMeetABoxOrAPolygonExactlyNotByTheirEnvelope) {
   // A line going north-east: its envelope covers the box's corner area, the line does not.
   const auto id = write_session(testing::sample_result(12, 7.0, 47.0), "line");
   FeatureQuery q;
@@ -527,7 +527,7 @@ TEST_F(FeatureQueryTest, LinesMeetABoxOrAPolygonExactlyNotByTheirEnvelope) {
   EXPECT_EQ(fids(q), line);
 }
 
-TEST_F(FeatureQueryTest, ResourceIdsIncludingLongLists) {
+TEST_P(FeatureQueryTest, ResourceIdsIncludingLongLists) {
   Filter f;
   f.kind = Kind::resource_id;
   f.ids = {written_[3].fid, written_[50].fid, 987654};
@@ -538,7 +538,7 @@ TEST_F(FeatureQueryTest, ResourceIdsIncludingLongLists) {
   EXPECT_EQ(fids(f), expected([](const Written&) { return true; }));
 }
 
-TEST_F(FeatureQueryTest, DuringWithOpenEnds) {
+TEST_P(FeatureQueryTest, DuringWithOpenEnds) {
   const double from = 1.7e9 + 1000 + 3, to = 1.7e9 + 2000 + 4.5;
   auto in = [](std::optional<double> a, std::optional<double> b) {
     return [a, b](const Written& w) {
@@ -556,7 +556,7 @@ TEST_F(FeatureQueryTest, DuringWithOpenEnds) {
   EXPECT_THROW(reader().count_features(q), QueryError);
 }
 
-TEST_F(FeatureQueryTest, DatetimeComparesAsTimeWhateverTheLiteral) {
+TEST_P(FeatureQueryTest, DatetimeComparesAsTimeWhateverTheLiteral) {
   using Op = Filter::Op;
   const double at = 1.7e9 + 1000 + 5;  // session 1, t = 5
   const auto want = expected([&](const Written& w) { return w.step.time_unix >= at; });
@@ -573,7 +573,7 @@ TEST_F(FeatureQueryTest, DatetimeComparesAsTimeWhateverTheLiteral) {
   EXPECT_THROW(fids(compare("time", Op::ge, std::string("2024-02-30"))), QueryError);
 }
 
-TEST_F(FeatureQueryTest, SessionFilter) {
+TEST_P(FeatureQueryTest, SessionFilter) {
   for (const auto& id : sessions_) {
     const auto want = expected([&](const Written& w) { return w.session_id == id; });
     EXPECT_EQ(fids(Filter{}, id), want);
@@ -596,7 +596,7 @@ TEST_F(FeatureQueryTest, SessionFilter) {
 
 // --- order and paging -----------------------------------------------------------------------
 
-TEST_F(FeatureQueryTest, SortAscDescWithFidTiebreak) {
+TEST_P(FeatureQueryTest, SortAscDescWithFidTiebreak) {
   for (const bool desc : {false, true}) {
     FeatureQuery q;
     q.sort = {{"motion", desc}, {"floor", false}};
@@ -617,7 +617,7 @@ TEST_F(FeatureQueryTest, SortAscDescWithFidTiebreak) {
   EXPECT_EQ(fids(q), all);
 }
 
-TEST_F(FeatureQueryTest, PagesCoverEveryRowOnceInOrder) {
+TEST_P(FeatureQueryTest, PagesCoverEveryRowOnceInOrder) {
   for (const auto& sort : {std::vector<SortKey>{}, std::vector<SortKey>{{"motion", true}},
                            std::vector<SortKey>{{"disturbed", false}, {"t", true}}}) {
     FeatureQuery q;
@@ -645,7 +645,7 @@ TEST_F(FeatureQueryTest, PagesCoverEveryRowOnceInOrder) {
 
 // --- errors and hostile input -----------------------------------------------------------------
 
-TEST_F(FeatureQueryTest, UnknownPropertiesAndTypeMismatchesAreQueryErrors) {
+TEST_P(FeatureQueryTest, UnknownPropertiesAndTypeMismatchesAreQueryErrors) {
   try {
     fids(compare("nope", Filter::Op::eq, std::int64_t{1}));
     FAIL() << "no error";
@@ -680,7 +680,7 @@ TEST_F(FeatureQueryTest, UnknownPropertiesAndTypeMismatchesAreQueryErrors) {
   EXPECT_THROW(reader().count_features(q), QueryError);
 }
 
-TEST_F(FeatureQueryTest, InjectionAttemptsMatchNothingAndChangeNothing) {
+TEST_P(FeatureQueryTest, InjectionAttemptsMatchNothingAndChangeNothing) {
   const std::string evil = "'; DROP TABLE steps; --";
   EXPECT_TRUE(fids(compare("motion", Filter::Op::eq, evil)).empty());
   EXPECT_TRUE(fids(like("motion", evil)).empty());
@@ -698,7 +698,7 @@ TEST_F(FeatureQueryTest, InjectionAttemptsMatchNothingAndChangeNothing) {
 
 // --- extents ----------------------------------------------------------------------------------
 
-TEST_F(FeatureQueryTest, ExtentAndTimeExtent) {
+TEST_P(FeatureQueryTest, ExtentAndTimeExtent) {
   const auto e = reader().extent(FeatureTable::steps);
   ASSERT_TRUE(e);
   double min_lon = 1e9, min_lat = 1e9, max_lon = -1e9, max_lat = -1e9;
@@ -720,7 +720,9 @@ TEST_F(FeatureQueryTest, ExtentAndTimeExtent) {
   EXPECT_FALSE(reader().time_extent(FeatureTable::control_points));  // no UTC time there
 }
 
-TEST_F(StoreTest, ExtentsOfAnEmptyStoreAreNone) {
+using EmptyStoreTest = StoreTest;
+
+TEST_P(EmptyStoreTest, ExtentsOfAnEmptyStoreAreNone) {
   for (const auto t : {FeatureTable::steps, FeatureTable::trajectories, FeatureTable::gnss_fixes,
                        FeatureTable::control_points}) {
     EXPECT_FALSE(store_->features().extent(t)) << to_string(t);
@@ -731,7 +733,7 @@ TEST_F(StoreTest, ExtentsOfAnEmptyStoreAreNone) {
   }
 }
 
-TEST_F(FeatureQueryTest, ExtentFallsBackToTheRtree) {
+TEST_P(FeatureQueryTest, ExtentFallsBackToTheRtree) {
   // Another tool may leave gpkg_contents without an extent.
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open(gpkg().c_str(), &db), SQLITE_OK);
@@ -747,7 +749,7 @@ TEST_F(FeatureQueryTest, ExtentFallsBackToTheRtree) {
 
 // --- many readers ---------------------------------------------------------------------------
 
-TEST_F(FeatureQueryTest, ManyConcurrentReaders) {
+TEST_P(FeatureQueryTest, ManyConcurrentReaders) {
   const auto want = expected([](const Written& w) { return w.step.motion == "forward"; });
   std::vector<std::thread> threads;
   std::atomic<int> wrong{0};
@@ -785,6 +787,9 @@ TEST(GpkgCoordinates, DecodesPointsLinesAndRefusesGarbage) {
   cut.resize(cut.size() - 4);
   EXPECT_FALSE(gpkg_coordinates(cut));
 }
+
+TRAVERSE_ON_EVERY_STORE(FeatureQueryTest);
+TRAVERSE_ON_EVERY_STORE(EmptyStoreTest);
 
 }  // namespace
 }  // namespace traverse::db

@@ -12,19 +12,43 @@
 
 #include "db/random_id.hpp"
 #include "db/store.hpp"
+#include "tests/pg_database.hpp"
 
 namespace traverse::db::testing {
 
-class StoreTest : public ::testing::Test {
+// The backends every facet is tested on: the GeoPackage, and PostgreSQL/PostGIS on the cluster
+// ctest starts (tests/pg_cluster.py; skipped with the reason when there is none).
+enum class Backend { sqlite, postgres };
+inline std::string backend_name(const ::testing::TestParamInfo<Backend>& info) {
+  return info.param == Backend::sqlite ? "GeoPackage" : "PostgreSQL";
+}
+// After a TEST_P suite on StoreTest (or a fixture derived from it): runs it on both backends.
+#define TRAVERSE_ON_EVERY_STORE(Suite)                                                  \
+  INSTANTIATE_TEST_SUITE_P(                                                             \
+      Store, Suite,                                                                     \
+      ::testing::Values(::traverse::db::testing::Backend::sqlite,                       \
+                        ::traverse::db::testing::Backend::postgres),                    \
+      ::traverse::db::testing::backend_name)
+
+class StoreFixture : public ::testing::Test {
  protected:
-  void SetUp() override {
+  void open(Backend backend) {
+    backend_ = backend;
     dir_ = std::filesystem::temp_directory_path() / ("traverse-db-test-" + random_hex(12));
-    store_ = open_sqlite_store(dir_.string());
+    if (backend == Backend::sqlite) {
+      spec_ = dir_.string();
+    } else {
+      std::string why;
+      const auto uri = traverse::testing::fresh_pg_database(&why);
+      if (!uri) GTEST_SKIP() << "PostgreSQL store not tested: " << why;
+      spec_ = *uri;
+    }
+    store_ = open_store(spec_);
   }
   void TearDown() override {
     store_.reset();
     if (std::getenv("TRAVERSE_KEEP_TEST_DIR")) {  // for looking at the file by hand
-      std::printf("kept %s\n", dir_.c_str());
+      std::printf("kept %s\n", spec_.c_str());
       return;
     }
     std::error_code ec;
@@ -32,8 +56,9 @@ class StoreTest : public ::testing::Test {
   }
   void reopen() {
     store_.reset();
-    store_ = open_sqlite_store(dir_.string());
+    store_ = open_store(spec_);
   }
+  bool postgres() const { return backend_ == Backend::postgres; }
   std::string gpkg() const { return (dir_ / "traverse.gpkg").string(); }
 
   // A queued session for these bytes.
@@ -48,8 +73,22 @@ class StoreTest : public ::testing::Test {
     return store_->create_session(s);
   }
 
+  Backend backend_ = Backend::sqlite;
   std::filesystem::path dir_;
+  std::string spec_;  // the data directory or the database's URI
   std::unique_ptr<Store> store_;
+};
+
+// A test of every facet, on each backend (TEST_P, then TRAVERSE_ON_EVERY_STORE).
+class StoreTest : public StoreFixture, public ::testing::WithParamInterface<Backend> {
+ protected:
+  void SetUp() override { open(GetParam()); }
+};
+
+// A test of the GeoPackage file itself.
+class SqliteStoreTest : public StoreFixture {
+ protected:
+  void SetUp() override { open(Backend::sqlite); }
 };
 
 // `n` steps walking north-east from (lon0, lat0), with one fix and one control point.

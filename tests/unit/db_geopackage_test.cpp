@@ -10,7 +10,7 @@
 namespace traverse::db::testing {
 namespace {
 
-using GeoPackageTest = StoreTest;
+using GeoPackageTest = SqliteStoreTest;
 
 std::string run(const std::string& cmd) {
   std::string out;

@@ -9,7 +9,7 @@ namespace {
 
 using JobsTest = StoreTest;
 
-TEST_F(JobsTest, LifecycleOldestFirst) {
+TEST_P(JobsTest, LifecycleOldestFirst) {
   const auto a = upload("first").session.id;
   const auto b = upload("second").session.id;
   auto job = store_->claim_job();
@@ -51,7 +51,7 @@ TEST_F(JobsTest, LifecycleOldestFirst) {
   EXPECT_THROW(store_->finish_job(*job, sample_result(1)), StoreError);
 }
 
-TEST_F(JobsTest, WhatAWalkTaughtIsStoredWithItsResult) {
+TEST_P(JobsTest, WhatAWalkTaughtIsStoredWithItsResult) {
   const auto id = upload("walk").session.id;
   auto job = store_->claim_job();
   ASSERT_TRUE(job);
@@ -73,7 +73,7 @@ TEST_F(JobsTest, WhatAWalkTaughtIsStoredWithItsResult) {
   EXPECT_EQ(s->sessions_learnt, 1);
 }
 
-TEST_F(JobsTest, RecoverAfterSimulatedCrash) {
+TEST_P(JobsTest, RecoverAfterSimulatedCrash) {
   const auto id = upload("walk").session.id;
   auto job = store_->claim_job();
   ASSERT_TRUE(job);
@@ -90,7 +90,7 @@ TEST_F(JobsTest, RecoverAfterSimulatedCrash) {
   EXPECT_EQ(store_->session(id)->status, SessionStatus::done);
 }
 
-TEST_F(JobsTest, FinishReplacesAnEarlierResult) {
+TEST_P(JobsTest, FinishReplacesAnEarlierResult) {
   const auto id = upload("walk").session.id;
   store_->finish_job(*store_->claim_job(), sample_result(9));
   const auto other = upload("other walk").session.id;
@@ -115,7 +115,7 @@ TEST_F(JobsTest, FinishReplacesAnEarlierResult) {
   EXPECT_EQ(store_->read_raw(store_->session(id)->raw.sha256), "walk");
 }
 
-TEST_F(JobsTest, ReprocessWhileProcessingKeepsTheSessionQueued) {
+TEST_P(JobsTest, ReprocessWhileProcessingKeepsTheSessionQueued) {
   const auto id = upload("walk").session.id;
   auto running = store_->claim_job();
   ASSERT_TRUE(running);
@@ -128,7 +128,7 @@ TEST_F(JobsTest, ReprocessWhileProcessingKeepsTheSessionQueued) {
   EXPECT_EQ(store_->session(id)->status, SessionStatus::done);
 }
 
-TEST_F(JobsTest, FinishAfterDeleteIsAnError) {
+TEST_P(JobsTest, FinishAfterDeleteIsAnError) {
   const auto id = upload("walk").session.id;
   auto job = store_->claim_job();
   ASSERT_TRUE(store_->delete_session(id));
@@ -136,7 +136,7 @@ TEST_F(JobsTest, FinishAfterDeleteIsAnError) {
   EXPECT_EQ(store_->count_features("steps", ""), 0);
 }
 
-TEST_F(JobsTest, PushSessionLiveThenFinished) {
+TEST_P(JobsTest, PushSessionLiveThenFinished) {
   NewSession s;
   s.format = "sensorlogger-push";
   s.device_id = "phone";
@@ -185,6 +185,8 @@ TEST_F(JobsTest, PushSessionLiveThenFinished) {
   EXPECT_EQ(store_->session(id)->status, SessionStatus::done);
   EXPECT_EQ(store_->count_features("steps", id), 8);
 }
+
+TRAVERSE_ON_EVERY_STORE(JobsTest);
 
 }  // namespace
 }  // namespace traverse::db::testing

@@ -6,7 +6,7 @@
 namespace traverse::db::testing {
 namespace {
 
-using MigrationsTest = StoreTest;
+using MigrationsTest = SqliteStoreTest;
 
 TEST_F(MigrationsTest, ReopeningAppliesNothingTwiceAndKeepsData) {
   const auto known = std::to_string(schema_migrations().size());

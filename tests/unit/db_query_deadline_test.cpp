@@ -63,7 +63,7 @@ class QueryDeadlineTest : public StoreTest {
   }
 };
 
-TEST_F(QueryDeadlineTest, EveryReadStopsAtItsDeadline) {
+TEST_P(QueryDeadlineTest, EveryReadStopsAtItsDeadline) {
   const FeatureReader& reader = store_->features();
   FeatureQuery q = costly();
   ASSERT_EQ(reader.count_features(q), 3000);  // the default deadline leaves it time
@@ -90,7 +90,7 @@ TEST_F(QueryDeadlineTest, EveryReadStopsAtItsDeadline) {
   EXPECT_EQ(rows, 3000);
 }
 
-TEST_F(QueryDeadlineTest, ACursorIsChargedOnlyForItsTimeInTheDatabase) {
+TEST_P(QueryDeadlineTest, ACursorIsChargedOnlyForItsTimeInTheDatabase) {
   const FeatureReader& reader = store_->features();
   FeatureQuery q;
   q.deadline = QueryDeadline::in(0.5);
@@ -101,6 +101,8 @@ TEST_F(QueryDeadlineTest, ACursorIsChargedOnlyForItsTimeInTheDatabase) {
   }
   EXPECT_EQ(rows, 3000);
 }
+
+TRAVERSE_ON_EVERY_STORE(QueryDeadlineTest);
 
 }  // namespace
 }  // namespace traverse::db

@@ -9,7 +9,7 @@ namespace {
 
 using RawStoreTest = StoreTest;
 
-TEST_F(RawStoreTest, RoundTripIsByteForByteIncludingZeros) {
+TEST_P(RawStoreTest, RoundTripIsByteForByteIncludingZeros) {
   std::string bytes("a\0b\0\0\xff\x01 end", 11);
   bytes += std::string(100000, '\0');
   const auto ref = store_->put_raw(bytes);
@@ -21,12 +21,12 @@ TEST_F(RawStoreTest, RoundTripIsByteForByteIncludingZeros) {
   EXPECT_EQ(slurp(file), bytes);
 }
 
-TEST_F(RawStoreTest, KnownDigest) {
+TEST_P(RawStoreTest, KnownDigest) {
   EXPECT_EQ(sha256_hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
   EXPECT_EQ(sha256_hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
 }
 
-TEST_F(RawStoreTest, SameBytesTwiceStoredOnceWithoutTempFiles) {
+TEST_P(RawStoreTest, SameBytesTwiceStoredOnceWithoutTempFiles) {
   const auto a = store_->put_raw("same bytes");
   const auto b = store_->put_raw("same bytes");
   EXPECT_EQ(a.sha256, b.sha256);
@@ -36,7 +36,7 @@ TEST_F(RawStoreTest, SameBytesTwiceStoredOnceWithoutTempFiles) {
   EXPECT_EQ(files, 1);
 }
 
-TEST_F(RawStoreTest, TruncatedFileIsRewritten) {
+TEST_P(RawStoreTest, TruncatedFileIsRewritten) {
   const auto ref = store_->put_raw("0123456789");
   const auto file = dir_ / "raw" / ref.sha256.substr(0, 2) / ref.sha256;
   std::filesystem::resize_file(file, 3);
@@ -44,13 +44,13 @@ TEST_F(RawStoreTest, TruncatedFileIsRewritten) {
   EXPECT_EQ(store_->read_raw(ref.sha256), "0123456789");
 }
 
-TEST_F(RawStoreTest, MissingOrMalformedShaThrows) {
+TEST_P(RawStoreTest, MissingOrMalformedShaThrows) {
   EXPECT_THROW(store_->read_raw(sha256_hex("never stored")), StoreError);
   EXPECT_THROW(store_->read_raw("../../etc/passwd"), StoreError);
   EXPECT_THROW(store_->read_raw(std::string(64, 'G')), StoreError);
 }
 
-TEST_F(RawStoreTest, DropRawOnlyWhenUnreferenced) {
+TEST_P(RawStoreTest, DropRawOnlyWhenUnreferenced) {
   const auto kept = upload("referenced").session.raw;
   const auto loose = store_->put_raw("refused upload");
   store_->drop_raw_if_unreferenced(kept.sha256);
@@ -59,7 +59,7 @@ TEST_F(RawStoreTest, DropRawOnlyWhenUnreferenced) {
   EXPECT_THROW(store_->read_raw(loose.sha256), StoreError);
 }
 
-TEST_F(RawStoreTest, AtStartUpUploadsWithoutASessionAndTemporariesGo) {
+TEST_P(RawStoreTest, AtStartUpUploadsWithoutASessionAndTemporariesGo) {
   // A crash between put_raw and create_session leaves a complete raw file nobody refers to, and
   // one during put_raw a temporary: neither was acknowledged.
   const auto kept = upload("referenced").session.raw;
@@ -72,6 +72,8 @@ TEST_F(RawStoreTest, AtStartUpUploadsWithoutASessionAndTemporariesGo) {
   EXPECT_FALSE(std::filesystem::exists(temp));
   EXPECT_EQ(store_->drop_unreferenced_raw(), 0);
 }
+
+TRAVERSE_ON_EVERY_STORE(RawStoreTest);
 
 }  // namespace
 }  // namespace traverse::db::testing

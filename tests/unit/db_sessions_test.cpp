@@ -9,7 +9,7 @@ namespace {
 
 using SessionsTest = StoreTest;
 
-TEST_F(SessionsTest, CreateQueuesAJobInTheSameTransaction) {
+TEST_P(SessionsTest, CreateQueuesAJobInTheSameTransaction) {
   const auto r = upload("bytes", "client-1");
   EXPECT_EQ(r.outcome, CreateOutcome::created);
   EXPECT_EQ(r.session.id.size(), 32u);
@@ -26,7 +26,7 @@ TEST_F(SessionsTest, CreateQueuesAJobInTheSameTransaction) {
   EXPECT_FALSE(store_->session("no-such-session"));
 }
 
-TEST_F(SessionsTest, RawMustBeStoredFirst) {
+TEST_P(SessionsTest, RawMustBeStoredFirst) {
   NewSession s;
   s.format = "native";
   s.raw = {sha256_hex("never put"), 9};
@@ -34,7 +34,7 @@ TEST_F(SessionsTest, RawMustBeStoredFirst) {
   EXPECT_EQ(store_->job_counts().queued, 0);
 }
 
-TEST_F(SessionsTest, IdempotencyAndConflict) {
+TEST_P(SessionsTest, IdempotencyAndConflict) {
   const auto first = upload("walk A", "c1");
   // Same client id, same bytes: the same session, no second job.
   const auto again = upload("walk A", "c1");
@@ -54,7 +54,7 @@ TEST_F(SessionsTest, IdempotencyAndConflict) {
   EXPECT_EQ(upload("walk C", "c1", "dev-2").outcome, CreateOutcome::created);
 }
 
-TEST_F(SessionsTest, PagingCoversEverySessionOnceNewestFirst) {
+TEST_P(SessionsTest, PagingCoversEverySessionOnceNewestFirst) {
   std::set<std::string> created;
   for (int i = 0; i < 23; ++i) created.insert(upload("walk " + std::to_string(i)).session.id);
   std::vector<SessionRecord> seen;
@@ -88,7 +88,7 @@ TEST_F(SessionsTest, PagingCoversEverySessionOnceNewestFirst) {
   EXPECT_THROW(store_->sessions(q), StoreError);
 }
 
-TEST_F(SessionsTest, LimitIsClamped) {
+TEST_P(SessionsTest, LimitIsClamped) {
   for (int i = 0; i < 3; ++i) upload("w" + std::to_string(i));
   SessionQuery q;
   q.limit = 0;
@@ -97,7 +97,7 @@ TEST_F(SessionsTest, LimitIsClamped) {
   EXPECT_EQ(store_->sessions(q).sessions.size(), 3u);
 }
 
-TEST_F(SessionsTest, Filters) {
+TEST_P(SessionsTest, Filters) {
   const auto a = upload("a", "", "dev-a").session.id;
   const auto b = upload("b", "", "dev-b").session.id;
   upload("c", "", "dev-b");
@@ -135,7 +135,7 @@ TEST_F(SessionsTest, Filters) {
   EXPECT_EQ(store_->sessions(q).sessions.size(), 0u);
 }
 
-TEST_F(SessionsTest, DeleteRemovesRawOnlyWhenUnreferenced) {
+TEST_P(SessionsTest, DeleteRemovesRawOnlyWhenUnreferenced) {
   const auto a = upload("shared bytes", "x").session;
   // A second session holding the same raw file (a push session whose first message it is).
   NewSession live;
@@ -160,7 +160,7 @@ TEST_F(SessionsTest, DeleteRemovesRawOnlyWhenUnreferenced) {
   EXPECT_TRUE(store_->push_messages(b.id).empty());
 }
 
-TEST_F(SessionsTest, DeleteRemovesFeaturesAndJobs) {
+TEST_P(SessionsTest, DeleteRemovesFeaturesAndJobs) {
   const auto id = upload("walk").session.id;
   const auto job = store_->claim_job();
   ASSERT_TRUE(job);
@@ -174,11 +174,13 @@ TEST_F(SessionsTest, DeleteRemovesFeaturesAndJobs) {
   EXPECT_TRUE(store_->trajectory_geojson(id).empty());
 }
 
-TEST_F(SessionsTest, CountFeaturesRejectsOtherTables) {
+TEST_P(SessionsTest, CountFeaturesRejectsOtherTables) {
   EXPECT_THROW(store_->count_features("sessions", ""), StoreError);
   EXPECT_THROW(store_->count_features("steps; DROP TABLE steps", ""), StoreError);
   EXPECT_EQ(store_->count_features("steps", ""), 0);
 }
+
+TRAVERSE_ON_EVERY_STORE(SessionsTest);
 
 }  // namespace
 }  // namespace traverse::db::testing

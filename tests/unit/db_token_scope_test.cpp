@@ -32,7 +32,7 @@ class TokenScopeTest : public StoreTest {
   }
 };
 
-TEST_F(TokenScopeTest, AnotherTokensBytesOrClientIdMakeItsOwnSession) {
+TEST_P(TokenScopeTest, AnotherTokensBytesOrClientIdMakeItsOwnSession) {
   const auto a = upload_as("tok-a", "walk A", "c1");
   ASSERT_EQ(a.outcome, CreateOutcome::created);
   EXPECT_EQ(a.session.token_id, "tok-a");
@@ -55,7 +55,7 @@ TEST_F(TokenScopeTest, AnotherTokensBytesOrClientIdMakeItsOwnSession) {
   EXPECT_EQ(store_->sessions({}).sessions.size(), 3u);
 }
 
-TEST_F(TokenScopeTest, PushSessionsAreFoundInTheirTokensScope) {
+TEST_P(TokenScopeTest, PushSessionsAreFoundInTheirTokensScope) {
   const auto a = push_as("tok-a", "sl-1");
   ASSERT_EQ(a.outcome, CreateOutcome::created);
   EXPECT_EQ(store_->live_session("phone-a", "sl-1", "tok-a")->id, a.session.id);
@@ -71,7 +71,7 @@ TEST_F(TokenScopeTest, PushSessionsAreFoundInTheirTokensScope) {
   EXPECT_EQ(store_->live_session("phone-a", "sl-1", "")->id, b.session.id);
 }
 
-TEST_F(TokenScopeTest, MigrationThreeKeepsOlderSessionsUnscoped) {
+TEST_P(TokenScopeTest, MigrationThreeKeepsOlderSessionsUnscoped) {
   // A store at schema 2 holding one session, as an older release left it.
   store_.reset();
   std::filesystem::remove_all(dir_);
@@ -97,6 +97,8 @@ TEST_F(TokenScopeTest, MigrationThreeKeepsOlderSessionsUnscoped) {
   EXPECT_EQ(upload_as("tok-a", "walk after", "c1").outcome, CreateOutcome::created);
   EXPECT_EQ(upload_as("", "walk before", "c1").session.id, "old");
 }
+
+TRAVERSE_ON_EVERY_STORE(TokenScopeTest);
 
 }  // namespace
 }  // namespace traverse::db::testing

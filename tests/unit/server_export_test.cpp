@@ -14,10 +14,10 @@ namespace {
 using db::testing::query_one;
 using db::testing::sample_result;
 
-class ExportTest : public db::testing::StoreTest {
+class ExportTest : public db::testing::SqliteStoreTest {
  protected:
   void SetUp() override {
-    StoreTest::SetUp();
+    SqliteStoreTest::SetUp();
     scratch_ = dir_ / "scratch";
     std::filesystem::create_directories(scratch_);
     id_ = done_session("walk-a", 5);
