@@ -215,4 +215,11 @@ std::optional<std::vector<std::array<double, 3>>> gpkg_coordinates(std::string_v
   return out;
 }
 
+std::optional<std::string_view> gpkg_wkb(std::string_view blob) {
+  Reader r{blob};
+  Header h;
+  if (!read_header(r, h)) return std::nullopt;
+  return blob.substr(r.pos);
+}
+
 }  // namespace traverse::db

@@ -38,4 +38,8 @@ std::optional<Envelope> gpkg_envelope(std::string_view blob);
 // coordinates for an empty geometry.
 std::optional<std::vector<std::array<double, 3>>> gpkg_coordinates(std::string_view blob);
 
+// The ISO WKB after a GeoPackage geometry blob's header (what PostGIS reads), nullopt when the
+// blob is not a GeoPackage geometry.
+std::optional<std::string_view> gpkg_wkb(std::string_view blob);
+
 }  // namespace traverse::db

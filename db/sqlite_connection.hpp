@@ -68,6 +68,8 @@ class Statement {
   void reset();
 
   bool is_null(int col) const;
+  int type(int col) const;  // SQLITE_INTEGER, SQLITE_FLOAT, SQLITE_TEXT, SQLITE_BLOB, SQLITE_NULL
+  std::string blob(int col) const;
   std::string text(int col) const;
   double real(int col) const;
   std::int64_t integer(int col) const;
