@@ -12,6 +12,7 @@ int reconstruct_main(const Args& args);
 int simulate_main(const Args& args);
 int serve_main(const Args& args);
 int token_main(const Args& args);
+int migrate_main(const Args& args);
 
 // Exit codes: 0 done, 2 bad input or usage (one clear line on stderr), 1 anything else.
 constexpr int kExitOk = 0, kExitFailure = 1, kExitBadInput = 2;

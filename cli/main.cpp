@@ -21,6 +21,7 @@ commands:
   serve              run the server: uploads over HTTP, reconstruction jobs, GeoPackage store,
                      REST API with GeoJSON
   token              create, list or revoke the server's access tokens
+  migrate            copy a GeoPackage store into PostgreSQL/PostGIS, and check the copy
   help [COMMAND]     this text, or a command's own help (same as COMMAND --help)
   version            print the version
 
@@ -45,6 +46,7 @@ int main(int argc, char** argv) {
         if (args[0] == "simulate") return simulate_main(h);
         if (args[0] == "serve") return serve_main(h);
         if (args[0] == "token") return token_main(h);
+        if (args[0] == "migrate") return migrate_main(h);
       }
       std::fputs(kUsage, stdout);
       return kExitOk;
@@ -57,6 +59,7 @@ int main(int argc, char** argv) {
     if (cmd == "simulate") return simulate_main(args);
     if (cmd == "serve") return serve_main(args);
     if (cmd == "token") return token_main(args);
+    if (cmd == "migrate") return migrate_main(args);
     std::fprintf(stderr, "traverse: unknown command '%s' (try 'traverse --help')\n", cmd.c_str());
     return kExitBadInput;
   } catch (const std::exception& e) {
