@@ -54,6 +54,10 @@ struct NewSession {
   // own). Empty (an admin token, the CLI): matched against every session, as before schema 3.
   std::string token_id;
 };
+// The record a new session starts as, with a fresh id; its created_at and updated_at are the
+// backend's to set.
+SessionRecord new_session_record(const NewSession& s);
+
 enum class CreateOutcome { created, existing, conflict };
 struct CreateResult {
   CreateOutcome outcome = CreateOutcome::created;

@@ -29,6 +29,7 @@ struct Job {
 };
 struct JobCounts {
   int queued = 0, processing = 0, done = 0, failed = 0;
+  void add(std::string_view status, int count);  // a row of "status, count(*)"
 };
 
 class JobQueue {

@@ -134,17 +134,8 @@ CreateResult SqliteStore::create_session(const NewSession& s) {
     if (st.step()) return {CreateOutcome::existing, read_session(st)};
   }
 
-  SessionRecord r;
-  r.id = random_hex(32);
-  r.client_id = s.client_id;
-  r.format = s.format;
-  r.device_id = s.device_id;
-  r.subject_id = s.subject_id;
-  r.raw = s.raw;
-  r.status = s.status;
+  SessionRecord r = new_session_record(s);
   r.created_at = r.updated_at = now_iso();
-  r.params_json = s.params_json.empty() ? "{}" : s.params_json;
-  r.token_id = s.token_id;
   sqlite::Statement ins(writer_,
                         "INSERT INTO sessions (id, client_id, format, device_id, subject_id, "
                         "raw_sha256, raw_bytes, status, created_at, updated_at, params, token_id) "

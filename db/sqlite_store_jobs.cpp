@@ -127,14 +127,7 @@ JobCounts SqliteStore::job_counts() const {
   auto c = readers_.acquire();
   sqlite::Statement st(*c, "SELECT status, count(*) FROM jobs GROUP BY status");
   JobCounts n;
-  while (st.step()) {
-    const auto status = st.text(0);
-    const int count = static_cast<int>(st.integer(1));
-    if (status == "queued") n.queued = count;
-    if (status == "processing") n.processing = count;
-    if (status == "done") n.done = count;
-    if (status == "failed") n.failed = count;
-  }
+  while (st.step()) n.add(st.text(0), static_cast<int>(st.integer(1)));
   return n;
 }
 

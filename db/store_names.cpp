@@ -1,7 +1,9 @@
-// The words the catalogue stores for statuses, roles and job kinds.
+// The words the catalogue stores for statuses, roles and job kinds, and the records both
+// backends make from them.
 #include "db/accounts.hpp"
 #include "db/catalogue.hpp"
 #include "db/job_queue.hpp"
+#include "db/random_id.hpp"
 
 namespace traverse::db {
 
@@ -54,6 +56,27 @@ std::optional<JobKind> job_kind_from(std::string_view s) {
   for (auto v : {JobKind::reconstruct, JobKind::finish})
     if (to_string(v) == s) return v;
   return std::nullopt;
+}
+
+void JobCounts::add(std::string_view status, int count) {
+  if (status == "queued") queued = count;
+  if (status == "processing") processing = count;
+  if (status == "done") done = count;
+  if (status == "failed") failed = count;
+}
+
+SessionRecord new_session_record(const NewSession& s) {
+  SessionRecord r;
+  r.id = random_hex(32);
+  r.client_id = s.client_id;
+  r.format = s.format;
+  r.device_id = s.device_id;
+  r.subject_id = s.subject_id;
+  r.raw = s.raw;
+  r.status = s.status;
+  r.params_json = s.params_json.empty() ? "{}" : s.params_json;
+  r.token_id = s.token_id;
+  return r;
 }
 
 }  // namespace traverse::db

@@ -17,8 +17,9 @@ namespace traverse::testing {
 inline std::optional<std::string> pg_admin_uri(std::string* why) {
   const char* dir = std::getenv("TRAVERSE_TEST_PG_DIR");
   if (!dir || !*dir) {
-    *why = "TRAVERSE_TEST_PG_DIR is not set (run through ctest, which starts a PostgreSQL; or "
-           "tests/pg_cluster.py start DIR and set TRAVERSE_TEST_PG_DIR=DIR)";
+    *why =
+        "TRAVERSE_TEST_PG_DIR is not set (run through ctest, which starts a PostgreSQL; or "
+        "tests/pg_cluster.py start DIR and set TRAVERSE_TEST_PG_DIR=DIR)";
     return std::nullopt;
   }
   std::ifstream in(std::string(dir) + "/uri");

@@ -122,8 +122,8 @@ std::optional<int> Result::optional_int(int row, int col) const {
 
 std::string Result::bytes(int row, int col) const {
   std::size_t n = 0;
-  unsigned char* raw = PQunescapeBytea(
-      reinterpret_cast<const unsigned char*>(PQgetvalue(r_, row, col)), &n);
+  unsigned char* raw =
+      PQunescapeBytea(reinterpret_cast<const unsigned char*>(PQgetvalue(r_, row, col)), &n);
   if (!raw) throw StoreError("PostgreSQL: cannot decode a bytea value (out of memory?)");
   std::string out(reinterpret_cast<const char*>(raw), n);
   PQfreemem(raw);

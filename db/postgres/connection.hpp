@@ -21,7 +21,8 @@ namespace traverse::db::pg {
 
 // What the server said, with its SQLSTATE ("40P01" a deadlock, "57014" a cancelled statement).
 struct Error : StoreError {
-  Error(const std::string& what, std::string state) : StoreError(what), sqlstate(std::move(state)) {}
+  Error(const std::string& what, std::string state)
+      : StoreError(what), sqlstate(std::move(state)) {}
   std::string sqlstate;
 };
 
@@ -41,6 +42,16 @@ class Params {
     return v ? add(*v) : add(nullptr);
   }
   Params& add_bytes(std::string_view bytes);  // a bytea, sent as binary (no escaping)
+  // Adds the value and returns its placeholder ("$3"), for statements built piece by piece.
+  template <typename T>
+  std::string put(const T& v) {
+    add(v);
+    return "$" + std::to_string(size());
+  }
+  std::string put_bytes(std::string_view bytes) {
+    add_bytes(bytes);
+    return "$" + std::to_string(size());
+  }
   int size() const { return static_cast<int>(values_.size()); }
 
  private:
@@ -85,7 +96,7 @@ class Connection {
 
   Result exec(std::string_view sql, const Params& params = {});
   void exec_script(std::string_view sql);  // several statements, no parameters
-  bool healthy() const;  // false once the connection to the server is lost
+  bool healthy() const;                    // false once the connection to the server is lost
   pg_conn* get() const { return c_; }
 
  private:

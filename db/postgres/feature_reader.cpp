@@ -10,7 +10,9 @@ namespace {
 }
 }  // namespace
 
-std::int64_t PgFeatureReader::count_features(const FeatureQuery&) const { not_yet(); }
+std::int64_t PgFeatureReader::count_features(const FeatureQuery&) const {
+  not_yet();
+}
 void PgFeatureReader::read_features(const FeatureQuery&,
                                     const std::function<bool(const FeatureRow&)>&) const {
   not_yet();
@@ -18,8 +20,12 @@ void PgFeatureReader::read_features(const FeatureQuery&,
 std::unique_ptr<FeatureCursor> PgFeatureReader::open_features(const FeatureQuery&) const {
   not_yet();
 }
-std::optional<FeatureRow> PgFeatureReader::feature(FeatureTable, std::int64_t) const { not_yet(); }
-std::optional<std::array<double, 4>> PgFeatureReader::extent(FeatureTable) const { not_yet(); }
+std::optional<FeatureRow> PgFeatureReader::feature(FeatureTable, std::int64_t) const {
+  not_yet();
+}
+std::optional<std::array<double, 4>> PgFeatureReader::extent(FeatureTable) const {
+  not_yet();
+}
 std::optional<std::array<std::string, 2>> PgFeatureReader::time_extent(FeatureTable) const {
   not_yet();
 }

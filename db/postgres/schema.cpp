@@ -246,8 +246,7 @@ int apply_migrations(Connection& c) {
       c.exec("INSERT INTO traverse_schema (version) VALUES ($1)", Params().add(version + 1));
     } catch (const Error& e) {
       // 58P01: no postgis.control (the package is missing); 42501: not allowed to create it.
-      if (version == 0 && (e.sqlstate == "58P01" || e.sqlstate == "42501" ||
-                           e.sqlstate == "0A000"))
+      if (version == 0 && (e.sqlstate == "58P01" || e.sqlstate == "42501" || e.sqlstate == "0A000"))
         throw StoreError(
             "the PostgreSQL store needs the PostGIS extension, which could not be created (" +
             std::string(e.what()) +

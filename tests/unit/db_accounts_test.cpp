@@ -17,11 +17,14 @@ TEST_P(AccountsTest, TokensAreStoredHashedOnly) {
   EXPECT_EQ(found->name, "field-phone");
   EXPECT_FALSE(store_->find_token(token + "x"));
   EXPECT_FALSE(store_->find_token(""));
-  EXPECT_EQ(query_one(gpkg(), "SELECT sha256 FROM tokens"), sha256_hex(token));
+  EXPECT_EQ(sql_one("SELECT sha256 FROM tokens"), sha256_hex(token));
   store_.reset();
   std::string everything;
-  for (const auto& e : std::filesystem::directory_iterator(dir_))
-    if (e.is_regular_file()) everything += slurp(e.path());
+  if (postgres())
+    everything = sql_one("SELECT string_agg(t::text, ' ') FROM tokens t");
+  else
+    for (const auto& e : std::filesystem::directory_iterator(dir_))
+      if (e.is_regular_file()) everything += slurp(e.path());
   EXPECT_EQ(everything.find(token), std::string::npos);
   EXPECT_NE(everything.find(sha256_hex(token)), std::string::npos);  // the scan saw the table
 }

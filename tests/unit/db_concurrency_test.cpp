@@ -3,6 +3,7 @@
 #include <atomic>
 #include <map>
 #include <mutex>
+#include <set>
 #include <thread>
 
 #include "db_fixture.hpp"
@@ -49,6 +50,33 @@ TEST_P(ConcurrencyTest, EveryJobIsClaimedExactlyOnce) {
   for (const auto& [id, n] : claims) EXPECT_EQ(n, 1) << "job " << id;
   EXPECT_EQ(store_->job_counts().done, kTotal);
   EXPECT_EQ(store_->count_features("steps", ""), 2 * kTotal);
+}
+
+TEST_P(ConcurrencyTest, TheSameUploadRacingToTwoStoresMakesOneSession) {
+  // Two opens of one store: two server processes on one data directory, or two instances on one
+  // PostgreSQL database.
+  auto other = open_store(spec_);
+  std::atomic<int> created{0};
+  std::mutex m;
+  std::set<std::string> ids;
+  std::vector<std::thread> racing;
+  for (int i = 0; i < 20; ++i)
+    racing.emplace_back([&, i] {
+      Store& s = i % 2 ? *other : *store_;
+      NewSession n;
+      n.client_id = "retry-me";
+      n.format = "native";
+      n.device_id = "dev-1";
+      n.raw = s.put_raw("the same walk, sent twenty times");
+      const auto r = s.create_session(n);
+      created += r.outcome == CreateOutcome::created;
+      std::lock_guard lock(m);
+      ids.insert(r.session.id);
+    });
+  for (auto& t : racing) t.join();
+  EXPECT_EQ(created.load(), 1);
+  EXPECT_EQ(ids.size(), 1u);
+  EXPECT_EQ(store_->job_counts().queued, 1);
 }
 
 TRAVERSE_ON_EVERY_STORE(ConcurrencyTest);

@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <string>
 
@@ -16,6 +17,13 @@
 
 namespace traverse::db::testing {
 
+inline std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
 // The backends every facet is tested on: the GeoPackage, and PostgreSQL/PostGIS on the cluster
 // ctest starts (tests/pg_cluster.py; skipped with the reason when there is none).
 enum class Backend { sqlite, postgres };
@@ -23,12 +31,11 @@ inline std::string backend_name(const ::testing::TestParamInfo<Backend>& info) {
   return info.param == Backend::sqlite ? "GeoPackage" : "PostgreSQL";
 }
 // After a TEST_P suite on StoreTest (or a fixture derived from it): runs it on both backends.
-#define TRAVERSE_ON_EVERY_STORE(Suite)                                                  \
-  INSTANTIATE_TEST_SUITE_P(                                                             \
-      Store, Suite,                                                                     \
-      ::testing::Values(::traverse::db::testing::Backend::sqlite,                       \
-                        ::traverse::db::testing::Backend::postgres),                    \
-      ::traverse::db::testing::backend_name)
+#define TRAVERSE_ON_EVERY_STORE(Suite)                                                    \
+  INSTANTIATE_TEST_SUITE_P(Store, Suite,                                                  \
+                           ::testing::Values(::traverse::db::testing::Backend::sqlite,    \
+                                             ::traverse::db::testing::Backend::postgres), \
+                           ::traverse::db::testing::backend_name)
 
 class StoreFixture : public ::testing::Test {
  protected:
@@ -59,6 +66,13 @@ class StoreFixture : public ::testing::Test {
     store_ = open_store(spec_);
   }
   bool postgres() const { return backend_ == Backend::postgres; }
+  // The first column of the first row of `sql` on the store's database, as text ("NULL" for
+  // NULL, "<no row>" for none): what a GIS client opening the database directly would read.
+  std::string sql_one(const std::string& sql) const;
+  // The raw upload as the backend keeps it (the file under DIR/raw, or the raw_uploads row),
+  // read past the store; nullopt when it is not there.
+  std::optional<std::string> stored_raw(const std::string& sha256) const;
+  int stored_raw_count() const;
   std::string gpkg() const { return (dir_ / "traverse.gpkg").string(); }
 
   // A queued session for these bytes.
@@ -78,6 +92,27 @@ class StoreFixture : public ::testing::Test {
   std::string spec_;  // the data directory or the database's URI
   std::unique_ptr<Store> store_;
 };
+
+inline std::optional<std::string> StoreFixture::stored_raw(const std::string& sha256) const {
+  if (postgres()) {
+    pg::Connection c(spec_);
+    const auto r =
+        c.exec("SELECT data FROM raw_uploads WHERE sha256 = $1", pg::Params().add(sha256));
+    if (!r.rows()) return std::nullopt;
+    return r.bytes(0, 0);
+  }
+  const auto file = dir_ / "raw" / sha256.substr(0, 2) / sha256;
+  if (!std::filesystem::is_regular_file(file)) return std::nullopt;
+  return slurp(file);
+}
+
+inline int StoreFixture::stored_raw_count() const {
+  if (postgres()) return std::stoi(sql_one("SELECT count(*) FROM raw_uploads"));
+  int files = 0;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(dir_ / "raw"))
+    if (e.is_regular_file()) ++files;
+  return files;
+}
 
 // A test of every facet, on each backend (TEST_P, then TRAVERSE_ON_EVERY_STORE).
 class StoreTest : public StoreFixture, public ::testing::WithParamInterface<Backend> {
@@ -136,13 +171,6 @@ inline SessionResult sample_result(int n, double lon0 = 6.56, double lat0 = 46.5
   return r;
 }
 
-inline std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 }  // namespace traverse::db::testing
 
 #include <sqlite3.h>
@@ -175,6 +203,18 @@ inline std::vector<std::string> query(const std::string& path, const std::string
 inline std::string query_one(const std::string& path, const std::string& sql) {
   auto rows = query(path, sql);
   return rows.empty() ? "<no row>" : rows.front();
+}
+
+}  // namespace traverse::db::testing
+
+namespace traverse::db::testing {
+
+inline std::string StoreFixture::sql_one(const std::string& sql) const {
+  if (!postgres()) return query_one(gpkg(), sql);
+  pg::Connection c(spec_);
+  const auto r = c.exec(sql);
+  if (!r.rows()) return "<no row>";
+  return r.is_null(0, 0) ? "NULL" : r.text(0, 0);
 }
 
 }  // namespace traverse::db::testing

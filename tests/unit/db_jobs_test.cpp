@@ -1,7 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <thread>
 
+#include "db/postgres/store.hpp"
 #include "db_fixture.hpp"
 
 namespace traverse::db::testing {
@@ -74,11 +76,17 @@ TEST_P(JobsTest, WhatAWalkTaughtIsStoredWithItsResult) {
 }
 
 TEST_P(JobsTest, RecoverAfterSimulatedCrash) {
+  // PostgreSQL: instances share the queue, so a job is another's until its lease runs out.
+  if (postgres()) store_ = open_postgres_store(spec_, {.connections = 4, .job_lease_s = 0.5});
   const auto id = upload("walk").session.id;
   auto job = store_->claim_job();
   ASSERT_TRUE(job);
   reopen();  // the worker died: closed without finishing
   EXPECT_EQ(store_->session(id)->status, SessionStatus::processing);
+  if (postgres()) {
+    EXPECT_EQ(store_->recover_jobs(), 0);  // still leased: maybe another instance's, running
+    std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  }
   EXPECT_EQ(store_->recover_jobs(), 1);
   EXPECT_EQ(store_->session(id)->status, SessionStatus::queued);
   EXPECT_EQ(store_->recover_jobs(), 0);
@@ -88,6 +96,32 @@ TEST_P(JobsTest, RecoverAfterSimulatedCrash) {
   EXPECT_EQ(again->attempts, 2);
   store_->finish_job(*again, sample_result(2));
   EXPECT_EQ(store_->session(id)->status, SessionStatus::done);
+}
+
+TEST_P(JobsTest, ALeaseRenewedHoldsAndOneRunOutIsClaimedAgainOnce) {
+  if (!postgres()) GTEST_SKIP() << "leases are the shared queue's (one GeoPackage, one process)";
+  const PgStoreOptions short_lease{.connections = 4, .job_lease_s = 0.6};
+  auto a = open_postgres_store(spec_, short_lease);  // two instances on one database
+  auto b = open_postgres_store(spec_, short_lease);
+  const auto id = upload("walk").session.id;
+  auto first = a->claim_job();
+  ASSERT_TRUE(first);
+  // A renews its lease (every 0.2 s) while its job runs: B finds nothing to take.
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  EXPECT_FALSE(b->claim_job());
+  a.reset();  // A dies (kill -9: it renews no more)
+  std::this_thread::sleep_for(std::chrono::milliseconds(800));
+  auto second = b->claim_job();
+  ASSERT_TRUE(second);
+  EXPECT_EQ(second->id, first->id);
+  EXPECT_EQ(second->attempts, 2);
+  // Had A come back with its result, it would be refused: the job finishes once.
+  auto a_again = open_postgres_store(spec_, short_lease);
+  EXPECT_THROW(a_again->finish_job(*first, sample_result(3)), StoreError);
+  b->finish_job(*second, sample_result(2));
+  EXPECT_EQ(store_->session(id)->status, SessionStatus::done);
+  EXPECT_EQ(store_->count_features("steps", id), 2);
+  EXPECT_EQ(store_->job_counts().done, 1);
 }
 
 TEST_P(JobsTest, FinishReplacesAnEarlierResult) {

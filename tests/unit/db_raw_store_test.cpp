@@ -16,9 +16,7 @@ TEST_P(RawStoreTest, RoundTripIsByteForByteIncludingZeros) {
   EXPECT_EQ(ref.bytes, static_cast<std::int64_t>(bytes.size()));
   EXPECT_EQ(ref.sha256, sha256_hex(bytes));
   EXPECT_EQ(store_->read_raw(ref.sha256), bytes);
-  const auto file = dir_ / "raw" / ref.sha256.substr(0, 2) / ref.sha256;
-  EXPECT_TRUE(std::filesystem::is_regular_file(file));
-  EXPECT_EQ(slurp(file), bytes);
+  EXPECT_EQ(stored_raw(ref.sha256), bytes);
 }
 
 TEST_P(RawStoreTest, KnownDigest) {
@@ -30,13 +28,11 @@ TEST_P(RawStoreTest, SameBytesTwiceStoredOnceWithoutTempFiles) {
   const auto a = store_->put_raw("same bytes");
   const auto b = store_->put_raw("same bytes");
   EXPECT_EQ(a.sha256, b.sha256);
-  int files = 0;
-  for (const auto& e : std::filesystem::recursive_directory_iterator(dir_ / "raw"))
-    if (e.is_regular_file()) ++files;
-  EXPECT_EQ(files, 1);
+  EXPECT_EQ(stored_raw_count(), 1);
 }
 
 TEST_P(RawStoreTest, TruncatedFileIsRewritten) {
+  if (postgres()) GTEST_SKIP() << "a file on disk; a raw_uploads row is committed whole";
   const auto ref = store_->put_raw("0123456789");
   const auto file = dir_ / "raw" / ref.sha256.substr(0, 2) / ref.sha256;
   std::filesystem::resize_file(file, 3);
@@ -65,8 +61,18 @@ TEST_P(RawStoreTest, AtStartUpUploadsWithoutASessionAndTemporariesGo) {
   const auto kept = upload("referenced").session.raw;
   const auto cut = store_->put_raw("cut off before its session");
   const auto temp = dir_ / "raw" / ".upload.tmp-0123456789ab";
-  std::ofstream(temp) << "half";
-  EXPECT_EQ(store_->drop_unreferenced_raw(), 1);
+  if (postgres()) {
+    // Instances share the database: an upload stored a moment ago may be another instance's,
+    // between put_raw and its session. Only one older than any request is a crash's.
+    const auto in_flight = store_->put_raw("another instance's upload, in flight");
+    sql_one("UPDATE raw_uploads SET created_at = now() - interval '2 hours' WHERE sha256 = '" +
+            cut.sha256 + "' RETURNING 1");
+    EXPECT_EQ(store_->drop_unreferenced_raw(), 1);
+    EXPECT_EQ(store_->read_raw(in_flight.sha256), "another instance's upload, in flight");
+  } else {
+    std::ofstream(temp) << "half";
+    EXPECT_EQ(store_->drop_unreferenced_raw(), 1);
+  }
   EXPECT_EQ(store_->read_raw(kept.sha256), "referenced");
   EXPECT_THROW(store_->read_raw(cut.sha256), StoreError);
   EXPECT_FALSE(std::filesystem::exists(temp));

@@ -72,6 +72,7 @@ TEST_P(TokenScopeTest, PushSessionsAreFoundInTheirTokensScope) {
 }
 
 TEST_P(TokenScopeTest, MigrationThreeKeepsOlderSessionsUnscoped) {
+  if (postgres()) GTEST_SKIP() << "a GeoPackage schema migration (PostgreSQL starts at its own 1)";
   // A store at schema 2 holding one session, as an older release left it.
   store_.reset();
   std::filesystem::remove_all(dir_);
