@@ -36,7 +36,8 @@ Value source_value(sqlite::Statement& st, int i, Kind kind) {
     case Kind::document:
       return sha256_hex(st.text(i));
     case Kind::geometry: {
-      const auto wkb = gpkg_wkb(st.blob(i));
+      const std::string blob = st.blob(i);  // gpkg_wkb's view is into it
+      const auto wkb = gpkg_wkb(blob);
       return wkb ? hex(*wkb) : "unreadable";
     }
     default:
@@ -77,6 +78,17 @@ int compare_keys(const Value& a, const Value& b, Kind kind) {
 std::string shown(const Value& v) {
   if (!v) return "NULL";
   return v->size() > 60 ? v->substr(0, 60) + "…" : *v;
+}
+
+// "A in the source, B in the target", long values from just before where they part.
+std::string where_they_differ(const Value& a, const Value& b) {
+  if (!a || !b || (a->size() <= 60 && b->size() <= 60))
+    return shown(a) + " in the source, " + shown(b) + " in the target";
+  std::size_t at = 0;
+  while (at < a->size() && at < b->size() && (*a)[at] == (*b)[at]) ++at;
+  const std::size_t from = at > 8 ? at - 8 : 0;
+  return "from character " + std::to_string(from) + ", …" + shown(a->substr(from)) +
+         " in the source, …" + shown(b->substr(from)) + " in the target";
 }
 
 // Differences of one table, the first few said in full.
@@ -157,8 +169,8 @@ void compare_rows(sqlite::Connection& source, pg::Connection& target, const Migr
       for (int i = 1; i < n; ++i)
         if (mine[static_cast<std::size_t>(i)] != (*other)[static_cast<std::size_t>(i)])
           f.add("row " + shown(mine.front()) + ", " + std::string(t.columns[i].name) + ": " +
-                shown(mine[static_cast<std::size_t>(i)]) + " in the source, " +
-                shown((*other)[static_cast<std::size_t>(i)]) + " in the target");
+                where_they_differ(mine[static_cast<std::size_t>(i)],
+                                  (*other)[static_cast<std::size_t>(i)]));
     if (order <= 0) ++count.source, more = st.step();
     if (order >= 0) ++count.target, other = theirs.next();
   }
