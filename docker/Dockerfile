@@ -13,11 +13,12 @@ RUN TRAVERSE_DEPS=build scripts/install-deps.sh \
 
 # --- runtime: the shared libraries the binary links (PROJ, simdjson, SQLite, OpenSSL's libcrypto,
 # zlib for gzip bodies, libzip for zip uploads and exports, GDAL for the exports, expat for WFS
-# requests) and the review page; proj-data comes with libproj25 ---
+# requests, libpq for --store postgresql://…) and the review page; proj-data comes with
+# libproj25 ---
 FROM debian:bookworm-slim
 RUN apt-get update \
  && apt-get install -y --no-install-recommends \
-      libproj25 libsimdjson14 libsqlite3-0 libssl3 zlib1g libzip4 libgdal32 libexpat1 \
+      libproj25 libsimdjson14 libsqlite3-0 libssl3 zlib1g libzip4 libgdal32 libexpat1 libpq5 \
  && rm -rf /var/lib/apt/lists/* \
  && useradd --system --uid 10001 --home-dir /data --shell /usr/sbin/nologin traverse \
  && mkdir -p /data && chown traverse:traverse /data
