@@ -83,7 +83,7 @@ Response handle_export(Context& c, Request& r, const std::string& id) {
                        (s->error.empty() ? "" : ": " + s->error) + ")");
 
   ExportRequest q;
-  q.gpkg_path = (std::filesystem::path(c.options.data_dir) / "traverse.gpkg").string();
+  q.source = (std::filesystem::path(c.options.data_dir) / "traverse.gpkg").string();
   q.session_id = id;
   q.format = *format;
   if (const auto crs = r.param("crs"); crs && !crs->empty()) {

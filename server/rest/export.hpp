@@ -27,7 +27,9 @@ bool export_is_wgs84_only(ExportFormat f);
 bool is_session_id(std::string_view id);
 
 struct ExportRequest {
-  std::string gpkg_path;   // the store's GeoPackage, opened read-only
+  // What GDAL reads, read-only: the store's GeoPackage (DIR/traverse.gpkg), or its PostgreSQL
+  // database (a postgresql:// URI).
+  std::string source;
   std::string session_id;  // must satisfy is_session_id
   ExportFormat format = ExportFormat::gpkg;
   std::string crs;        // "" = EPSG:4326 as stored; anything PROJ knows; "UTM" = start's zone

@@ -20,6 +20,9 @@
 #include "geo/crs.hpp"
 #include "server/rest/export.hpp"
 
+#include "db/postgres/connection.hpp"
+#include "db/store.hpp"
+
 namespace traverse::server {
 namespace {
 
@@ -87,47 +90,82 @@ std::string read_file(const fs::path& p) {
 
 // --- What is read: one SQL statement per output layer, in walk order -------------------------
 
-// Shapefiles have dates without times, and GDAL writes CSV and KML times as
-// "2026/06/01 09:00:31+00": those get the stored ISO 8601 text instead.
-std::string time_column(const char* name, bool as_text) {
-  const std::string n = name;
-  return as_text ? "CAST(" + n + " AS TEXT) AS " + n : n;
-}
+// The SQL of the store GDAL reads: the GeoPackage's (SQLite) or PostgreSQL's. The same columns
+// and values from both; only the functions differ.
+struct Dialect {
+  bool postgres = false;
+
+  // Shapefiles have dates without times, and GDAL writes CSV and KML times as
+  // "2026/06/01 09:00:31+00": those get the stored ISO 8601 text instead (PostgreSQL keeps
+  // timestamptz, which traverse_iso writes as the GeoPackage stores it).
+  std::string time_column(const char* name, bool as_text) const {
+    const std::string n = name;
+    if (!as_text) return n;
+    return postgres ? "traverse_iso(" + n + ") AS " + n : "CAST(" + n + " AS TEXT) AS " + n;
+  }
+  std::string time_text(const char* name) const {
+    return postgres ? "traverse_iso(" + std::string(name) + ")" : name;
+  }
+  // printf's %.Nf (SQLite) as PostgreSQL's to_char.
+  std::string fixed(const char* column, int decimals) const {
+    if (!postgres) return column;
+    return std::string("to_char(") + column + ", 'FM999999999990." + std::string(decimals, '0') +
+           "')";
+  }
+  // printf (SQLite) or format (PostgreSQL, whose %s stands for the to_char above).
+  std::string geometry(const char* type) const { return postgres ? type : ""; }
+  // The feature id: GDAL's PostgreSQL driver takes a result column as the FID only under the
+  // name ogc_fid (PGSQL_OGR_FID); "fid" would become a field of every exported feature.
+  const char* fid() const { return postgres ? "fid AS ogc_fid" : "fid"; }
+  std::string printf(std::string pattern, const std::string& args) const {
+    if (!postgres) return "printf('" + pattern + "', " + args + ")";
+    for (const char* spec : {"%.1f", "%.2f", "%d"})
+      for (auto p = pattern.find(spec); p != std::string::npos; p = pattern.find(spec))
+        pattern.replace(p, std::string(spec).size(), "%s");
+    return "format('" + pattern + "', " + args + ")";
+  }
+};
 
 // The id was checked by is_session_id: 32 hex digits, nothing to escape.
 std::string from(const char* table, const std::string& id) {
   return std::string(" FROM ") + table + " WHERE session_id = '" + id + "'";
 }
 
-std::string steps_sql(const std::string& id, bool time_as_text) {
-  return "SELECT fid, geom, session_id, \"index\", t, " + time_column("time", time_as_text) +
+std::string steps_sql(const Dialect& d, const std::string& id, bool time_as_text) {
+  return std::string("SELECT ") + d.fid() + ", geom, session_id, \"index\", t, " +
+         d.time_column("time", time_as_text) +
          ", length_m, frequency_hz, azimuth_deg, azimuth_source, motion, disturbed, sigma_e_m, "
          "sigma_n_m, rho_en, altitude_m, vertical_mode, floor, altitude_datum" +
          from("steps", id) + " ORDER BY \"index\"";
 }
 
-std::string trajectory_sql(const std::string& id, bool time_as_text) {
-  return "SELECT fid, geom, session_id, device_id, subject_id, " +
-         time_column("start_time", time_as_text) + ", " + time_column("end_time", time_as_text) +
+std::string trajectory_sql(const Dialect& d, const std::string& id, bool time_as_text) {
+  return std::string("SELECT ") + d.fid() + ", geom, session_id, device_id, subject_id, " +
+         d.time_column("start_time", time_as_text) + ", " +
+         d.time_column("end_time", time_as_text) +
          ", distance_m, steps, duration_s, mode, quality" + from("trajectories", id);
 }
 
-std::string fixes_sql(const std::string& id, bool time_as_text) {
-  return "SELECT fid, geom, session_id, t, " + time_column("time", time_as_text) +
-         ", h_acc_m, accepted, reason, innovation_m, alt_m" + from("gnss_fixes", id) +
-         " ORDER BY t";
+std::string fixes_sql(const Dialect& d, const std::string& id, bool time_as_text) {
+  return std::string("SELECT ") + d.fid() + ", geom, session_id, t, " +
+         d.time_column("time", time_as_text) + ", h_acc_m, accepted, reason, innovation_m, alt_m" +
+         from("gnss_fixes", id) + " ORDER BY t";
 }
 
-std::string control_points_sql(const std::string& id) {
-  return "SELECT fid, geom, session_id, t, name, sigma_m, floor, alt" + from("control_points", id) +
-         " ORDER BY t";
+std::string control_points_sql(const Dialect& d, const std::string& id) {
+  return std::string("SELECT ") + d.fid() + ", geom, session_id, t, name, sigma_m, floor, alt" +
+         from("control_points", id) + " ORDER BY t";
 }
 
 // GPX: one track, a track point per step; the step's other properties as <extensions>. A
 // segment per altitude datum (a real-time walk that reached a known height has two): the
 // change of datum is not a climb, and a profile drawn segment by segment does not show one.
-std::string gpx_sql(const std::string& id) {
-  return "SELECT geom, 0 AS track_fid, (altitude_datum IS 'ellipsoid') AS track_seg_id, "
+std::string gpx_sql(const Dialect& d, const std::string& id) {
+  const std::string segment = d.postgres
+                                  ? "(altitude_datum IS NOT DISTINCT FROM 'ellipsoid')::integer"
+                                  : "(altitude_datum IS 'ellipsoid')";
+  return "SELECT geom, 0 AS track_fid, " + segment +
+         " AS track_seg_id, "
          "'Traverse session " +
          id +
          "' AS track_name, altitude_m AS ele, time, \"index\", t, length_m, frequency_hz, "
@@ -137,18 +175,23 @@ std::string gpx_sql(const std::string& id) {
 }
 
 // KML: the walk as one placemark named after the session, described in words.
-std::string kml_trajectory_sql(const std::string& id) {
-  return "SELECT geom, session_id AS Name, printf('%.1f m in %d steps, %s to %s', distance_m, "
-         "steps, start_time, end_time) || coalesce(' (device ' || device_id || ')', '') AS "
+std::string kml_trajectory_sql(const Dialect& d, const std::string& id) {
+  return "SELECT geom, session_id AS Name, " +
+         d.printf("%.1f m in %d steps, %s to %s", d.fixed("distance_m", 1) + ", steps, " +
+                                                      d.time_text("start_time") + ", " +
+                                                      d.time_text("end_time")) +
+         " || coalesce(' (device ' || device_id || ')', '') AS "
          "Description, device_id, subject_id, " +
-         time_column("start_time", true) + ", " + time_column("end_time", true) +
+         d.time_column("start_time", true) + ", " + d.time_column("end_time", true) +
          ", distance_m, steps, duration_s, mode" + from("trajectories", id);
 }
 
-std::string kml_steps_sql(const std::string& id) {
-  return "SELECT geom, 'step ' || \"index\" AS Name, printf('%s: %s, %.2f m towards %.1f°', "
-         "time, motion, length_m, azimuth_deg) AS Description, \"index\", t, " +
-         time_column("time", true) +
+std::string kml_steps_sql(const Dialect& d, const std::string& id) {
+  return "SELECT geom, 'step ' || \"index\" AS Name, " +
+         d.printf("%s: %s, %.2f m towards %.1f°", d.time_text("time") + ", motion, " +
+                                                      d.fixed("length_m", 2) + ", " +
+                                                      d.fixed("azimuth_deg", 1)) +
+         " AS Description, \"index\", t, " + d.time_column("time", true) +
          ", length_m, "
          "frequency_hz, azimuth_deg, azimuth_source, motion, disturbed, sigma_e_m, sigma_n_m, "
          "rho_en, altitude_m, vertical_mode, floor, altitude_datum" +
@@ -214,6 +257,9 @@ TargetCrs target_crs(const ExportRequest& q, GDALDataset& src) {
 
 struct Layer {
   std::string name, sql;
+  // The geometry type to declare (ogr2ogr -nlt) when the source cannot say: a PostgreSQL result
+  // set carries none, a GeoPackage's does (Dialect::geometry leaves it empty there).
+  std::string geometry;
 };
 
 // ogr2ogr: the SQL result into a new dataset at `dest` (returned) or into `into`.
@@ -222,6 +268,7 @@ DatasetPtr translate(GDALDataset& src, const std::string& dest, GDALDataset* int
   args.insert(args.end(),
               {"-sql", layer.sql, "-nln", layer.name, "-mapFieldType", "Integer64=Integer"});
   if (!crs.t_srs.empty()) args.insert(args.end(), {"-t_srs", crs.t_srs});
+  if (!layer.geometry.empty()) args.insert(args.end(), {"-nlt", layer.geometry});
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -256,7 +303,8 @@ void translate_all(GDALDataset& src, const std::string& dest, const std::vector<
 
 // RFC 7946 GeoJSON: the steps, then the trajectory, in one FeatureCollection; each feature has
 // its own layer's properties only.
-void write_geojson(GDALDataset& src, const std::string& id, const std::string& dest) {
+void write_geojson(GDALDataset& src, const Dialect& d, const std::string& id,
+                   const std::string& dest) {
   GdalErrors errors;
   GDALDriver* driver = GetGDALDriverManager()->GetDriverByName("GeoJSON");
   DatasetPtr out(driver ? driver->Create(dest.c_str(), 0, 0, 0, GDT_Unknown, nullptr) : nullptr);
@@ -267,7 +315,7 @@ void write_geojson(GDALDataset& src, const std::string& id, const std::string& d
   const char* lco[] = {"RFC7946=YES", nullptr};
   OGRLayer* target = out->CreateLayer(id.c_str(), &wgs84, wkbUnknown, const_cast<char**>(lco));
   if (!target) throw ExportError(500, "GDAL could not create the GeoJSON layer: " + errors.text());
-  for (const std::string& sql : {steps_sql(id, false), trajectory_sql(id, false)}) {
+  for (const std::string& sql : {steps_sql(d, id, false), trajectory_sql(d, id, false)}) {
     OGRLayer* layer = src.ExecuteSQL(sql.c_str(), nullptr, nullptr);
     if (!layer) throw ExportError(500, "GDAL could not read the session: " + errors.text());
     OGRFeatureDefn* defn = layer->GetLayerDefn();
@@ -294,18 +342,29 @@ void write_geojson(GDALDataset& src, const std::string& id, const std::string& d
     throw ExportError(500, "GDAL could not write GeoJSON: " + errors.text());
 }
 
-DatasetPtr open_store(const std::string& gpkg_path) {
+// The store read-only: GDAL's GeoPackage driver on the file, or its PostgreSQL driver on the
+// database ("PG:" and the URI; only the four layers, so that opening lists no other table).
+DatasetPtr open_store(const std::string& source, const Dialect& d) {
   GdalErrors errors;
-  const char* drivers[] = {"GPKG", nullptr};
+  const char* gpkg[] = {"GPKG", nullptr};
+  const char* postgres[] = {"PostgreSQL", nullptr};
+  const char* postgres_options[] = {"TABLES=steps,trajectories,gnss_fixes,control_points", nullptr};
+  const std::string name = d.postgres ? "PG:" + source : source;
   DatasetPtr src(GDALDataset::FromHandle(
-      GDALOpenEx(gpkg_path.c_str(), GDAL_OF_VECTOR | GDAL_OF_READONLY, drivers, nullptr, nullptr)));
-  if (!src) throw ExportError(500, "GDAL cannot open the store: " + errors.text());
+      GDALOpenEx(name.c_str(), GDAL_OF_VECTOR | GDAL_OF_READONLY, d.postgres ? postgres : gpkg,
+                 d.postgres ? postgres_options : nullptr, nullptr)));
+  if (!src) {
+    // GDAL's message may repeat the connection string, password and all.
+    const std::string why = d.postgres ? db::pg::redacted(errors.text()) : errors.text();
+    throw ExportError(500, "GDAL cannot open the store: " + why);
+  }
   return src;
 }
 
 // Where the export is written and what it reads from.
 struct Export {
   GDALDataset& src;
+  const Dialect& dialect;
   const std::string& id;
   const TargetCrs& crs;
   const ScratchDir& scratch;
@@ -323,10 +382,11 @@ ExportedFile one_file(const Export& e, const std::string& file_name, const char*
 // A shapefile has one layer: one per layer, their parts zipped together in name order.
 ExportedFile zipped_shapefiles(const Export& e) {
   const std::string& id = e.id;
-  const std::vector<Layer> layers = {{"steps", steps_sql(id, true)},
-                                     {"trajectory", trajectory_sql(id, true)},
-                                     {"gnss_fixes", fixes_sql(id, true)},
-                                     {"control_points", control_points_sql(id)}};
+  const std::vector<Layer> layers = {
+      {"steps", steps_sql(e.dialect, id, true), e.dialect.geometry("POINTZ")},
+      {"trajectory", trajectory_sql(e.dialect, id, true), e.dialect.geometry("LINESTRINGZ")},
+      {"gnss_fixes", fixes_sql(e.dialect, id, true), e.dialect.geometry("POINT")},
+      {"control_points", control_points_sql(e.dialect, id), e.dialect.geometry("POINT")}};
   for (const Layer& l : layers)
     translate_all(e.src, e.in_scratch(l.name + ".shp"), {l},
                   {"-f", "ESRI Shapefile", "-lco", "ENCODING=UTF-8"}, e.crs);
@@ -342,30 +402,36 @@ ExportedFile write_export(const Export& e, ExportFormat format) {
   const std::string& id = e.id;
   switch (format) {
     case ExportFormat::gpkg:
-      return one_file(e, id + ".gpkg", "application/geopackage+sqlite3",
-                      {{"steps", steps_sql(id, false)},
-                       {"trajectory", trajectory_sql(id, false)},
-                       {"gnss_fixes", fixes_sql(id, false)},
-                       {"control_points", control_points_sql(id)}},
-                      {"-f", "GPKG"});
+      return one_file(
+          e, id + ".gpkg", "application/geopackage+sqlite3",
+          {{"steps", steps_sql(e.dialect, id, false), e.dialect.geometry("POINTZ")},
+           {"trajectory", trajectory_sql(e.dialect, id, false), e.dialect.geometry("LINESTRINGZ")},
+           {"gnss_fixes", fixes_sql(e.dialect, id, false), e.dialect.geometry("POINT")},
+           {"control_points", control_points_sql(e.dialect, id), e.dialect.geometry("POINT")}},
+          {"-f", "GPKG"});
     case ExportFormat::gpx:
-      return one_file(e, id + ".gpx", "application/gpx+xml", {{"track_points", gpx_sql(id)}},
+      return one_file(e, id + ".gpx", "application/gpx+xml",
+                      {{"track_points", gpx_sql(e.dialect, id), e.dialect.geometry("POINTZ")}},
                       {"-f", "GPX", "-dsco", "GPX_USE_EXTENSIONS=YES"});
     case ExportFormat::kml:
-      return one_file(e, id + ".kml", "application/vnd.google-earth.kml+xml",
-                      {{"trajectory", kml_trajectory_sql(id)}, {"steps", kml_steps_sql(id)}},
-                      {"-f", "KML", "-dsco", "AltitudeMode=absolute"});
+      return one_file(
+          e, id + ".kml", "application/vnd.google-earth.kml+xml",
+          {{"trajectory", kml_trajectory_sql(e.dialect, id), e.dialect.geometry("LINESTRINGZ")},
+           {"steps", kml_steps_sql(e.dialect, id), e.dialect.geometry("POINTZ")}},
+          {"-f", "KML", "-dsco", "AltitudeMode=absolute"});
     case ExportFormat::geojson: {
       const std::string dest = e.in_scratch(id + ".geojson");
-      write_geojson(e.src, id, dest);
+      write_geojson(e.src, e.dialect, id, dest);
       return {read_file(dest), "application/geo+json", id + ".geojson", e.crs.label};
     }
     case ExportFormat::csv:
-      return one_file(e, id + ".csv", "text/csv", {{"steps", steps_sql(id, true)}},
+      return one_file(e, id + ".csv", "text/csv",
+                      {{"steps", steps_sql(e.dialect, id, true), e.dialect.geometry("POINTZ")}},
                       {"-f", "CSV", "-lco", "GEOMETRY=AS_XYZ", "-lco", "STRING_QUOTING=IF_NEEDED"});
     case ExportFormat::fgb:
       // No spatial index: it would reorder the features, and a walk is read in step order.
-      return one_file(e, id + ".fgb", "application/flatgeobuf", {{"steps", steps_sql(id, false)}},
+      return one_file(e, id + ".fgb", "application/flatgeobuf",
+                      {{"steps", steps_sql(e.dialect, id, false), e.dialect.geometry("POINTZ")}},
                       {"-f", "FlatGeobuf", "-lco", "SPATIAL_INDEX=NO"});
     case ExportFormat::shp:
       return zipped_shapefiles(e);
@@ -379,10 +445,11 @@ ExportedFile export_session(const ExportRequest& q) {
   if (!is_session_id(q.session_id))
     throw ExportError(400, "not a session id: '" + q.session_id + "' (expected 32 hex digits)");
   register_drivers();
-  DatasetPtr src = open_store(q.gpkg_path);
+  const Dialect dialect{db::is_postgres_store(q.source)};
+  DatasetPtr src = open_store(q.source, dialect);
   const TargetCrs crs = target_crs(q, *src);
   ScratchDir scratch(q.temp_root);
-  return write_export({*src, q.session_id, crs, scratch}, q.format);
+  return write_export({*src, dialect, q.session_id, crs, scratch}, q.format);
 }
 
 }  // namespace traverse::server

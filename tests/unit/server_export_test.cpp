@@ -2,6 +2,8 @@
 // requested CRS, and bad requests are refused with the parameter named.
 #include <gtest/gtest.h>
 
+#include <map>
+
 #include <nlohmann/json.hpp>
 
 #include "db_fixture.hpp"
@@ -14,10 +16,11 @@ namespace {
 using db::testing::query_one;
 using db::testing::sample_result;
 
-class ExportTest : public db::testing::SqliteStoreTest {
+class ExportTest : public db::testing::StoreTest {
  protected:
   void SetUp() override {
-    SqliteStoreTest::SetUp();
+    StoreTest::SetUp();
+    if (IsSkipped()) return;
     scratch_ = dir_ / "scratch";
     std::filesystem::create_directories(scratch_);
     id_ = done_session("walk-a", 5);
@@ -32,7 +35,7 @@ class ExportTest : public db::testing::SqliteStoreTest {
   }
   ExportedFile run(ExportFormat f, const std::string& crs = "") {
     ExportRequest q;
-    q.gpkg_path = gpkg();
+    q.source = postgres() ? spec_ : gpkg();
     q.session_id = id_;
     q.format = f;
     q.crs = crs;
@@ -82,7 +85,7 @@ TEST(ExportNames, FormatsAndSessionIds) {
   EXPECT_FALSE(is_session_id("0123456789abcdef012345678' OR '1"));
 }
 
-TEST_F(ExportTest, GeoPackageHasTheFourLayersOfThisSessionOnly) {
+TEST_P(ExportTest, GeoPackageHasTheFourLayersOfThisSessionOnly) {
   const ExportedFile f = run(ExportFormat::gpkg);
   EXPECT_EQ(f.content_type, "application/geopackage+sqlite3");
   EXPECT_EQ(f.file_name, id_ + ".gpkg");
@@ -101,7 +104,7 @@ TEST_F(ExportTest, GeoPackageHasTheFourLayersOfThisSessionOnly) {
   EXPECT_TRUE(std::filesystem::is_empty(scratch_)) << "the scratch directory was left behind";
 }
 
-TEST_F(ExportTest, GeoPackageInAnotherCrsDeclaresIt) {
+TEST_P(ExportTest, GeoPackageInAnotherCrsDeclaresIt) {
   const ExportedFile f = run(ExportFormat::gpkg, "EPSG:2056");
   EXPECT_EQ(f.crs, "EPSG:2056");
   const std::string path = (dir_ / "out.gpkg").string();
@@ -111,7 +114,7 @@ TEST_F(ExportTest, GeoPackageInAnotherCrsDeclaresIt) {
   EXPECT_EQ(query_one(path, "SELECT count(*) FROM steps"), "5");
 }
 
-TEST_F(ExportTest, GeoJsonHasTheStepsThenTheTrajectory) {
+TEST_P(ExportTest, GeoJsonHasTheStepsThenTheTrajectory) {
   const ExportedFile f = run(ExportFormat::geojson);
   EXPECT_EQ(f.content_type, "application/geo+json");
   const auto doc = nlohmann::json::parse(f.bytes);
@@ -130,7 +133,7 @@ TEST_F(ExportTest, GeoJsonHasTheStepsThenTheTrajectory) {
   EXPECT_NEAR(line["properties"]["distance_m"].get<double>(), 3.5, 1e-9);
 }
 
-TEST_F(ExportTest, CsvInUtmMatchesProj) {
+TEST_P(ExportTest, CsvInUtmMatchesProj) {
   const ExportedFile plain = run(ExportFormat::csv);
   const ExportedFile utm = run(ExportFormat::csv, "UTM");
   EXPECT_EQ(utm.crs, "EPSG:32632");  // 6.56° E
@@ -153,7 +156,7 @@ TEST_F(ExportTest, CsvInUtmMatchesProj) {
   }
 }
 
-TEST_F(ExportTest, GpxHasATrackPointPerStep) {
+TEST_P(ExportTest, GpxHasATrackPointPerStep) {
   const ExportedFile f = run(ExportFormat::gpx);
   EXPECT_EQ(f.content_type, "application/gpx+xml");
   EXPECT_EQ(count(f.bytes, "<trk>"), 1);
@@ -163,7 +166,7 @@ TEST_F(ExportTest, GpxHasATrackPointPerStep) {
   EXPECT_NE(f.bytes.find(id_), std::string::npos) << "the track is named after the session";
 }
 
-TEST_F(ExportTest, KmlHasTheWalkAndItsSteps) {
+TEST_P(ExportTest, KmlHasTheWalkAndItsSteps) {
   const ExportedFile f = run(ExportFormat::kml);
   EXPECT_EQ(f.content_type, "application/vnd.google-earth.kml+xml");
   EXPECT_EQ(count(f.bytes, "<Placemark>"), 6);
@@ -172,7 +175,7 @@ TEST_F(ExportTest, KmlHasTheWalkAndItsSteps) {
   EXPECT_NE(f.bytes.find("3.5 m in 5 steps"), std::string::npos);
 }
 
-TEST_F(ExportTest, FlatGeobufAndShapefileZip) {
+TEST_P(ExportTest, FlatGeobufAndShapefileZip) {
   const ExportedFile fgb = run(ExportFormat::fgb, "EPSG:3857");
   EXPECT_EQ(fgb.bytes.substr(0, 3), "fgb");
   EXPECT_EQ(fgb.content_type, "application/flatgeobuf");
@@ -185,7 +188,7 @@ TEST_F(ExportTest, FlatGeobufAndShapefileZip) {
   EXPECT_TRUE(std::filesystem::is_empty(scratch_));
 }
 
-TEST_F(ExportTest, RefusesWhatItCannotDo) {
+TEST_P(ExportTest, RefusesWhatItCannotDo) {
   auto [status, text] = refused(ExportFormat::gpx, "EPSG:2056");
   EXPECT_EQ(status, 400);
   EXPECT_NE(text.find("gpx"), std::string::npos) << text;
@@ -203,6 +206,45 @@ TEST_F(ExportTest, RefusesWhatItCannotDo) {
   id_ = "'; DROP TABLE steps; --";
   std::tie(status, text) = refused(ExportFormat::csv, "");
   EXPECT_EQ(status, 400);
+}
+
+TRAVERSE_ON_EVERY_STORE(ExportTest);
+
+// The same session exported from either backend is the same file, byte for byte (its id aside,
+// which each store draws at random).
+TEST(ExportBackends, TheTextFormatsAreTheSameFromBothStores) {
+  std::string why;
+  const auto uri = traverse::testing::fresh_pg_database(&why);
+  if (!uri) GTEST_SKIP() << "PostgreSQL store not tested: " << why;
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("traverse-export-test-" + db::random_hex(12));
+  std::map<ExportFormat, std::string> files[2];
+  for (const int postgres : {0, 1}) {
+    const std::string source = postgres ? *uri : dir.string();
+    auto store = db::open_store(source);
+    db::NewSession n;
+    n.format = "native";
+    n.device_id = "dev-1";
+    n.raw = store->put_raw("a walk");
+    const auto id = store->create_session(n).session.id;
+    store->finish_job(*store->claim_job(), sample_result(7));
+    for (const auto f :
+         {ExportFormat::csv, ExportFormat::geojson, ExportFormat::gpx, ExportFormat::kml}) {
+      ExportRequest q;
+      q.source = postgres ? source : (dir / "traverse.gpkg").string();
+      q.session_id = id;
+      q.format = f;
+      q.temp_root = dir.string();
+      std::string bytes = export_session(q).bytes;
+      for (auto p = bytes.find(id); p != std::string::npos; p = bytes.find(id))
+        bytes.replace(p, id.size(), "SESSION");
+      files[postgres][f] = bytes;
+    }
+  }
+  for (const auto& [f, bytes] : files[0])
+    EXPECT_EQ(bytes, files[1][f]) << export_format_name(f) << " differs between the backends";
+  std::error_code ec;
+  std::filesystem::remove_all(dir, ec);
 }
 
 }  // namespace
