@@ -36,7 +36,7 @@ How to check the result: migrate prints the rows of every table in both stores a
 every row (timestamps as written, geometries as WKB, documents and raw uploads by SHA-256),
 then reads both through the server's store interface (session records, trajectory documents,
 the first page of each layer). It exits 0 when the copy is the same, 1 when anything differs
-(listed). --check runs only this comparison, at any time later.
+(listed). --check runs only this comparison again, until servers write to either store.
 
 The URI's password is never printed. Options:
   --from PATH   the GeoPackage (DIR/traverse.gpkg, or the data directory DIR)

@@ -91,7 +91,10 @@ class Migrate(ServerTest):
                  f"/api/v1/sessions/{self.live}/trajectory",
                  "/ogc/collections/steps/items?limit=50&offset=20",
                  "/ogc/collections/trajectories/items"]
-        before = {p: self.server.request("GET", p, token=self.tokens["reader"]) for p in paths}
+        # The same Host for both servers: links are made from it.
+        host = {"Host": "traverse.example:8080"}
+        before = {p: self.server.request("GET", p, headers=host, token=self.tokens["reader"])
+                  for p in paths}
         for p, r in before.items():
             self.assertEqual(r.status, 200, (p, r))
         self.server.stop()
@@ -130,9 +133,11 @@ class Migrate(ServerTest):
         copy = Server(os.path.join(self.tmp, "copy-data"), "--store", uri).start()
         try:
             for p, r in before.items():
-                after = copy.request("GET", p, token=self.tokens["reader"])
+                after = copy.request("GET", p, headers=host, token=self.tokens["reader"])
                 self.assertEqual(after.status, 200, (p, after))
-                self.assertEqual(after.json(), r.json(), p)
+                a, b = r.json(), after.json()
+                a.pop("timeStamp", None), b.pop("timeStamp", None)  # when it was answered
+                self.assertEqual(b, a, p)
             # Every token still authenticates on the copy: the device token may push on.
             lines = simulate_as(self.tmp, "straight", "sensorlogger-push").splitlines()
             r = copy.request("POST", "/api/v1/push/sensorlogger", lines[len(lines) // 2],
