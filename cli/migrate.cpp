@@ -22,7 +22,7 @@ every token keeps working), the four feature tables (steps, trajectories, gnss_f
 control_points) with the same fids, and every raw upload in DIR/raw/ (into the database). Each
 session's extent per layer is computed from its features; the ids given next continue after
 the largest ever given. Timestamps move exactly (milliseconds). It is one transaction: when
-anything fails, the target keeps no row of it. The source is only read.
+anything fails, the target keeps no row of it. The source is not changed.
 
 What it refuses (exit 2, nothing written): a --from that is not a Traverse GeoPackage, or one at
 another schema version than this program's (start this traverse on an older one once first);
