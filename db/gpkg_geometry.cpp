@@ -204,15 +204,26 @@ std::optional<Envelope> gpkg_envelope(std::string_view blob) {
   return e;
 }
 
+namespace {
+std::optional<std::vector<std::array<double, 3>>> coordinates_from(Reader& r) {
+  std::vector<std::array<double, 3>> out;
+  auto add = [&out](double x, double y, double z) { out.push_back({x, y, z}); };
+  if (!walk_wkb(r, add, 0)) return std::nullopt;
+  return out;
+}
+}  // namespace
+
 std::optional<std::vector<std::array<double, 3>>> gpkg_coordinates(std::string_view blob) {
   Reader r{blob};
   Header h;
   if (!read_header(r, h)) return std::nullopt;
-  std::vector<std::array<double, 3>> out;
-  if (h.empty) return out;
-  auto add = [&out](double x, double y, double z) { out.push_back({x, y, z}); };
-  if (!walk_wkb(r, add, 0)) return std::nullopt;
-  return out;
+  if (h.empty) return std::vector<std::array<double, 3>>{};
+  return coordinates_from(r);
+}
+
+std::optional<std::vector<std::array<double, 3>>> wkb_coordinates(std::string_view wkb) {
+  Reader r{wkb};
+  return coordinates_from(r);
 }
 
 }  // namespace traverse::db

@@ -38,4 +38,7 @@ std::optional<Envelope> gpkg_envelope(std::string_view blob);
 // coordinates for an empty geometry.
 std::optional<std::vector<std::array<double, 3>>> gpkg_coordinates(std::string_view blob);
 
+// The same for plain (ISO or extended) WKB, as PostGIS's ST_AsBinary writes it.
+std::optional<std::vector<std::array<double, 3>>> wkb_coordinates(std::string_view wkb);
+
 }  // namespace traverse::db

@@ -4,10 +4,6 @@
 
 #include <sqlite3.h>
 
-#include <algorithm>
-#include <atomic>
-#include <chrono>
-#include <cstdio>
 #include <memory>
 #include <optional>
 
@@ -21,37 +17,25 @@ using Type = FeatureColumn::Type;
 
 // --- running it -----------------------------------------------------------------------------
 
-// What a query may still spend inside SQLite before its deadline. Only the time in
-// sqlite3_step counts, so that a page read at a slow client's pace is not cut for the client's
-// slowness, while the work a filter costs is bounded however the rows are taken.
+// One sqlite3_step within what is left of the query's budget: the connection's deadline is set
+// to it for the step, and only the time in sqlite3_step is spent.
 class Budget {
  public:
-  using Clock = std::chrono::steady_clock;
-  explicit Budget(const std::optional<QueryDeadline>& d)
-      : deadline_(d ? *d : QueryDeadline::in(kDefaultQueryTimeoutS)),
-        left_(deadline_.at - Clock::now()) {}
+  using Clock = QueryBudget::Clock;
+  explicit Budget(const std::optional<QueryDeadline>& d) : budget_(d) {}
 
-  // One sqlite3_step with the connection's deadline at what is left.
   int step(sqlite::Connection& c, sqlite3_stmt* st) {
-    if (left_ <= Clock::duration::zero()) throw exceeded();
+    const auto left = budget_.left();
     const auto start = Clock::now();
-    c.set_deadline(start + left_);  // cleared when the statement is done (~Prepared)
+    c.set_deadline(start + left);  // cleared when the statement is done (~Prepared)
     const int rc = sqlite3_step(st);
-    left_ -= Clock::now() - start;
-    if (rc == SQLITE_INTERRUPT) throw exceeded();
+    budget_.spend(Clock::now() - start);
+    if (rc == SQLITE_INTERRUPT) throw budget_.exceeded();
     return rc;
   }
 
  private:
-  QueryTimeout exceeded() const {
-    char limit[32];
-    std::snprintf(limit, sizeof limit, "%g", deadline_.limit_s);
-    return QueryTimeout(std::string("the query took longer than ") + limit +
-                        " s and was stopped; narrow the filter (a smaller box, fewer terms, "
-                        "a session), or try again when the server is less busy");
-  }
-  QueryDeadline deadline_;
-  Clock::duration left_;
+  QueryBudget budget_;
 };
 
 // A prepared statement with the query's arguments bound; sqlite::Statement has no blob reader.
@@ -145,34 +129,16 @@ void read_row(sqlite3_stmt* st, const FeatureSchema& s, FeatureRow& row) {
 
 std::int64_t SqliteFeatureReader::count_features(const FeatureQuery& q) const {
   const auto sql = feature_count_sql(q);
-  std::string key = sql.sql;
-  for (const auto& a : sql.args) {
-    key += '\x1f';
-    if (const auto* i = std::get_if<std::int64_t>(&a))
-      key += 'i' + std::to_string(*i);
-    else if (const auto* d = std::get_if<double>(&a)) {
-      char buf[32];
-      std::snprintf(buf, sizeof buf, "d%.17g", *d);
-      key += buf;
-    } else {
-      key += 's' + std::get<std::string>(a);
-    }
-  }
+  const std::string key = CountCache::key(sql);
   // Read the generation before counting: a commit during the count makes the entry stale.
   const std::uint64_t generation = sqlite::WriteTransaction::generation();
-  {
-    std::lock_guard lock(count_mu_);
-    const auto it = counts_.find(key);
-    if (it != counts_.end() && it->second.first == generation) return it->second.second;
-  }
+  if (const auto n = counts_.find(key, generation)) return *n;
   Budget budget(q.deadline);
   auto c = pool_.acquire();
   Prepared st(*c, sql, &budget);
   st.step();
   const std::int64_t n = sqlite3_column_int64(st.get(), 0);
-  std::lock_guard lock(count_mu_);
-  if (counts_.size() > 4096) counts_.clear();
-  counts_[key] = {generation, n};
+  counts_.put(key, generation, n);
   return n;
 }
 
@@ -191,23 +157,6 @@ void SqliteFeatureReader::read_features(const FeatureQuery& q,
 }
 
 namespace {
-
-// One of the reader's open cursors, counted while it lives.
-class CursorSlot {
- public:
-  explicit CursorSlot(std::shared_ptr<std::atomic<int>> open) : open_(std::move(open)) { ++*open_; }
-  CursorSlot(CursorSlot&& o) noexcept : open_(std::move(o.open_)) {}
-  CursorSlot(const CursorSlot&) = delete;
-  CursorSlot& operator=(const CursorSlot&) = delete;
-  CursorSlot& operator=(CursorSlot&&) = delete;
-  ~CursorSlot() {
-    if (open_) --*open_;
-  }
-  int count() const { return *open_; }
-
- private:
-  std::shared_ptr<std::atomic<int>> open_;
-};
 
 // Holds a read transaction on its leased connection, so that its count and its rows agree
 // whatever commits meanwhile (WAL readers keep their snapshot).
@@ -265,26 +214,13 @@ class SqliteFeatureCursor final : public FeatureCursor {
 std::unique_ptr<FeatureCursor> SqliteFeatureReader::open_features(const FeatureQuery& q) const {
   // A bad query is refused before a connection is taken.
   const FeatureSql select = feature_select_sql(q), count = feature_count_sql(q);
-  CursorSlot slot(cursors_);
-  const int allowed = std::max(1, pool_.max_size() / 2);
-  if (slot.count() > allowed)
-    throw ReaderBusy(std::to_string(allowed) +
-                     " large pages are being written to other clients; try again in a moment");
+  CursorSlot slot(cursors_, pool_.max_size());
   return std::make_unique<SqliteFeatureCursor>(std::move(slot), pool_.acquire(),
                                                feature_schema(q.table), select, count, q.deadline);
 }
 
 std::optional<FeatureRow> SqliteFeatureReader::feature(FeatureTable t, std::int64_t fid) const {
-  FeatureQuery q;
-  q.table = t;
-  q.filter.kind = Filter::Kind::resource_id;
-  q.filter.ids = {fid};
-  std::optional<FeatureRow> found;
-  read_features(q, [&](const FeatureRow& r) {
-    found = r;
-    return false;
-  });
-  return found;
+  return feature_by_fid(*this, t, fid);
 }
 
 std::optional<std::array<double, 4>> SqliteFeatureReader::extent(FeatureTable t) const {

@@ -4,11 +4,9 @@
 // Safe from many threads at once: each call leases its own connection from the pool.
 #include <atomic>
 #include <memory>
-#include <mutex>
-#include <string>
-#include <unordered_map>
 
 #include "db/feature_reader.hpp"
+#include "db/feature_reader_common.hpp"
 #include "db/feature_sql.hpp"
 #include "db/read_pool.hpp"
 
@@ -31,10 +29,7 @@ class SqliteFeatureReader final : public FeatureReader {
   ReadPool& pool_;
   // Open cursors, at most half the pool: the other half answers everything else meanwhile.
   mutable std::shared_ptr<std::atomic<int>> cursors_ = std::make_shared<std::atomic<int>>(0);
-  // Counts are cached until the next commit: a page of a large table must not count it whole
-  // again for its numberMatched (WFS and OGC API clients ask for it on every page).
-  mutable std::mutex count_mu_;
-  mutable std::unordered_map<std::string, std::pair<std::uint64_t, std::int64_t>> counts_;
+  mutable CountCache counts_;
 };
 
 }  // namespace traverse::db
