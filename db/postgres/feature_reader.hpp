@@ -1,15 +1,13 @@
 #pragma once
 // FeatureReader on the PostgreSQL store: every query becomes one parameterised SELECT over the
 // PostGIS layer (postgres/feature_sql.hpp), bbox through its GiST index, each statement within
-// the query's deadline (statement_timeout). Safe from many threads: each call leases its own
-// connection from the pool.
+// the query's deadline (statement_timeout). Its answers are the GeoPackage reader's. Safe from many
+// threads: each call leases its own connection from the pool.
 #include <atomic>
 #include <memory>
-#include <mutex>
-#include <string>
-#include <unordered_map>
 
 #include "db/feature_reader.hpp"
+#include "db/feature_reader_common.hpp"
 #include "db/postgres/connection.hpp"
 
 namespace traverse::db {
@@ -30,9 +28,9 @@ class PgFeatureReader final : public FeatureReader {
 
  private:
   pg::Pool& pool_;
+  // Open cursors, at most half the pool: the other half answers everything else meanwhile.
   mutable std::shared_ptr<std::atomic<int>> cursors_ = std::make_shared<std::atomic<int>>(0);
-  mutable std::mutex count_mu_;
-  mutable std::unordered_map<std::string, std::pair<std::uint64_t, std::int64_t>> counts_;
+  mutable CountCache counts_;  // until the next commit, by generation()
 };
 
 }  // namespace traverse::db

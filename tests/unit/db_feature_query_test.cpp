@@ -152,6 +152,9 @@ std::string lower(std::string s) {
 // --- schema ---------------------------------------------------------------------------------
 
 TEST_P(FeatureQueryTest, SchemaMatchesTheColumnsOfTheFile) {
+  if (postgres())
+    GTEST_SKIP() << "the GeoPackage file's columns; the PostGIS layers' are checked by "
+                    "PgFeatureParityTest.LayersAreProperPostgisLayers";
   for (const auto t : {FeatureTable::steps, FeatureTable::trajectories, FeatureTable::gnss_fixes,
                        FeatureTable::control_points}) {
     const auto& s = feature_schema(t);
@@ -692,8 +695,13 @@ TEST_P(FeatureQueryTest, InjectionAttemptsMatchNothingAndChangeNothing) {
   q.sort = {{"motion; DROP TABLE steps", false}};
   EXPECT_THROW(fids(q), QueryError);
   EXPECT_EQ(reader().count_features(FeatureQuery{}), static_cast<std::int64_t>(written_.size()));
-  EXPECT_EQ(testing::query_one(gpkg(), "SELECT count(*) FROM steps"),
-            std::to_string(written_.size()));
+  if (postgres()) {
+    pg::Connection c(spec_);
+    EXPECT_EQ(c.exec("SELECT count(*) FROM steps").text(0, 0), std::to_string(written_.size()));
+  } else {
+    EXPECT_EQ(testing::query_one(gpkg(), "SELECT count(*) FROM steps"),
+              std::to_string(written_.size()));
+  }
 }
 
 // --- extents ----------------------------------------------------------------------------------
@@ -734,6 +742,9 @@ TEST_P(EmptyStoreTest, ExtentsOfAnEmptyStoreAreNone) {
 }
 
 TEST_P(FeatureQueryTest, ExtentFallsBackToTheRtree) {
+  if (postgres())
+    GTEST_SKIP() << "gpkg_contents and the R-tree are the GeoPackage's; PostGIS's extent is the "
+                    "sessions' (session_extents), which the store always writes";
   // Another tool may leave gpkg_contents without an extent.
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open(gpkg().c_str(), &db), SQLITE_OK);
