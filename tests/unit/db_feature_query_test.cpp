@@ -10,11 +10,17 @@
 
 #include "db/gpkg_geometry.hpp"
 #include "db/iso_time.hpp"
+#include "db_filters.hpp"
 #include "db_fixture.hpp"
 
 namespace traverse::db {
 namespace {
 
+using testing::bbox;
+using testing::combine;
+using testing::compare;
+using testing::during;
+using testing::like;
 using testing::query;
 using testing::StoreTest;
 using Kind = Filter::Kind;
@@ -110,39 +116,6 @@ class FeatureQueryTest : public StoreTest {
   std::vector<Written> written_;
   std::vector<std::string> sessions_;
 };
-
-Filter compare(std::string column, Filter::Op op, FeatureValue v, bool match_case = true) {
-  Filter f;
-  f.kind = Kind::compare;
-  f.column = std::move(column);
-  f.op = op;
-  f.value = std::move(v);
-  f.match_case = match_case;
-  return f;
-}
-Filter like(std::string column, std::string pattern, bool match_case = true) {
-  Filter f = compare(std::move(column), Filter::Op::eq, std::move(pattern), match_case);
-  f.kind = Kind::like;
-  return f;
-}
-Filter combine(Kind k, std::vector<Filter> children) {
-  Filter f;
-  f.kind = k;
-  f.children = std::move(children);
-  return f;
-}
-Filter bbox(double a, double b, double c, double d) {
-  Filter f;
-  f.kind = Kind::bbox;
-  f.bbox = {a, b, c, d};
-  return f;
-}
-Filter during(std::optional<double> from, std::optional<double> to) {
-  Filter f;
-  f.kind = Kind::during;
-  f.from_unix = from, f.to_unix = to;
-  return f;
-}
 
 std::string lower(std::string s) {
   for (auto& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));

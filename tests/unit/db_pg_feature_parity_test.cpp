@@ -1,20 +1,18 @@
-// The PostGIS feature reader answers as the GeoPackage's: the same rows, written to both, give
-// identical FeatureRows (fids, values, coordinates), counts and errors for every filter kind,
-// sorting and paging, including the edge cases of the geometry tests (a step exactly on a
-// polygon's edge or vertex, inside a hole, on a hole's edge, a box's edge, the antimeridian).
+// The PostGIS feature reader answers as the GeoPackage's: the same walks, written to both stores
+// (finish_job), give identical FeatureRows (fids, values, coordinates), counts and errors for every
+// filter kind, sorting and paging, including the edge cases of the geometry tests (a step exactly
+// on a polygon's edge or vertex, inside a hole, on a hole's edge, a box's edge, the antimeridian).
 // The layers are real PostGIS layers: their columns are the FeatureSchema's, their geometry
 // types and SRID the ones GIS clients read, and bbox goes through the GiST index.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <random>
-#include <set>
 
-#include "db/feature_sql_writer.hpp"
-#include "db/postgres/feature_reader.hpp"
 #include "db/postgres/feature_sql.hpp"
-#include "db/postgres/schema.hpp"
+#include "db_filters.hpp"
 #include "db_fixture.hpp"
 
 namespace traverse::db {
@@ -22,6 +20,9 @@ namespace {
 
 using Kind = Filter::Kind;
 using Op = Filter::Op;
+using testing::bbox;
+using testing::combine;
+using testing::compare;
 
 // Steps on a grid of 1/1024 degree: every coordinate and every difference of two is exact in
 // binary, so "on the edge" means on it for both backends' arithmetic.
@@ -86,20 +87,6 @@ SessionResult walk(int s) {
   return r;
 }
 
-// EWKT of a feature's coordinates, for the table's geometry type.
-std::string ewkt(GeometryKind kind, const std::vector<std::array<double, 3>>& c) {
-  std::string s = "SRID=4326;";
-  s += kind == GeometryKind::point     ? "POINT ("
-       : kind == GeometryKind::point_z ? "POINT Z ("
-                                       : "LINESTRING Z (";
-  for (std::size_t i = 0; i < c.size(); ++i) {
-    if (i) s += ", ";
-    s += number_text(c[i][0]) + " " + number_text(c[i][1]);
-    if (kind != GeometryKind::point) s += " " + number_text(c[i][2]);
-  }
-  return s + ")";
-}
-
 class PgFeatureParityTest : public testing::SqliteStoreTest {
  protected:
   void SetUp() override {
@@ -107,75 +94,34 @@ class PgFeatureParityTest : public testing::SqliteStoreTest {
     std::string why;
     const auto uri = traverse::testing::fresh_pg_database(&why);
     if (!uri) GTEST_SKIP() << "PostgreSQL store not tested: " << why;
-    pool_ = std::make_unique<pg::Pool>(*uri, 8);
-    {
-      auto c = pool_->acquire();
-      pg::apply_migrations(*c);
-    }
-    pg_ = std::make_unique<PgFeatureReader>(*pool_);
+    pg_uri_ = *uri;
+    pg_store_ = open_store(pg_uri_);
     for (int s = 0; s < 3; ++s) {
-      upload("parity walk " + std::to_string(s), "p" + std::to_string(s));
-      const auto job = store_->claim_job();
-      ASSERT_TRUE(job);
-      store_->finish_job(*job, walk(s));
+      const auto r = walk(s);
+      for (Store* store : {store_.get(), pg_store_.get()}) {
+        NewSession n;
+        n.client_id = "p" + std::to_string(s);
+        n.format = "native";
+        n.device_id = "dev-1";
+        n.subject_id = "walker";
+        n.raw = store->put_raw("parity walk " + std::to_string(s));
+        const auto id = store->create_session(n).session.id;
+        (store == store_.get() ? sqlite_ids_ : pg_ids_).push_back(id);
+        const auto job = store->claim_job();
+        ASSERT_TRUE(job);
+        store->finish_job(*job, r);
+      }
+      same_session_[pg_ids_.back()] = sqlite_ids_.back();
     }
-    copy_to_postgres();
+    pg_ = &pg_store_->features();
   }
 
-  // Every row the GeoPackage holds, as its reader gives it, written into the PostGIS layers
-  // with the same fids (and their sessions, for the foreign keys).
-  void copy_to_postgres() {
-    auto c = pool_->acquire();
-    pg::Transaction tx(*c);
-    std::set<std::string> sessions;
-    for (const auto t : kTables) {
-      const auto& s = feature_schema(t);
-      std::string cols = "fid, geom", values = "$1, $2::geometry";
-      for (std::size_t i = 0; i < s.columns.size(); ++i) {
-        const auto& col = s.columns[i];
-        cols += ", " + quoted_name(col.name);
-        values += ", $" + std::to_string(i + 3) +
-                  (col.type == FeatureColumn::Type::boolean ? "::integer::boolean" : "");
-      }
-      const std::string insert =
-          "INSERT INTO " + quoted_name(to_string(t)) + " (" + cols + ") VALUES (" + values + ")";
-      FeatureQuery all;
-      all.table = t;
-      store_->features().read_features(all, [&](const FeatureRow& r) {
-        pg::Params p;
-        p.add(r.fid);
-        if (r.coordinates.empty())
-          p.add(nullptr);
-        else
-          p.add(ewkt(s.geometry, r.coordinates));
-        for (const auto& v : r.values) {
-          if (std::holds_alternative<std::monostate>(v))
-            p.add(nullptr);
-          else
-            std::visit(
-                [&](const auto& x) {
-                  if constexpr (!std::is_same_v<std::decay_t<decltype(x)>, std::monostate>)
-                    p.add(x);
-                },
-                v);
-        }
-        const auto& session = std::get<std::string>(r.values[0]);
-        if (sessions.insert(session).second) {
-          const std::string sha(64, 'a' + static_cast<char>(sessions.size()));
-          c->exec("INSERT INTO raw_uploads (sha256, bytes, data) VALUES ($1, 1, 'x')",
-                  pg::Params().add(sha));
-          c->exec(
-              "INSERT INTO sessions (id, format, raw_sha256, raw_bytes, status, created_at, "
-              "updated_at) VALUES ($1, 'native', $2, 1, 'done', now(), now())",
-              pg::Params().add(session).add(sha));
-        }
-        c->exec(insert, p);
-        ++copied_;
-        return true;
-      });
+  // The session ids are each store's own (random): the PostgreSQL rows name the GeoPackage's.
+  void rename_sessions(std::vector<FeatureRow>& rows) const {
+    for (auto& r : rows) {
+      auto& id = std::get<std::string>(r.values[0]);
+      id = same_session_.at(id);
     }
-    pg::bump_generation(*c);
-    tx.commit();
   }
 
   static std::vector<FeatureRow> rows(const FeatureReader& r, const FeatureQuery& q) {
@@ -188,18 +134,22 @@ class PgFeatureParityTest : public testing::SqliteStoreTest {
   }
 
   // The same answer from both, or the same QueryError; returns the number of rows.
-  std::size_t same(const FeatureQuery& q, const std::string& what) {
+  // `session`: the query's session_id is that walk's, in each store.
+  std::size_t same(FeatureQuery q, const std::string& what, int session = -1) {
     std::string sqlite_error, pg_error;
     std::vector<FeatureRow> a, b;
     std::int64_t na = -1, nb = -1;
+    if (session >= 0) q.session_id = sqlite_ids_[static_cast<std::size_t>(session)];
     try {
       a = rows(store_->features(), q);
       na = store_->features().count_features(q);
     } catch (const QueryError& e) {
       sqlite_error = e.what();
     }
+    if (session >= 0) q.session_id = pg_ids_[static_cast<std::size_t>(session)];
     try {
       b = rows(*pg_, q);
+      rename_sessions(b);
       nb = pg_->count_features(q);
     } catch (const QueryError& e) {
       pg_error = e.what();
@@ -231,32 +181,14 @@ class PgFeatureParityTest : public testing::SqliteStoreTest {
   static constexpr FeatureTable kTables[] = {FeatureTable::steps, FeatureTable::trajectories,
                                              FeatureTable::gnss_fixes,
                                              FeatureTable::control_points};
-  std::unique_ptr<pg::Pool> pool_;
-  std::unique_ptr<PgFeatureReader> pg_;
-  int copied_ = 0, queries_ = 0;
+  std::string pg_uri_;
+  std::unique_ptr<Store> pg_store_;
+  const FeatureReader* pg_ = nullptr;
+  std::vector<std::string> sqlite_ids_, pg_ids_;
+  std::map<std::string, std::string> same_session_;  // PostgreSQL's id → the GeoPackage's
+  int queries_ = 0;
 };
 
-Filter compare(std::string column, Op op, FeatureValue v, bool match_case = true) {
-  Filter f;
-  f.kind = Kind::compare;
-  f.column = std::move(column);
-  f.op = op;
-  f.value = std::move(v);
-  f.match_case = match_case;
-  return f;
-}
-Filter of(Kind k, std::vector<Filter> children) {
-  Filter f;
-  f.kind = k;
-  f.children = std::move(children);
-  return f;
-}
-Filter box(double a, double b, double c, double d) {
-  Filter f;
-  f.kind = Kind::bbox;
-  f.bbox = {a, b, c, d};
-  return f;
-}
 Filter shape(Shape::Type type, std::vector<std::vector<std::array<double, 2>>> parts) {
   Filter f;
   f.kind = Kind::intersects;
@@ -272,7 +204,6 @@ double gy(int j) {
 }
 
 TEST_F(PgFeatureParityTest, EveryFilterKindSortAndPageAnswersTheSame) {
-  ASSERT_EQ(copied_, 3 * (40 + 1 + 4 + 4));
   std::vector<std::pair<std::string, Filter>> filters = {{"all", Filter{}}};
   auto add = [&](std::string name, Filter f) {
     filters.emplace_back(std::move(name), std::move(f));
@@ -293,7 +224,7 @@ TEST_F(PgFeatureParityTest, EveryFilterKindSortAndPageAnswersTheSame) {
     add(n + " time iso", compare("time", o, std::string("2023-11-14T22:30:05+01:00")));
     add(n + " fid", compare("fid", o, std::int64_t{50}));
     add(n + " floor", compare("floor", o, std::int64_t{1}));
-    add(n + " session", compare("session_id", o, std::string("m")));
+    add(n + " device", compare("device_id", o, std::string("dev-1")));
   }
   Filter between = compare("t", Op::eq, 2.0);
   between.kind = Kind::between;
@@ -323,20 +254,20 @@ TEST_F(PgFeatureParityTest, EveryFilterKindSortAndPageAnswersTheSame) {
     add(std::string("is_null ") + c, f);
   }
   // Boxes: inside, edges exactly on steps, a hair outside, across the antimeridian, bad ones.
-  add("box", box(gx(2), gy(3), gx(9), gy(11)));
-  add("box point", box(gx(7), gy(5), gx(7), gy(5)));
-  add("box hair", box(gx(7) + 1e-11, gy(5) - 1e-11, gx(7) + 2e-11, gy(5) + 1e-11));
-  add("box across", box(179.9, -5, -179.9, 5));
-  add("box everything", box(-180, -90, 180, 90));
-  add("box bad", box(0, 5, 1, 4));
-  add("box nan", box(0, NAN, 1, 4));
+  add("box", bbox(gx(2), gy(3), gx(9), gy(11)));
+  add("box point", bbox(gx(7), gy(5), gx(7), gy(5)));
+  add("box hair", bbox(gx(7) + 1e-11, gy(5) - 1e-11, gx(7) + 2e-11, gy(5) + 1e-11));
+  add("box across", bbox(179.9, -5, -179.9, 5));
+  add("box everything", bbox(-180, -90, 180, 90));
+  add("box bad", bbox(0, 5, 1, 4));
+  add("box nan", bbox(0, NAN, 1, 4));
   std::mt19937 rng(11);
   std::uniform_int_distribution<int> cell(-1, 17);
   for (int k = 0; k < 20; ++k) {
     int a = cell(rng), b = cell(rng), c = cell(rng), d = cell(rng);
     if (a > c) std::swap(a, c);
     if (b > d) std::swap(b, d);
-    add("box " + std::to_string(k), box(gx(a), gy(b), gx(c), gy(d)));
+    add("box " + std::to_string(k), bbox(gx(a), gy(b), gx(c), gy(d)));
   }
   // Polygons: edges and vertices on steps, a hole with steps inside and on its edge, two
   // outer rings, a diagonal edge through grid points; lines; points.
@@ -374,11 +305,12 @@ TEST_F(PgFeatureParityTest, EveryFilterKindSortAndPageAnswersTheSame) {
   add("during from", during);
   during.from_unix = 1.7e9 + 2000 + 4.5, during.to_unix = 1.7e9 + 1000;
   add("during backwards", during);
-  add("nested", of(Kind::and_, {of(Kind::or_, {compare("motion", Op::eq, std::string("forward")),
-                                               box(gx(0), gy(0), gx(5), gy(5))}),
-                                of(Kind::not_, {compare("disturbed", Op::eq, std::int64_t{1})})}));
-  add("empty and", of(Kind::and_, {}));
-  add("not two", of(Kind::not_, {Filter{}, Filter{}}));
+  add("nested",
+      combine(Kind::and_, {combine(Kind::or_, {compare("motion", Op::eq, std::string("forward")),
+                                               bbox(gx(0), gy(0), gx(5), gy(5))}),
+                           combine(Kind::not_, {compare("disturbed", Op::eq, std::int64_t{1})})}));
+  add("empty and", combine(Kind::and_, {}));
+  add("not two", combine(Kind::not_, {Filter{}, Filter{}}));
   add("geom compare", compare("geom", Op::eq, std::string("x")));
   add("index abc", compare("index", Op::eq, std::string("abc")));
   add("time yesterday", compare("time", Op::eq, std::string("yesterday")));
@@ -398,11 +330,13 @@ TEST_F(PgFeatureParityTest, EveryFilterKindSortAndPageAnswersTheSame) {
     const auto& s = feature_schema(t);
     for (const auto& col : s.columns)
       for (const bool desc : {false, true}) {
+        if (col.name == "session_id") continue;  // random ids, each store its own
         FeatureQuery q;
         q.table = t;
         q.sort = {{col.name, desc}};
         same(q, std::string(to_string(t)) + " sort " + col.name + (desc ? " desc" : ""));
         q.sort.push_back({s.columns.back().name, !desc});
+        same(q, std::string(to_string(t)) + " sorted " + col.name + " in a session", 1);
         q.start_index = 5;
         q.count = 9;
         same(q, std::string(to_string(t)) + " page sorted " + col.name);
@@ -416,40 +350,46 @@ TEST_F(PgFeatureParityTest, EveryFilterKindSortAndPageAnswersTheSame) {
   q.sort = {{"geom", false}};
   same(q, "sort geom");
   q.sort = {{"motion", true}};
-  q.filter = box(gx(2), gy(3), gx(14), gy(11));
-  q.session_id = std::get<std::string>(rows(*pg_, FeatureQuery{})[50].values[0]);
+  q.filter = bbox(gx(2), gy(3), gx(14), gy(11));
   for (q.start_index = 0; q.start_index < 45; q.start_index += 7) {
     q.count = 7;
-    same(q, "paged at " + std::to_string(q.start_index));
+    same(q, "paged at " + std::to_string(q.start_index), 1);
   }
   q.count = 0;
-  same(q, "count 0");
+  same(q, "count 0", 1);
   q.count = -2;
   same(q, "count -2");
   q.count = 5, q.start_index = -1;
   same(q, "start -1");
+  same(FeatureQuery{}, "a session", 2);
+  FeatureQuery none;
+  none.session_id = "no-such-session";
+  same(none, "no such session");
   EXPECT_GT(queries_, 400);
 }
 
 TEST_F(PgFeatureParityTest, ExtentsAndFeaturesByFid) {
   for (const auto t : kTables) {
     EXPECT_EQ(pg_->time_extent(t), store_->features().time_extent(t)) << to_string(t);
-    for (const std::int64_t fid : {1, 2, 40, 41, 999})
-      EXPECT_EQ(pg_->feature(t, fid).has_value(), store_->features().feature(t, fid).has_value());
+    EXPECT_EQ(pg_->extent(t), store_->features().extent(t)) << to_string(t);
+    for (const std::int64_t fid : {1, 2, 40, 41, 999}) {
+      auto a = pg_->feature(t, fid);
+      const auto b = store_->features().feature(t, fid);
+      ASSERT_EQ(a.has_value(), b.has_value()) << to_string(t) << " " << fid;
+      if (!a) continue;
+      std::vector<FeatureRow> one{*a};
+      rename_sessions(one);
+      EXPECT_EQ(one[0].values, b->values);
+      EXPECT_EQ(one[0].coordinates, b->coordinates);
+    }
   }
-  const auto a = pg_->feature(FeatureTable::trajectories, 3),
-             b = store_->features().feature(FeatureTable::trajectories, 3);
-  ASSERT_TRUE(a && b);
-  EXPECT_EQ(a->coordinates, b->coordinates);
-  EXPECT_EQ(a->values, b->values);
-  // extent() reads session_extents, which the store's writer keeps; none were written here.
-  EXPECT_FALSE(pg_->extent(FeatureTable::steps));
 }
 
 // The layers as GIS clients see them: geometry_columns gives PointZ, LineStringZ and Point in
 // EPSG:4326, the columns are the FeatureSchema's, and a bbox query uses the GiST index.
 TEST_F(PgFeatureParityTest, LayersAreProperPostgisLayers) {
-  auto c = pool_->acquire();
+  pg::Connection conn(pg_uri_);
+  auto* c = &conn;
   const std::pair<FeatureTable, const char*> kinds[] = {
       {FeatureTable::steps, "POINT:3"},
       {FeatureTable::trajectories, "LINESTRING:3"},
@@ -477,7 +417,7 @@ TEST_F(PgFeatureParityTest, LayersAreProperPostgisLayers) {
   pg::Transaction tx(*c);
   c->exec("SET LOCAL enable_seqscan = off");
   FeatureQuery q;
-  q.filter = box(gx(2), gy(3), gx(9), gy(11));
+  q.filter = bbox(gx(2), gy(3), gx(9), gy(11));
   q.count = 10;
   const auto sql = pg::feature_select_sql(q);
   pg::Params p;
@@ -492,14 +432,13 @@ TEST_F(PgFeatureParityTest, LayersAreProperPostgisLayers) {
 TEST_F(PgFeatureParityTest, OgrinfoOpensTheLayers) {
   if (std::system("command -v ogrinfo >/dev/null 2>&1") != 0)
     GTEST_SKIP() << "ogrinfo is not installed (Debian: gdal-bin)";
-  auto c = pool_->acquire();
-  const std::string uri = pool_->conninfo();
+  const std::string uri = pg_uri_;
   const auto out = (dir_ / "ogrinfo.txt").string();
   const std::string cmd = "ogrinfo -ro -so 'PG:" + uri + "' > " + out + " 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << testing::slurp(out);
   const auto listing = testing::slurp(out);
-  for (const char* layer : {"steps (3D Point)", "trajectories (3D Line String)", "gnss_fixes (Point)",
-                            "control_points (Point)"})
+  for (const char* layer : {"steps (3D Point)", "trajectories (3D Line String)",
+                            "gnss_fixes (Point)", "control_points (Point)"})
     EXPECT_NE(listing.find(layer), std::string::npos) << layer << "\n" << listing;
   const std::string one = "ogrinfo -ro -so 'PG:" + uri + "' steps > " + out + " 2>&1";
   ASSERT_EQ(std::system(one.c_str()), 0);
