@@ -28,14 +28,20 @@ pg::Params params_of(const FeatureSql& q) {
   return p;
 }
 
-// One statement within what is left of `budget`: SET LOCAL (so inside the caller's
-// transaction) statement_timeout, whole milliseconds, at least one (0 would mean none). A
-// statement the server cancelled for it (SQLSTATE 57014) is a QueryTimeout.
+// One statement within what is left of `budget`: statement_timeout set for the caller's
+// transaction only (set_config's is_local), whole milliseconds, at least one (0 would mean
+// none). A statement the server cancelled for it (SQLSTATE 57014) is a QueryTimeout. With it:
+// no JIT, which compiles for the estimated cost of a large scan (90 ms measured on a bbox page
+// of 10 million steps) what runs in milliseconds; and a cursor's plan for all of its rows, not
+// for the first tenth (cursor_tuple_fraction), since the page is read whole.
 pg::Result timed(pg::Connection& c, QueryBudget& budget, std::string_view sql,
                  const pg::Params& params = {}) {
   const auto left = std::chrono::duration<double, std::milli>(budget.left()).count();
-  c.exec("SET LOCAL statement_timeout = " +
-         std::to_string(std::max<long long>(1, static_cast<long long>(std::ceil(left)))));
+  c.exec(
+      "SELECT set_config('statement_timeout', $1, true), set_config('jit', 'off', true), "
+      "set_config('cursor_tuple_fraction', '1', true)",
+      pg::Params().add(
+          std::to_string(std::max<long long>(1, static_cast<long long>(std::ceil(left))))));
   const auto start = Clock::now();
   try {
     auto r = c.exec(sql, params);
@@ -110,8 +116,6 @@ class Rows {
         schema_(feature_schema(q.table)),
         left_(q.count),
         fetch_("FETCH " + std::to_string(batch_rows(q.table)) + " FROM traverse_page") {
-    // The whole page is read, not its first tenth (cursor_tuple_fraction): a plan for all of it.
-    c_.exec("SET LOCAL cursor_tuple_fraction = 1");
     timed(c_, budget_, "DECLARE traverse_page NO SCROLL CURSOR FOR " + select.sql,
           params_of(select));
   }

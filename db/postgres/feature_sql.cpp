@@ -2,6 +2,8 @@
 // feature_sql_writer.cpp's, shared with the GeoPackage, so both refuse the same queries alike.
 #include "db/postgres/feature_sql.hpp"
 
+#include <algorithm>
+
 namespace traverse::db::pg {
 namespace {
 
@@ -41,6 +43,15 @@ class Wkt {
 class PgSqlBuilder final : public FeatureSqlWriter {
  public:
   using FeatureSqlWriter::FeatureSqlWriter;
+
+  // Whether the filter narrows the rows by a box the GiST index serves (schema.cpp, version 2).
+  static bool boxed(const Filter& f) {
+    if (f.kind == Filter::Kind::bbox) return f.bbox[0] <= f.bbox[2];
+    if (f.kind == Filter::Kind::intersects) return true;
+    if (f.kind == Filter::Kind::and_)
+      return std::any_of(f.children.begin(), f.children.end(), boxed);
+    return false;
+  }
 
   std::string where(const FeatureQuery& q) {
     std::string w = condition(q.filter, 0);
@@ -97,30 +108,38 @@ class PgSqlBuilder final : public FeatureSqlWriter {
     return "lower(" + text + " COLLATE \"C\") LIKE lower(" + p + " COLLATE \"C\") ESCAPE '\\'";
   }
 
-  // `geom && box` is the GiST index's operator; it compares float boxes rounded outwards, so
-  // the coordinates then decide exactly (points: their x and y; lines: ST_Intersects, which
-  // is exact and counts touching, as the GeoPackage's test of lines does).
+  // Exact, touching counts: ST_Intersects with the box (for points and lines alike, in double
+  // precision). Its support function gives the GiST index its condition, `geom && box`, with
+  // the estimate of the rows in the box. Written out as well, `geom &&` would count twice in
+  // the estimate (a few rows for 100,000), and the planner would then collect and sort the box's
+  // rows rather than read the first page of them in fid order from the index.
   std::string bbox(const std::array<double, 4>& b) override {
-    const bool line = schema_.geometry == GeometryKind::line_string_z;
-    if (b[0] > b[2])  // across the antimeridian: two boxes, lines by their envelope as in SQLite
-      return "(" + range(b[0], 180.0, b[1], b[3], false) + " OR " +
-             range(-180.0, b[2], b[1], b[3], false) + ")";
-    return range(b[0], b[2], b[1], b[3], line);
+    const std::string g = quoted_name(schema_.geometry_column);
+    if (b[0] <= b[2]) return "ST_Intersects(" + g + ", " + envelope(b[0], b[1], b[2], b[3]) + ")";
+    // Across the antimeridian: two boxes; lines by their envelope there, as in the GeoPackage.
+    auto range = [&](double min_lon, double max_lon) {
+      if (schema_.geometry != GeometryKind::line_string_z)
+        return "ST_Intersects(" + g + ", " + envelope(min_lon, b[1], max_lon, b[3]) + ")";
+      std::string s = "(" + g + " && " + envelope(min_lon, b[1], max_lon, b[3]);
+      s += " AND ST_XMax(" + g + ") >= " + param(min_lon) + "::float8";
+      s += " AND ST_XMin(" + g + ") <= " + param(max_lon) + "::float8";
+      s += " AND ST_YMax(" + g + ") >= " + param(b[1]) + "::float8";
+      return s + " AND ST_YMin(" + g + ") <= " + param(b[3]) + "::float8)";
+    };
+    return "(" + range(b[0], 180.0) + " OR " + range(-180.0, b[2]) + ")";
   }
 
-  std::string range(double min_lon, double max_lon, double min_lat, double max_lat,
-                    bool exact_line) {
-    const std::string g = quoted_name(schema_.geometry_column);
-    const std::string x0 = param(min_lon) + "::float8", x1 = param(max_lon) + "::float8";
-    const std::string y0 = param(min_lat) + "::float8", y1 = param(max_lat) + "::float8";
-    const std::string box = "ST_MakeEnvelope(" + x0 + ", " + y0 + ", " + x1 + ", " + y1 + ", 4326)";
-    std::string s = "(" + g + " && " + box + " AND ";
-    if (exact_line) return s + "ST_Intersects(" + g + ", " + box + "))";
-    if (schema_.geometry != GeometryKind::line_string_z)
-      return s + "ST_X(" + g + ") BETWEEN " + x0 + " AND " + x1 + " AND ST_Y(" + g + ") BETWEEN " +
-             y0 + " AND " + y1 + ")";
-    return s + "ST_XMax(" + g + ") >= " + x0 + " AND ST_XMin(" + g + ") <= " + x1 +
-           " AND ST_YMax(" + g + ") >= " + y0 + " AND ST_YMin(" + g + ") <= " + y1 + ")";
+  // The box as a geometry; a box without width or height is a line or a point (ST_MakeEnvelope
+  // would make an empty polygon of it, which meets nothing).
+  std::string envelope(double min_lon, double min_lat, double max_lon, double max_lat) {
+    const std::string x0 = param(min_lon) + "::float8", y0 = param(min_lat) + "::float8";
+    if (min_lon == max_lon && min_lat == max_lat)
+      return "ST_SetSRID(ST_MakePoint(" + x0 + ", " + y0 + "), 4326)";
+    const std::string x1 = param(max_lon) + "::float8", y1 = param(max_lat) + "::float8";
+    if (min_lon == max_lon || min_lat == max_lat)
+      return "ST_SetSRID(ST_MakeLine(ST_MakePoint(" + x0 + ", " + y0 + "), ST_MakePoint(" + x1 +
+             ", " + y1 + ")), 4326)";
+    return "ST_MakeEnvelope(" + x0 + ", " + y0 + ", " + x1 + ", " + y1 + ", 4326)";
   }
 
   std::string ids(const std::vector<std::int64_t>& fids) override {
@@ -145,9 +164,7 @@ class PgSqlBuilder final : public FeatureSqlWriter {
   // an odd number of rings.
   std::string intersects(const Shape& shape, const std::array<double, 4>& e) override {
     const std::string g = quoted_name(schema_.geometry_column);
-    std::string s = "(" + g + " && ST_MakeEnvelope(" + param(e[0]) + "::float8, " + param(e[1]) +
-                    "::float8, " + param(e[2]) + "::float8, " + param(e[3]) +
-                    "::float8, 4326) AND ";
+    std::string s = "(" + g + " && " + envelope(e[0], e[1], e[2], e[3]) + " AND ";
     if (shape.type == Shape::Type::point) {
       Wkt points("MULTIPOINT");
       for (const auto& part : shape.parts)
@@ -201,7 +218,10 @@ FeatureSql feature_select_sql(const FeatureQuery& q) {
   const auto& s = feature_schema(q.table);
   PgSqlBuilder b(s);
   const std::string where = b.where(q);
-  const std::string order = b.order_by(q.sort);
+  std::string order = b.order_by(q.sort);
+  // A box's page in fid order: nearest to 0 first is fid order (fids are positive), and the
+  // (geom, fid) index reads it so, stopping after the page.
+  if (order == "\"fid\"" && PgSqlBuilder::boxed(q.filter)) order = "\"fid\" <-> 0::bigint";
   FeatureSql out;
   out.args = std::move(b.args);
   out.sql = "SELECT " + select_list(s) + " FROM " + quoted_name(to_string(q.table)) + " WHERE " +

@@ -209,10 +209,28 @@ CREATE INDEX control_points_geom ON control_points USING gist (geom);
 CREATE INDEX control_points_session ON control_points (session_id, t);
 )SQL";
 
+// Version 2: each layer's GiST index holds the fid too (btree_gist), so that a page of a box in
+// fid order (WFS and OGC API paging without sortBy) is read from the index in that order
+// (ORDER BY fid <-> 0, a nearest-first scan) and stops after the page: with geom alone the
+// planner must collect every row in the box and sort them (100,000 rows of a 1 km box over 10
+// million steps, ~60 ms against ~5 ms; feature_query_bench). QGIS and ogrinfo still find the
+// spatial index (its first column is geom).
+constexpr const char* kFidInSpatialIndexes = R"SQL(
+CREATE EXTENSION IF NOT EXISTS btree_gist;
+DROP INDEX steps_geom;
+CREATE INDEX steps_geom ON steps USING gist (geom, fid);
+DROP INDEX trajectories_geom;
+CREATE INDEX trajectories_geom ON trajectories USING gist (geom, fid);
+DROP INDEX gnss_fixes_geom;
+CREATE INDEX gnss_fixes_geom ON gnss_fixes USING gist (geom, fid);
+DROP INDEX control_points_geom;
+CREATE INDEX control_points_geom ON control_points USING gist (geom, fid);
+)SQL";
+
 }  // namespace
 
 const std::vector<std::string>& schema_migrations() {
-  static const std::vector<std::string> steps = {kInitialSchema};
+  static const std::vector<std::string> steps = {kInitialSchema, kFidInSpatialIndexes};
   return steps;
 }
 

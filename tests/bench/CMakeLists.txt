@@ -12,8 +12,10 @@ foreach(bench accuracy speed)
   endif()
 endforeach()
 
-# feature_query_bench: the feature reader over a store of 1 million steps (built once, cached).
+# feature_query_bench: the feature reader over a store of 1 million steps (built once, cached),
+# then over 10 million in PostGIS (a cluster of its own from tests/pg_cluster.py, or --postgres).
 add_executable(feature_query_bench feature_query_bench.cpp)
 target_include_directories(feature_query_bench PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(feature_query_bench PRIVATE TRAVERSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(feature_query_bench PRIVATE traverse_db traverse_warnings SQLite::SQLite3
                       Threads::Threads)

@@ -256,6 +256,8 @@ TEST_F(PgFeatureParityTest, EveryFilterKindSortAndPageAnswersTheSame) {
   // Boxes: inside, edges exactly on steps, a hair outside, across the antimeridian, bad ones.
   add("box", bbox(gx(2), gy(3), gx(9), gy(11)));
   add("box point", bbox(gx(7), gy(5), gx(7), gy(5)));
+  add("box flat", bbox(gx(2), gy(5), gx(12), gy(5)));
+  add("box thin", bbox(gx(7), gy(1), gx(7), gy(12)));
   add("box hair", bbox(gx(7) + 1e-11, gy(5) - 1e-11, gx(7) + 2e-11, gy(5) + 1e-11));
   add("box across", bbox(179.9, -5, -179.9, 5));
   add("box everything", bbox(-180, -90, 180, 90));

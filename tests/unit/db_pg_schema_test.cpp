@@ -38,7 +38,7 @@ TEST_F(PgSchemaTest, AnEmptyDatabaseGetsEveryTableAndTheLayers) {
             "trajectories LINESTRING 3 4326");
   for (const char* t : {"steps", "trajectories", "gnss_fixes", "control_points"})
     EXPECT_EQ(one(std::string("SELECT count(*) FROM pg_indexes WHERE tablename = '") + t +
-                  "' AND indexdef LIKE '%USING gist (geom)%'"),
+                  "' AND indexdef LIKE '%USING gist (geom, fid)%'"),
               "1")
         << t;
   for (const char* t : {"sessions", "devices", "subjects", "tokens", "jobs", "push_messages",
