@@ -296,7 +296,7 @@ void concurrent_readers(const FeatureReader& reader, const FeatureQuery& page,
 // each of kStepsPerSession steps from a start and heading of its own, weaving, turned back at
 // the city's walls (a triangle wave), one walk after the other so that a walk's steps are a run
 // of fids as the store writes them. The indexes are dropped for the insert and rebuilt after
-// from their own definitions (schema.cpp's), then VACUUM ANALYZE: the planner's statistics, and
+// from their own definitions (schema.cpp's); then VACUUM ANALYZE: the planner's statistics, and
 // the visibility map.
 std::string fill_sql() {
   const std::string sessions = std::to_string(kPgSessions - 1);
@@ -345,7 +345,6 @@ INSERT INTO session_extents
   SELECT session_id, 'steps', min(ST_X(geom)), min(ST_Y(geom)), max(ST_X(geom)), max(ST_Y(geom))
   FROM steps GROUP BY session_id;
 UPDATE traverse_generation SET n = n + 1;
-VACUUM ANALYZE steps;
 )SQL";
 }
 
@@ -402,7 +401,8 @@ int postgis_part(std::optional<std::string> uri) {
                   static_cast<long long>(want));
       std::fflush(stdout);
       const auto t0 = std::chrono::steady_clock::now();
-      c.exec_script(fill_sql());
+      c.exec_script(fill_sql());       // one transaction
+      c.exec("VACUUM ANALYZE steps");  // outside it
       std::printf("filled in %.1f s\n",
                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     } else if (have != want) {
