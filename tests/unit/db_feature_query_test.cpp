@@ -10,11 +10,17 @@
 
 #include "db/gpkg_geometry.hpp"
 #include "db/iso_time.hpp"
+#include "db_filters.hpp"
 #include "db_fixture.hpp"
 
 namespace traverse::db {
 namespace {
 
+using testing::bbox;
+using testing::combine;
+using testing::compare;
+using testing::during;
+using testing::like;
 using testing::query;
 using testing::StoreTest;
 using Kind = Filter::Kind;
@@ -111,39 +117,6 @@ class FeatureQueryTest : public StoreTest {
   std::vector<std::string> sessions_;
 };
 
-Filter compare(std::string column, Filter::Op op, FeatureValue v, bool match_case = true) {
-  Filter f;
-  f.kind = Kind::compare;
-  f.column = std::move(column);
-  f.op = op;
-  f.value = std::move(v);
-  f.match_case = match_case;
-  return f;
-}
-Filter like(std::string column, std::string pattern, bool match_case = true) {
-  Filter f = compare(std::move(column), Filter::Op::eq, std::move(pattern), match_case);
-  f.kind = Kind::like;
-  return f;
-}
-Filter combine(Kind k, std::vector<Filter> children) {
-  Filter f;
-  f.kind = k;
-  f.children = std::move(children);
-  return f;
-}
-Filter bbox(double a, double b, double c, double d) {
-  Filter f;
-  f.kind = Kind::bbox;
-  f.bbox = {a, b, c, d};
-  return f;
-}
-Filter during(std::optional<double> from, std::optional<double> to) {
-  Filter f;
-  f.kind = Kind::during;
-  f.from_unix = from, f.to_unix = to;
-  return f;
-}
-
 std::string lower(std::string s) {
   for (auto& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return s;
@@ -152,6 +125,9 @@ std::string lower(std::string s) {
 // --- schema ---------------------------------------------------------------------------------
 
 TEST_P(FeatureQueryTest, SchemaMatchesTheColumnsOfTheFile) {
+  if (postgres())
+    GTEST_SKIP() << "the GeoPackage file's columns; the PostGIS layers' are checked by "
+                    "PgFeatureParityTest.LayersAreProperPostgisLayers";
   for (const auto t : {FeatureTable::steps, FeatureTable::trajectories, FeatureTable::gnss_fixes,
                        FeatureTable::control_points}) {
     const auto& s = feature_schema(t);
@@ -692,8 +668,13 @@ TEST_P(FeatureQueryTest, InjectionAttemptsMatchNothingAndChangeNothing) {
   q.sort = {{"motion; DROP TABLE steps", false}};
   EXPECT_THROW(fids(q), QueryError);
   EXPECT_EQ(reader().count_features(FeatureQuery{}), static_cast<std::int64_t>(written_.size()));
-  EXPECT_EQ(testing::query_one(gpkg(), "SELECT count(*) FROM steps"),
-            std::to_string(written_.size()));
+  if (postgres()) {
+    pg::Connection c(spec_);
+    EXPECT_EQ(c.exec("SELECT count(*) FROM steps").text(0, 0), std::to_string(written_.size()));
+  } else {
+    EXPECT_EQ(testing::query_one(gpkg(), "SELECT count(*) FROM steps"),
+              std::to_string(written_.size()));
+  }
 }
 
 // --- extents ----------------------------------------------------------------------------------
@@ -734,6 +715,9 @@ TEST_P(EmptyStoreTest, ExtentsOfAnEmptyStoreAreNone) {
 }
 
 TEST_P(FeatureQueryTest, ExtentFallsBackToTheRtree) {
+  if (postgres())
+    GTEST_SKIP() << "gpkg_contents and the R-tree are the GeoPackage's; PostGIS's extent is the "
+                    "sessions' (session_extents), which the store always writes";
   // Another tool may leave gpkg_contents without an extent.
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open(gpkg().c_str(), &db), SQLITE_OK);
