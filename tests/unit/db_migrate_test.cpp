@@ -127,6 +127,8 @@ TEST_F(MigrateTest, TheCopyAnswersTheSame) {
   for (const auto& d : check.differences) ADD_FAILURE() << d;
   EXPECT_TRUE(check.same());
   for (const auto& c : check.counts) EXPECT_EQ(c.source, c.target) << c.table;
+  // The feature pages were read through both stores' readers, not left out.
+  for (const auto& n : check.notes) ADD_FAILURE() << n;
 
   // Row for row, independently of the check: ids, fids, timestamps to the millisecond.
   for (const std::string table : {"steps", "trajectories", "gnss_fixes", "control_points"}) {
@@ -212,6 +214,7 @@ TEST_F(MigrateTest, TheCheckFindsWhatDiffers) {
   EXPECT_NE(all.find("steps: row 2, geom"), std::string::npos) << all;
   EXPECT_NE(all.find("session_documents: row"), std::string::npos) << all;
   EXPECT_NE(all.find("the trajectory documents differ"), std::string::npos) << all;
+  EXPECT_NE(all.find("steps: the first page of 100 features differs"), std::string::npos) << all;
 }
 
 TEST_F(MigrateTest, RefusesATargetThatHoldsAStore) {
