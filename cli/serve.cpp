@@ -89,7 +89,9 @@ int serve_main(const Args& args) {
     std::fprintf(stderr, "traverse serve: %s\n", e.what());
     return kExitFailure;
   }
-  log("traverse serve: listening on " + app.listen_url() + " (data " + options.data_dir +
+  log("traverse serve: listening on " + app.listen_url() +
+      (options.store.empty() ? "" : " (store " + server::redacted_store(options.store) + ",") +
+      (options.store.empty() ? " (data " : " data ") + options.data_dir +
       (options.public_read ? ", public read" : "") +
       (options.config_file.empty() ? "" : ", config " + options.config_file) + ")");
   if (demo) {

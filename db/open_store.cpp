@@ -9,7 +9,11 @@ bool is_postgres_store(const std::string& spec) {
 }
 
 std::unique_ptr<Store> open_store(const std::string& spec) {
-  if (is_postgres_store(spec)) return open_postgres_store(spec);
+  return open_store(spec, PgStoreOptions{});
+}
+
+std::unique_ptr<Store> open_store(const std::string& spec, const PgStoreOptions& postgres) {
+  if (is_postgres_store(spec)) return open_postgres_store(spec, postgres);
   return open_sqlite_store(spec);
 }
 

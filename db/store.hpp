@@ -34,6 +34,9 @@ class Store : public RawStore, public Catalogue, public JobQueue, public Account
 // PostgreSQL/PostGIS store of postgres/store.hpp) or a data directory (DIR/traverse.gpkg, the
 // GeoPackage). Creates and migrates its schema as needed.
 std::unique_ptr<Store> open_store(const std::string& spec);
+// The same, a PostgreSQL store opened with these options (a data directory ignores them).
+struct PgStoreOptions;
+std::unique_ptr<Store> open_store(const std::string& spec, const PgStoreOptions& postgres);
 // Whether `spec` names a PostgreSQL store.
 bool is_postgres_store(const std::string& spec);
 

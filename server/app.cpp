@@ -7,6 +7,7 @@
 #include <ctime>
 #include <thread>
 
+#include "db/postgres/store.hpp"
 #include "db/store.hpp"
 #include "server/context.hpp"
 #include "server/http/metrics.hpp"
@@ -80,6 +81,34 @@ std::string clipped(const std::string& sent, std::size_t n) {
   return sent.size() <= n ? sent : sent.substr(0, n) + "…(" + std::to_string(sent.size()) + " B)";
 }
 
+// The store --store names (a PostgreSQL database shared with other instances), else the
+// GeoPackage in the data directory. The data directory exists either way: it holds
+// traverse.conf. The URI's password never reaches a message.
+std::unique_ptr<db::Store> open_configured_store(const ServerOptions& o) {
+  if (o.store.empty()) {
+    try {
+      return db::open_sqlite_store(o.data_dir);
+    } catch (const std::exception& e) {
+      throw std::runtime_error("cannot open the data directory '" + o.data_dir + "': " + e.what());
+    }
+  }
+  db::PgStoreOptions postgres;
+  postgres.job_lease_s = o.job_lease_s;
+  try {
+    return db::open_store(o.store, postgres);
+  } catch (const std::exception& e) {
+    const std::string uri = redacted_store(o.store);
+    std::string why = e.what();
+    // libpq names the URI as given in some messages (a malformed one).
+    for (auto at = why.find(o.store); at != std::string::npos; at = why.find(o.store, at)) {
+      why.replace(at, o.store.size(), uri);
+      at += uri.size();
+    }
+    if (why.find(uri) != std::string::npos) throw std::runtime_error(why);
+    throw std::runtime_error("cannot open the store " + uri + ": " + why);
+  }
+}
+
 }  // namespace
 
 void App::start() {
@@ -103,12 +132,7 @@ void App::start() {
   http.max_connections = im.options.max_connections;
   http.quick_threads = 2;
   http.heavy_threads = static_cast<int>(std::max(8u, 4 * cores));
-  try {
-    im.store = db::open_sqlite_store(im.options.data_dir);
-  } catch (const std::exception& e) {
-    throw std::runtime_error("cannot open the data directory '" + im.options.data_dir +
-                             "': " + e.what());
-  }
+  im.store = open_configured_store(im.options);
   if (const int n = im.store->recover_jobs(); n > 0)
     im.log("recovered " + std::to_string(n) + " interrupted job" + (n > 1 ? "s" : "") +
            " (queued again)");

@@ -8,10 +8,12 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <regex>
 #include <stdexcept>
 
 #include "base/ascii.hpp"
 #include "base/number.hpp"
+#include "db/postgres/connection.hpp"
 #include "server/crs_offer.hpp"
 
 namespace traverse::server {
@@ -24,6 +26,16 @@ first, then reconstructed by a pool of workers and stored as features in DATA/tr
 (OpenAPI at /api/v1/openapi.json), /healthz, /metrics (Prometheus).
 options (environment variable in brackets; a config file may set the same names):
   --data DIR          data directory (default ./traverse-data) [TRAVERSE_DATA_DIR]
+  --store URI         keep sessions, features, uploads and tokens in a PostgreSQL/PostGIS
+                      database instead of DATA/traverse.gpkg: a libpq URI,
+                      postgresql://USER[:PASSWORD]@HOST[:PORT]/DATABASE[?PARAM=VALUE…]
+                      (postgres:// too; the password may come from PGPASSWORD or ~/.pgpass
+                      instead, and is never logged). Several servers may share one database.
+                      An empty database gets the schema on the first start. The data
+                      directory still holds traverse.conf [TRAVERSE_STORE]
+  --job-lease-s S     with --store: a job a server claimed but stopped renewing (it died) is
+                      claimed by another server after S seconds (default 30)
+                      [TRAVERSE_JOB_LEASE_S]
   --listen HOST:PORT  address to listen on (default 127.0.0.1:8080; port 0 picks a free one,
                       printed on start) [TRAVERSE_LISTEN]
   --public-read       reads need no token [TRAVERSE_PUBLIC_READ=1]
@@ -58,7 +70,8 @@ options (environment variable in brackets; a config file may set the same names)
   --web-dir DIR       the review page's built files (default: the build's web-dist, else
                       web-dist beside the executable) [TRAVERSE_WEB_DIR]
   --config FILE       settings file, one "name = value" a line, '#' comments, names as the
-                      options without dashes (data, listen, public-read, max-upload-mb,
+                      options without dashes (data, store, job-lease-s, listen, public-read,
+                      max-upload-mb,
                       workers, public-url, push-idle-s, http-threads, body-memory-mb,
                       max-connections, response-cache-mb, request-timeout-s,
                       query-timeout-s, wfs-crs, basemap-url, web-dir) [TRAVERSE_CONFIG];
@@ -103,6 +116,16 @@ void apply(ServerOptions& o, const std::string& name, const std::string& value,
   if (name == "data") {
     if (value.empty()) throw std::invalid_argument(where + ": expected a directory");
     o.data_dir = value;
+  } else if (name == "store") {
+    // Only the redacted form may be shown: the value may carry a password.
+    if (!db::pg::is_postgres_uri(value))
+      throw std::invalid_argument(where +
+                                  ": expected a PostgreSQL URI (postgresql://USER@HOST:PORT/"
+                                  "DATABASE), found '" +
+                                  redacted_store(value) + "'");
+    o.store = value;
+  } else if (name == "job-lease-s") {
+    o.job_lease_s = number(where, value, 1, 3600);
   } else if (name == "listen") {
     std::string h;
     unsigned short p;
@@ -177,15 +200,16 @@ struct CommandLine {
 
 CommandLine read_command_line(const std::vector<std::string>& args) {
   static const char* names[] = {
-      "data",           "listen",          "public-read",       "max-upload-mb",
-      "workers",        "public-url",      "push-idle-s",       "http-threads",
-      "body-memory-mb", "max-connections", "request-timeout-s", "query-timeout-s",
-      "wfs-crs",        "basemap-url",     "web-dir",           "response-cache-mb",
-      "config"};
+      "data",           "store",           "job-lease-s",       "listen",          "public-read",
+      "max-upload-mb",  "workers",         "public-url",        "push-idle-s",     "http-threads",
+      "body-memory-mb", "max-connections", "request-timeout-s", "query-timeout-s", "wfs-crs",
+      "basemap-url",    "web-dir",         "response-cache-mb", "config"};
   CommandLine cl;
   for (std::size_t i = 0; i < args.size(); ++i) {
     std::string a = args[i];
-    if (a.rfind("--", 0) != 0) throw std::invalid_argument("unexpected argument '" + a + "'");
+    // A misplaced or misspelt store URI may carry a password: only its redacted form is shown.
+    if (a.rfind("--", 0) != 0)
+      throw std::invalid_argument("unexpected argument '" + redacted_store(a) + "'");
     std::string name = a.substr(2), value;
     const auto eq = name.find('=');
     if (eq != std::string::npos) {
@@ -194,7 +218,8 @@ CommandLine read_command_line(const std::vector<std::string>& args) {
     }
     bool known = false;
     for (const char* n : names) known = known || name == n;
-    if (!known) throw std::invalid_argument("unknown option " + a + " (see traverse serve --help)");
+    if (!known)
+      throw std::invalid_argument("unknown option --" + name + " (see traverse serve --help)");
     if (name == "public-read") {
       if (eq == std::string::npos) value = "true";
     } else if (eq == std::string::npos) {
@@ -248,7 +273,8 @@ void read_config_file(const std::string& config, Settings& settings) {
     const auto eq = line.find('=');
     const std::string where = config + ":" + std::to_string(n);
     if (eq == std::string::npos)
-      throw std::invalid_argument(where + ": expected name = value, found '" + line + "'");
+      throw std::invalid_argument(where + ": expected name = value, found '" +
+                                  redacted_store(line) + "'");
     const std::string_view sv(line);
     settings[std::string(base::trim(sv.substr(0, eq), base::kLineSpace))] = {
         std::string(base::trim(sv.substr(eq + 1), base::kLineSpace)), where};
@@ -258,6 +284,8 @@ void read_config_file(const std::string& config, Settings& settings) {
 // The TRAVERSE_* variable of each setting.
 constexpr std::pair<const char*, const char*> kVariables[] = {
     {"data", "TRAVERSE_DATA_DIR"},
+    {"store", "TRAVERSE_STORE"},
+    {"job-lease-s", "TRAVERSE_JOB_LEASE_S"},
     {"listen", "TRAVERSE_LISTEN"},
     {"public-read", "TRAVERSE_PUBLIC_READ"},
     {"max-upload-mb", "TRAVERSE_MAX_UPLOAD_MB"},
@@ -275,6 +303,13 @@ constexpr std::pair<const char*, const char*> kVariables[] = {
     {"web-dir", "TRAVERSE_WEB_DIR"}};
 
 }  // namespace
+
+std::string redacted_store(const std::string& value) {
+  // pg::redacted knows PostgreSQL's URIs and key=value strings; this any scheme's
+  // user:password@, wherever in the text.
+  static const std::regex userinfo(R"(([A-Za-z][A-Za-z0-9+.-]*://[^:/@?\s]*):[^@/?\s]*@)");
+  return std::regex_replace(db::pg::redacted(value), userinfo, "$1:***@");
+}
 
 void split_listen(const std::string& listen, std::string& host, unsigned short& port) {
   const auto colon = listen.rfind(':');

@@ -10,6 +10,12 @@ namespace traverse::server {
 
 struct ServerOptions {
   std::string data_dir = "./traverse-data";
+  // A PostgreSQL URI (db/store.hpp: open_store); "" = the GeoPackage DATA_DIR/traverse.gpkg.
+  // May hold a password: shown only through db::pg::redacted.
+  std::string store;
+  // PostgreSQL: how long a claimed job stays another instance's to take after its process last
+  // renewed it (db::PgStoreOptions::job_lease_s).
+  double job_lease_s = 30;
   std::string listen = "127.0.0.1:8080";
   bool public_read = false;
   double max_upload_mb = 256;
@@ -39,6 +45,10 @@ ServerOptions parse_serve_options(const std::vector<std::string>& args);
 
 // "host:port" → parts; throws std::invalid_argument.
 void split_listen(const std::string& listen, std::string& host, unsigned short& port);
+
+// A --store value as messages and logs may show it: any password in it replaced by "***",
+// whatever the value (a mistyped scheme too).
+std::string redacted_store(const std::string& value);
 
 extern const char* const kServeHelp;
 

@@ -28,7 +28,8 @@ struct ServeOptions : ::testing::Test {
   std::filesystem::path dir;
   void SetUp() override {
     for (const char* v : {"TRAVERSE_CONFIG", "TRAVERSE_DATA_DIR", "TRAVERSE_WORKERS",
-                          "TRAVERSE_LISTEN", "TRAVERSE_RESPONSE_CACHE_MB", "TRAVERSE_WFS_CRS"})
+                          "TRAVERSE_LISTEN", "TRAVERSE_RESPONSE_CACHE_MB", "TRAVERSE_WFS_CRS",
+                          "TRAVERSE_STORE", "TRAVERSE_JOB_LEASE_S"})
       ::unsetenv(v);
     dir =
         std::filesystem::temp_directory_path() / ("traverse-options-" + std::to_string(::getpid()));
@@ -103,12 +104,43 @@ TEST_F(ServeOptions, EveryWfsCrsIsOneTheWfsCanOffer) {
   ::unsetenv("TRAVERSE_WFS_CRS");
 }
 
+// --store takes a PostgreSQL URI from any of the three places; a value that is not one is refused
+// without showing its password.
+TEST_F(ServeOptions, StoreIsAPostgresUriWhosePasswordIsNeverShown) {
+  EXPECT_EQ(parse_serve_options({}).store, "");  // the GeoPackage in the data directory
+  const std::string uri = "postgresql://traverse:s3cret@db.example:5432/traverse";
+  EXPECT_EQ(parse_serve_options({"--store", uri}).store, uri);
+  ::setenv("TRAVERSE_STORE", "postgres://a@b/c", 1);
+  EXPECT_EQ(parse_serve_options({}).store, "postgres://a@b/c");
+  EXPECT_EQ(parse_serve_options({"--store=" + uri}).store, uri);  // the command line wins
+  ::unsetenv("TRAVERSE_STORE");
+  std::ofstream(dir / "traverse.conf") << "store = " << uri << "\njob-lease-s = 4\n";
+  const auto o = parse_serve_options({"--data", dir.string()});
+  EXPECT_EQ(o.store, uri);
+  EXPECT_EQ(o.job_lease_s, 4);
+
+  const std::string refused =
+      "--store: expected a PostgreSQL URI (postgresql://USER@HOST:PORT/DATABASE), found '";
+  for (const auto& [value, shown] :
+       {std::pair<std::string, std::string>{"mysql://traverse:s3cret@db/traverse",
+                                            "mysql://traverse:***@db/traverse"},
+        {"host=db password=s3cret", "host=db password=***"}})
+    EXPECT_EQ(error_of({"--store", value}), refused + shown + "'");
+  EXPECT_EQ(error_of({"--stor=" + uri}), "unknown option --stor (see traverse serve --help)");
+  EXPECT_EQ(error_of({uri}),
+            "unexpected argument 'postgresql://traverse:***@db.example:5432/traverse'");
+  std::ofstream(dir / "traverse.conf") << "store " << uri << "\n";
+  EXPECT_EQ(error_of({"--data", dir.string()}).find("s3cret"), std::string::npos);
+  EXPECT_EQ(error_of({"--job-lease-s", "0"}),
+            "--job-lease-s: expected a number between 1 and 3600, found '0'");
+}
+
 TEST(ServeHelp, NamesEveryOption) {
   const std::string help = kServeHelp;
-  for (const char* o :
-       {"--data", "--listen", "--public-read", "--max-upload-mb", "--workers", "--public-url",
-        "--push-idle-s", "--http-threads", "--response-cache-mb", "--request-timeout-s",
-        "--wfs-crs", "--basemap-url", "--web-dir", "--config", "--demo", "--help"})
+  for (const char* o : {"--data", "--store", "--job-lease-s", "--listen", "--public-read",
+                        "--max-upload-mb", "--workers", "--public-url", "--push-idle-s",
+                        "--http-threads", "--response-cache-mb", "--request-timeout-s", "--wfs-crs",
+                        "--basemap-url", "--web-dir", "--config", "--demo", "--help"})
     EXPECT_NE(help.find(o), std::string::npos) << o;
   EXPECT_NE(help.find("response-cache-mb,"), std::string::npos);  // among the config names
 }
