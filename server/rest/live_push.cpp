@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <set>
 
 #include "api/sensorlogger_push.hpp"
 #include "engine/engine.hpp"
@@ -46,6 +47,7 @@ struct LivePush::Live {
   engine::Reconstruction so_far;
   engine::Session meta;  // ids and t0 for the rows
   std::chrono::steady_clock::time_point stored{};
+  std::set<std::int64_t> seen;  // the messageIds given to the assembler
 
   bool field_known = false, walls_known = false;
 
@@ -85,17 +87,27 @@ struct LivePush::Live {
     so_far.summary = engine->summary();
   }
 
-  // The first message this process sees of a session: the recording's ids, and (after a
-  // restart) the messages already stored, replayed before `first`.
-  void resume(const api::PushMessage& first, const std::string& device, const db::Store& store,
-              const std::string& id) {
+  // The first message this process sees of a session: the recording's ids.
+  void begin(const api::PushMessage& first, const std::string& device) {
     meta.id = first.session_id;
     meta.format = "sensorlogger-push";
     meta.gyroscope_bias_removed = true;  // Sensor Logger pushes the OS's calibrated gyroscope
     meta.device.id = device;
+  }
+
+  // Adds `current` and every stored message of the session this engine has not seen: the ones
+  // other instances behind the same load balancer took (and stored), the ones stored before a
+  // restart, and the ones of concurrent requests here that are still on their way to the lock.
+  // The assembler puts them in messageId order; only the raw bytes of the unseen are read.
+  void catch_up(api::PushMessage current, const db::Store& store, const std::string& id) {
+    const bool current_unseen = !seen.count(current.message_id);
     for (const auto& m : store.push_messages(id))
-      if (m.message_id != first.message_id)
+      if (m.message_id != current.message_id && seen.insert(m.message_id).second)
         assembler.add(api::parse_sensorlogger_push(store.read_raw(m.raw.sha256)));
+    if (current_unseen) {
+      seen.insert(current.message_id);
+      assembler.add(std::move(current));
+    }
   }
 
   // The live trajectory is stored at most twice a second: each store rewrites the rows.
@@ -132,8 +144,10 @@ Response LivePush::message(const Request& r, const std::string& device_hint,
                    "sessionId: expected the recording's session id, found none");
   const std::string device = !msg.device_id.empty() ? msg.device_id : device_hint;
   std::optional<db::SessionRecord> session = store_.live_session(device, msg.session_id, scope);
-  if (session && session->status != db::SessionStatus::live)
+  if (session && session->status != db::SessionStatus::live) {
+    forget(session->id);  // another instance finished it
     return finished_conflict(msg.session_id, *session);
+  }
   if (!session) {
     if (auto refusal = over_live_limits(scope)) return *refusal;
   }
@@ -149,8 +163,8 @@ Response LivePush::message(const Request& r, const std::string& device_hint,
   const auto [live, fresh] = live_for(id, scope);
   std::lock_guard lock(live->mu);
   try {
-    if (fresh) live->resume(msg, device, store_, id);
-    live->assembler.add(std::move(msg));
+    if (fresh) live->begin(msg, device);
+    live->catch_up(std::move(msg), store_, id);
     const auto ready = live->assembler.take_ready();
     if (!ready.empty()) live->feed(ready, store_, id);
     live->store_if_due(store_, id);
@@ -225,12 +239,16 @@ std::optional<Response> LivePush::over_live_limits(const std::string& scope) con
   return busy;
 }
 
-void LivePush::close(const std::string& session_id) {
-  {
-    std::lock_guard lock(mu_);
-    live_.erase(session_id);
-  }
-  if (store_.close_push(session_id) && workers_) workers_->notify();
+void LivePush::forget(const std::string& session_id) {
+  std::lock_guard lock(mu_);
+  live_.erase(session_id);
+}
+
+bool LivePush::close(const std::string& session_id) {
+  forget(session_id);
+  const bool closed = store_.close_push(session_id);
+  if (closed && workers_) workers_->notify();
+  return closed;
 }
 
 Response LivePush::finish(const std::string& id, const std::string& scope) {
@@ -257,11 +275,19 @@ Response LivePush::finish(const std::string& id, const std::string& scope) {
 }
 
 void LivePush::finish_idle(double idle_s) {
-  for (const auto& id : store_.idle_live_sessions(idle_s)) {
-    close(id);
-    log_("push session " + id + " idle for " + std::to_string(static_cast<int>(idle_s)) +
-         " s: finished; post-processing queued");
+  // Every instance sweeps: the one whose close ends the session live says so.
+  for (const auto& id : store_.idle_live_sessions(idle_s))
+    if (close(id))
+      log_("push session " + id + " idle for " + std::to_string(static_cast<int>(idle_s)) +
+           " s: finished; post-processing queued");
+  // Engines of sessions another instance finished (or deleted): no message comes for them here.
+  std::vector<std::string> held;
+  {
+    std::lock_guard lock(mu_);
+    for (const auto& [id, live] : live_) held.push_back(id);
   }
+  for (const auto& id : held)
+    if (const auto s = store_.session(id); !s || s->status != db::SessionStatus::live) forget(id);
 }
 
 engine::Session LivePush::assemble(const std::string& session_id) const {

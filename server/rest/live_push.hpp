@@ -31,6 +31,8 @@ class LivePush {
   // Closes a live session by its client session id (Sensor Logger's sessionId) or server id,
   // among the scope's sessions: another device's is 404, as if it did not exist.
   Response finish(const std::string& id, const std::string& scope);
+  // Finishes the sessions idle for idle_s (in the store: on any instance), and drops the
+  // engines of sessions no longer live.
   void finish_idle(double idle_s);
   int live_count() const;
 
@@ -50,7 +52,10 @@ class LivePush {
     bool fresh = false;
   };
   LiveSlot live_for(const std::string& id, const std::string& scope);
-  void close(const std::string& session_id);
+  // Ends the session live and queues its job; false when it was not live any more (another
+  // request or instance finished it first). Its engine is dropped either way.
+  bool close(const std::string& session_id);
+  void forget(const std::string& session_id);  // drops its engine from memory
   // Every live session holds a real-time engine in memory, so their number is bounded: a
   // device token may have a few open (a phone records one walk at a time; the others are
   // recordings not yet idle), and all tokens together kMaxLive. nullopt when one more fits.
