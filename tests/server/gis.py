@@ -1,11 +1,13 @@
 """What the GIS-client tests compare against: the features as stored in the GeoPackage, read
-with Python's sqlite3 (GeoPackage binary geometry decoded here), and a store with walks in it."""
+with Python's sqlite3 (GeoPackage binary geometry decoded here), or in PostgreSQL, read with
+psql; and a store with walks in it."""
 import json
 import os
+import re
 import sqlite3
 import struct
 
-from harness import ServerTest, simulate
+from harness import ServerTest, psql, simulate
 
 
 def decode_gpkg_geometry(blob):
@@ -35,11 +37,37 @@ def decode_gpkg_geometry(blob):
     raise AssertionError(f"unexpected WKB type {kind}")
 
 
+# PostgreSQL's JSON form of a timestamptz, "2026-01-01T00:00:01.5+00:00", and the GeoPackage's.
+_PG_TIME = re.compile(r"^(\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d)(?:\.(\d+))?\+00:00$")
+
+
+def _gpkg_time(v):
+    m = _PG_TIME.match(v) if isinstance(v, str) else None
+    return f"{m.group(1)}.{(m.group(2) or '').ljust(3, '0')[:3]}Z" if m else v
+
+
 class Store:
-    def __init__(self, data_dir):
+    """The stored features: DATA_DIR/traverse.gpkg, or the PostgreSQL database `uri`. Rows are
+    dicts of the columns, the geometry as "coords" [(x, y, z or None)], times as the
+    GeoPackage writes them."""
+
+    def __init__(self, data_dir, uri=None):
         self.path = os.path.join(data_dir, "traverse.gpkg")
+        self.uri = uri
 
     def rows(self, table, where="1=1", params=()):
+        if self.uri:
+            assert not params, "on PostgreSQL, put the values in `where`"
+            sql = (f"SELECT (to_jsonb(t) - 'geom') || jsonb_build_object('coords', "
+                   f"ST_AsGeoJSON(t.geom)::jsonb) FROM {table} t WHERE {where} ORDER BY fid")
+            out = []
+            for (doc,) in psql(self.uri, sql):
+                d = {k: _gpkg_time(v) for k, v in json.loads(doc).items()}
+                g = d.pop("coords")
+                pts = [g["coordinates"]] if g and g["type"] == "Point" else (g or {}).get("coordinates", [])
+                d["coords"] = [tuple(p) if len(p) == 3 else (p[0], p[1], None) for p in pts]
+                out.append(d)
+            return out
         con = sqlite3.connect(f"file:{self.path}?mode=ro", uri=True)
         con.row_factory = sqlite3.Row
         out = []
@@ -51,6 +79,8 @@ class Store:
         return out
 
     def count(self, table):
+        if self.uri:
+            return int(psql(self.uri, f"SELECT count(*) FROM {table}")[0][0])
         con = sqlite3.connect(f"file:{self.path}?mode=ro", uri=True)
         n = con.execute(f"SELECT count(*) FROM {table}").fetchone()[0]
         con.close()
@@ -71,5 +101,5 @@ class WalksTest(ServerTest):
         for sid in self.sessions:
             s = self.server.wait_done(sid, self.tokens["reader"])
             assert s["status"] == "done", s
-        self.store = Store(self.data)
+        self.store = Store(self.data, self.store_uri)
         self.base = f"http://127.0.0.1:{self.server.port}"

@@ -8,7 +8,8 @@ import sqlite3
 import time
 import unittest
 
-from harness import Server, ServerTest, run, simulate
+from harness import (POSTGRES, Server, ServerTest, fresh_database, drop_database, gpkg_only, run,
+                     simulate)
 
 
 class Refusals(ServerTest):
@@ -39,8 +40,11 @@ class Refusals(ServerTest):
         self.assert_problem(self.server.request("GET", "/api/v1/sessions"), 401, "token")
         self.assert_nothing_stored()
         # Revoked at once, with the server running.
-        run("token", "revoke", "--data", self.data, "reader-1")
+        run("token", "revoke", *self.store_args(), "reader-1")
         self.assert_problem(self.server.request("GET", "/api/v1/sessions", token=self.tokens["reader"]), 401)
+
+    @gpkg_only("a data directory without a GeoPackage")
+    def test_a_mistyped_data_directory_is_named(self):
         # A mistyped data directory is said, not created empty and listed as having no tokens.
         typo = os.path.join(self.tmp, "traverse-dta")
         for action in (("list",), ("revoke", "reader-1")):
@@ -124,6 +128,7 @@ class Refusals(ServerTest):
         self.assertEqual(self.server.request("GET", "/healthz").status, 200)
         self.assert_nothing_stored()
 
+    @gpkg_only("a traverse.gpkg that is not an SQLite database")
     def test_a_store_that_is_not_a_database_is_named(self):
         other = os.path.join(self.tmp, "other")
         run("token", "create", "--data", other, "--name", "a", "--role", "admin")
@@ -225,6 +230,13 @@ class OutOfDescriptors(ServerTest):
 
 
 class Crash(ServerTest):
+    def assert_store_intact(self):
+        """The GeoPackage's own check after a kill -9 (PostgreSQL's recovery is the cluster's)."""
+        if not self.store_uri:
+            con = sqlite3.connect(os.path.join(self.data, "traverse.gpkg"))
+            self.assertEqual(con.execute("PRAGMA integrity_check").fetchone()[0], "ok")
+            con.close()
+
     def test_kill_9_loses_no_acknowledged_upload(self):
         bodies = []
         for seed in range(1, 6):
@@ -238,21 +250,17 @@ class Crash(ServerTest):
             acknowledged.append(r.json()["id"])
         # Killed while the workers are in the middle of the queue.
         self.server.stop(signal.SIGKILL)
-        con = sqlite3.connect(os.path.join(self.data, "traverse.gpkg"))
-        self.assertEqual(con.execute("PRAGMA integrity_check").fetchone()[0], "ok")
-        con.close()
+        self.assert_store_intact()
         self.server = Server(self.data).start()
         for sid in acknowledged:
             s = self.server.wait_done(sid, self.tokens["reader"])
             self.assertEqual(s["status"], "done", s.get("error"))
             raw = self.server.request("GET", f"/api/v1/sessions/{sid}/raw", token=self.tokens["reader"])
             self.assertIn(raw.body, bodies)
-        con = sqlite3.connect(os.path.join(self.data, "traverse.gpkg"))
         # Exactly one result per session, none doubled by the restart.
         for sid in acknowledged:
-            n = con.execute("SELECT count(*) FROM trajectories WHERE session_id = ?", (sid,)).fetchone()[0]
-            self.assertEqual(n, 1)
-        con.close()
+            n = self.query(f"SELECT count(*) FROM trajectories WHERE session_id = '{sid}'")[0][0]
+            self.assertEqual(int(n), 1)
 
     def test_kill_9_during_uploads(self):
         """Killed while uploads are arriving: every acknowledged one survives, nothing else."""
@@ -290,10 +298,14 @@ class Crash(ServerTest):
         stored = {s["id"] for s in lst["sessions"]}
         self.assertTrue(set(acknowledged) <= stored)
         shas = {s["raw"]["sha256"] for s in lst["sessions"]}
+        if self.store_uri:
+            # PostgreSQL keeps raw bytes without a session for an hour (another instance may be
+            # between storing them and making the session): aged past it, a start drops them.
+            self.query("UPDATE raw_uploads SET created_at = created_at - interval '2 hours'")
+            self.server.stop()
+            self.server = Server(self.data).start()
         self.assertEqual({os.path.basename(f) for f in self.raw_files()}, shas)
-        con = sqlite3.connect(os.path.join(self.data, "traverse.gpkg"))
-        self.assertEqual(con.execute("PRAGMA integrity_check").fetchone()[0], "ok")
-        con.close()
+        self.assert_store_intact()
 
     def test_sigterm_exits_cleanly(self):
         r = self.upload(simulate("straight", self.tmp))
@@ -302,6 +314,8 @@ class Crash(ServerTest):
         self.assertIn("stopped", self.server.read_log())
 
 
+@gpkg_only("fills the disk of the data directory, where the GeoPackage is (PostgreSQL's is the "
+           "cluster's)")
 class StorageFaults(unittest.TestCase):
     """A data directory on a small tmpfs. Filled up: an upload that does not fit is refused with
     507 and leaves nothing behind; a job whose result does not fit goes back to the queue, says
@@ -490,6 +504,75 @@ class StorageFaults(unittest.TestCase):
             self.assertEqual(p.returncode, 1, p.stderr)
             self.assertIn(f"the data directory {self.data} is not writable (Read-only file system)",
                           p.stderr)
+
+
+
+@unittest.skipUnless(POSTGRES, "PostgreSQL only: a --store URI (TRAVERSE_TEST_STORE=postgres)")
+class StoreUri(unittest.TestCase):
+    """A PostgreSQL store's URI: its password appears in no log line, message or answer; a wrong
+    one is a clear error at start, not a crash. (The test cluster trusts every local client, so
+    a password in the URI is accepted and ignored: the server still has it to hide.)"""
+    SECRET = "s3cret-Pa55"
+
+    def setUp(self):
+        import shutil
+        import tempfile
+        self.tmp = tempfile.mkdtemp(prefix="traverse-uri-")
+        self.addCleanup(shutil.rmtree, self.tmp, True)
+        self.uri = fresh_database()
+        self.addCleanup(drop_database, self.uri)
+        user, rest = self.uri.split("://", 1)[1].split("@", 1)
+        self.with_password = f"postgresql://{user}:{self.SECRET}@{rest}"
+
+    def assert_secret_kept(self, *texts):
+        for t in texts:
+            self.assertNotIn(self.SECRET, t if isinstance(t, str) else t.decode(errors="replace"))
+
+    def test_the_password_is_in_no_log_line_message_or_answer(self):
+        p = run("token", "create", "--store", self.with_password, "--name", "r", "--role", "reader")
+        token = p.stdout.strip().splitlines()[-1]
+        self.assert_secret_kept(p.stdout, p.stderr)
+        listed = run("token", "list", "--store", self.with_password)
+        self.assertIn(" r ", listed.stdout)
+        server = Server(os.path.join(self.tmp, "data"), store=self.with_password).start()
+        try:
+            answers = [server.request("GET", path, token=token).body
+                       for path in ("/healthz", "/metrics", "/api/v1/sessions", "/api/v1/nothing",
+                                    "/wfs?SERVICE=WFS&REQUEST=GetCapabilities", "/ogc")]
+            self.assert_secret_kept(*answers)
+        finally:
+            server.stop()
+        log = server.read_log()
+        self.assertIn("(store postgresql://postgres:***@", log)
+        self.assert_secret_kept(log)
+
+    def test_a_wrong_uri_is_a_clear_error_at_start(self):
+        host_port = self.uri.split("@", 1)[1].split("/", 1)[0]
+        closed = socket.socket()
+        closed.bind(("127.0.0.1", 0))
+        port = closed.getsockname()[1]  # bound, not listening: refused
+        cases = [
+            (f"postgresql://postgres:{self.SECRET}@127.0.0.1:{port}/traverse", "Connection refused"),
+            (f"postgresql://postgres:{self.SECRET}@{host_port}/no_such_database",
+             'database "no_such_database" does not exist'),
+            (f"postgresql://postgres:{self.SECRET}@{host_port}/db?bogus=1",
+             'invalid URI query parameter: "bogus"'),
+        ]
+        try:
+            for uri, why in cases:
+                for args in (["serve", "--data", os.path.join(self.tmp, "d"), "--listen", "127.0.0.1:0",
+                              "--store", uri], ["token", "list", "--store", uri]):
+                    p = run(*args, check=False)
+                    self.assertEqual(p.returncode, 1, (args[0], uri, p.stderr))
+                    self.assertIn(why, p.stderr)
+                    self.assertIn("postgresql://postgres:***@", p.stderr)
+                    self.assert_secret_kept(p.stderr)
+            p = run("serve", "--store", f"mysql://u:{self.SECRET}@h/db", check=False)
+            self.assertEqual(p.returncode, 2, p.stderr)
+            self.assertIn("--store: expected a PostgreSQL URI", p.stderr)
+            self.assert_secret_kept(p.stderr)
+        finally:
+            closed.close()
 
 
 if __name__ == "__main__":

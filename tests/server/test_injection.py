@@ -28,11 +28,12 @@ BILLION_LAUGHS = """<?xml version="1.0"?>
 
 class Injection(WalksTest):
     def snapshot(self):
-        con = sqlite3.connect(os.path.join(self.data, "traverse.gpkg"))
-        counts = {t: con.execute(f"SELECT count(*) FROM {t}").fetchone()[0]
+        counts = {t: int(self.query(f"SELECT count(*) FROM {t}")[0][0])
                   for t in ("steps", "trajectories", "gnss_fixes", "control_points", "sessions", "tokens")}
-        self.assertEqual(con.execute("PRAGMA integrity_check").fetchone()[0], "ok")
-        con.close()
+        if not self.store_uri:  # the GeoPackage's own check (PostgreSQL keeps its pages itself)
+            con = sqlite3.connect(os.path.join(self.data, "traverse.gpkg"))
+            self.assertEqual(con.execute("PRAGMA integrity_check").fetchone()[0], "ok")
+            con.close()
         return counts
 
     def get(self, path, query):

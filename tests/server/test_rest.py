@@ -38,8 +38,8 @@ class UploadAndRead(ServerTest):
             self.assertAlmostEqual(a["geometry"]["coordinates"][0], b["geometry"]["coordinates"][0], places=9)
             self.assertAlmostEqual(a["geometry"]["coordinates"][1], b["geometry"]["coordinates"][1], places=9)
 
-        # The store is a GeoPackage GDAL reads as it is, with one feature per step.
-        info = subprocess.run(["ogrinfo", "-ro", "-so", os.path.join(self.data, "traverse.gpkg"), "steps"],
+        # The store (a GeoPackage, or PostGIS) is one GDAL reads as it is, one feature per step.
+        info = subprocess.run(["ogrinfo", "-ro", "-so", self.gdal_store(), "steps"],
                               capture_output=True, text=True)
         self.assertEqual(info.returncode, 0, info.stderr)
         self.assertIn("Geometry: 3D Point", info.stdout)

@@ -24,7 +24,7 @@ class Streaming(ServerTest):
             self.sessions.append(r.json()["id"])
         for sid in self.sessions:
             self.assertEqual(self.server.wait_done(sid, self.tokens["reader"])["status"], "done")
-        self.store = Store(self.data)
+        self.store = Store(self.data, self.store_uri)
         self.n = self.store.count("steps")
         self.assertGreater(self.n, 2000)
 

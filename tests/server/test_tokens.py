@@ -7,12 +7,12 @@ import subprocess
 import tempfile
 import unittest
 
-from harness import BIN, ServerTest, run
+from harness import BIN, ServerTest, gpkg_only, run
 
 
 class TokenCommand(ServerTest):
     def token(self, *args):
-        return run("token", *args, "--data", self.data, check=False)
+        return run("token", *args, *self.store_args(), check=False)
 
     def listed(self):
         p = self.token("list")
@@ -66,14 +66,17 @@ class TokenCommand(ServerTest):
             p = self.token(*args)
             self.assertEqual(p.returncode, 2, (args, p.stdout, p.stderr))
             self.assertIn(expected, p.stderr, args)
+        # Nothing above changed the tokens.
+        self.assertEqual(len(self.listed()), 3)
+
+    @gpkg_only("a data directory without a GeoPackage")
+    def test_a_mistyped_data_directory_is_named(self):
         # Listing in a mistyped directory says so, and does not make a store there.
         missing = os.path.join(self.tmp, "typo")
         p = run("token", "list", "--data", missing, check=False)
         self.assertEqual(p.returncode, 2, p.stderr)
         self.assertIn("no Traverse data directory", p.stderr)
         self.assertFalse(os.path.exists(missing))
-        # Nothing above changed the tokens.
-        self.assertEqual(len(self.listed()), 3)
 
 
 class TokenHelp(unittest.TestCase):
@@ -82,6 +85,7 @@ class TokenHelp(unittest.TestCase):
         for word in ("create", "list", "revoke", "--role", "--data"):
             self.assertIn(word, p.stdout)
 
+    @gpkg_only("the GeoPackage a data directory from the environment gets")
     def test_data_dir_from_the_environment(self):
         tmp = tempfile.mkdtemp(prefix="traverse-test-")
         try:
