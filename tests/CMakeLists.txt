@@ -49,15 +49,19 @@ endif()
 # PostgreSQL store (server.NAME.postgres: TRAVERSE_TEST_STORE=postgres, a fresh database per
 # server; tests/server/harness.py), skipped without a cluster: the REST API, faults and
 # crashes, push, tokens and the building's walls (every write facet).
-set(TRAVERSE_PG_SERVER_SUITES test_rest test_faults test_push test_tokens test_building_walls)
+# test_instances (two instances behind nginx on one database) runs on PostgreSQL only.
+set(TRAVERSE_PG_SERVER_SUITES test_rest test_faults test_push test_tokens test_building_walls
+    test_instances)
 file(GLOB server_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/server/test_*.py)
 foreach(t ${server_tests})
   get_filename_component(name ${t} NAME_WE)
   set(env "TRAVERSE_BIN=$<TARGET_FILE:traverse>;TRAVERSE_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1;TRAVERSE_TEST_PG_DIR=${TRAVERSE_TEST_PG_DIR}")
-  add_test(NAME server.${name} COMMAND /usr/bin/python3 -m unittest -v ${name}
-           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/server)
-  set_tests_properties(server.${name} PROPERTIES TIMEOUT 900 FIXTURES_REQUIRED postgres
-                       ENVIRONMENT "${env}")
+  if(NOT name STREQUAL "test_instances")
+    add_test(NAME server.${name} COMMAND /usr/bin/python3 -m unittest -v ${name}
+             WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/server)
+    set_tests_properties(server.${name} PROPERTIES TIMEOUT 900 FIXTURES_REQUIRED postgres
+                         ENVIRONMENT "${env}")
+  endif()
   if(name IN_LIST TRAVERSE_PG_SERVER_SUITES)
     add_test(NAME server.${name}.postgres COMMAND /usr/bin/python3 -m unittest -v ${name}
              WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/server)
