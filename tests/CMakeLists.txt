@@ -48,10 +48,10 @@ endif()
 # standard library only; Debian's python3). The suites below run a second time on the
 # PostgreSQL store (server.NAME.postgres: TRAVERSE_TEST_STORE=postgres, a fresh database per
 # server; tests/server/harness.py), skipped without a cluster: the REST API, faults and
-# crashes, push, tokens and the building's walls (every write facet).
-# test_instances (two instances behind nginx on one database) runs on PostgreSQL only.
+# crashes, push, tokens and the building's walls (every write facet), exports (GDAL reading
+# PostGIS). test_instances (two instances behind nginx on one database) runs on PostgreSQL only.
 set(TRAVERSE_PG_SERVER_SUITES test_rest test_faults test_push test_tokens test_building_walls
-    test_instances)
+    test_export test_instances)
 file(GLOB server_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/server/test_*.py)
 foreach(t ${server_tests})
   get_filename_component(name ${t} NAME_WE)

@@ -83,7 +83,9 @@ Response handle_export(Context& c, Request& r, const std::string& id) {
                        (s->error.empty() ? "" : ": " + s->error) + ")");
 
   ExportRequest q;
-  q.source = (std::filesystem::path(c.options.data_dir) / "traverse.gpkg").string();
+  q.source = !c.options.store.empty()
+                 ? c.options.store
+                 : (std::filesystem::path(c.options.data_dir) / "traverse.gpkg").string();
   q.session_id = id;
   q.format = *format;
   if (const auto crs = r.param("crs"); crs && !crs->empty()) {
