@@ -58,8 +58,10 @@ class Store:
     def rows(self, table, where="1=1", params=()):
         if self.uri:
             assert not params, "on PostgreSQL, put the values in `where`"
-            sql = (f"SELECT (to_jsonb(t) - 'geom') || jsonb_build_object('coords', "
-                   f"ST_AsGeoJSON(t.geom)::jsonb) FROM {table} t WHERE {where} ORDER BY fid")
+            # Coordinates to the last digit (17: round trip); the row's alias is no column's name
+            # (steps has a column t).
+            sql = (f"SELECT (to_jsonb(row_) - 'geom') || jsonb_build_object('coords', "
+                   f"ST_AsGeoJSON(row_.geom, 17)::jsonb) FROM {table} row_ WHERE {where} ORDER BY fid")
             out = []
             for (doc,) in psql(self.uri, sql):
                 d = {k: _gpkg_time(v) for k, v in json.loads(doc).items()}
