@@ -1,3 +1,4 @@
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -29,6 +30,17 @@ void write_file(const std::string& path, std::string_view bytes) {
   if (path == "-") {
     std::fwrite(bytes.data(), 1, bytes.size(), stdout);
     std::fflush(stdout);
+    return;
+  }
+  // A device or a pipe (-o /dev/null, a FIFO) is written in place: a file renamed over it would
+  // take its name (run as root, /dev/null would become a file for every process).
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
+    std::FILE* f = std::fopen(path.c_str(), "wb");
+    if (!f) throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
+    const bool ok = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
+    if (std::fclose(f) != 0 || !ok)
+      throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
     return;
   }
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());

@@ -306,6 +306,7 @@ TEST(Cli, ACrsNameMustBeExact) {
   EXPECT_NE(foo.err.find("no CRS has that name"), std::string::npos) << foo.err;
   EXPECT_NE(foo.err.find("Amersfoort"), std::string::npos) << foo.err;
   EXPECT_EQ(run("reconstruct " + s.string() + " -q --crs 'CH1903+ / LV95' -o /dev/null").status, 0);
+  EXPECT_TRUE(fs::is_character_file("/dev/null"));  // written, not replaced by a file
 }
 
 TEST(Cli, AnUnzippedSensorLoggerExportIsReadAsItsZip) {
