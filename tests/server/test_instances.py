@@ -2,7 +2,7 @@
 (run by the test, configured by docker/nginx.conf, the file docker/compose.yaml uses): any
 instance takes any request. Uploads spread round robin, a retry racing to both makes one
 session, a push stream split between them makes one live session, a killed instance's job is
-finished by the other after its lease.
+finished by the other after its lease, and a write through one is in the other's WFS at once.
 
 PostgreSQL only (ctest: server.test_instances.postgres); skipped without a cluster or nginx."""
 import concurrent.futures
@@ -267,6 +267,26 @@ class Instances(unittest.TestCase):
             s = self.lb.request("GET", f"/api/v1/sessions/{sid}", token=self.tokens["reader"]).json()
             n = psql(self.uri, f"SELECT count(*), count(DISTINCT \"index\") FROM steps WHERE session_id = '{sid}'")
             self.assertEqual(n, [[str(s["steps"])] * 2])
+
+    def hits(self, server):
+        r = server.request("GET", "/wfs?SERVICE=WFS&VERSION=2.0.0&REQUEST=GetFeature&TYPENAMES=traverse:steps"
+                                  "&RESULTTYPE=hits", token=self.tokens["reader"])
+        self.assertEqual(r.status, 200, r)
+        return int(re.search(rb'numberMatched="(\d+)"', r.body).group(1))
+
+    def test_a_write_through_one_is_in_the_other_s_wfs_at_once(self):
+        self.assertEqual(self.hits(self.b), 0)  # b keeps this answer in its cache
+        r = self.upload(self.a, simulate("straight", self.tmp))
+        self.assertEqual(r.status, 201, r)
+        sid = r.json()["id"]
+        steps = self.a.wait_done(sid, self.tokens["reader"])["steps"]
+        self.assertGreater(steps, 0)
+        self.assertEqual(self.hits(self.b), steps)
+        items = self.b.request("GET", "/ogc/collections/steps/items?limit=1", token=self.tokens["reader"])
+        self.assertEqual(items.json()["numberMatched"], steps)
+        d = self.a.request("DELETE", f"/api/v1/sessions/{sid}", token=self.tokens["admin"])
+        self.assertIn(d.status, (200, 204), d)
+        self.assertEqual(self.hits(self.b), 0)
 
 
 if __name__ == "__main__":
