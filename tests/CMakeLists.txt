@@ -50,13 +50,14 @@ endif()
 # server; tests/server/harness.py), skipped without a cluster: the REST API, faults and
 # crashes, push, tokens and the building's walls (every write facet), exports (GDAL reading
 # PostGIS), and the GIS clients, the WFS checklist, spatial filters, altitude datums, streamed
-# pages and SQL injection (the PostGIS feature reader). test_instances (two instances behind
-# nginx on one database) runs on PostgreSQL only. The others stay on the GeoPackage: the HTTP
-# layer, the upload parsers and the CLI do not depend on the store (hardening_*, mutations),
-# and demo reads the GeoPackage file itself.
+# pages, query bounds, upload bounds and SQL injection (the PostGIS feature reader).
+# test_instances (two instances behind nginx on one database) runs on PostgreSQL only. The
+# others stay on the GeoPackage: the HTTP layer and the CLI do not depend on the store
+# (hardening_http, mutations), and demo reads the GeoPackage file itself.
 set(TRAVERSE_PG_SERVER_SUITES test_rest test_faults test_push test_tokens test_building_walls
     test_export test_instances test_gdal_owslib test_qgis test_checklist test_spatial_filters
-    test_altitude_datum test_streaming test_injection)
+    test_altitude_datum test_streaming test_injection test_hardening_queries
+    test_hardening_uploads)
 file(GLOB server_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/server/test_*.py)
 foreach(t ${server_tests})
   get_filename_component(name ${t} NAME_WE)
