@@ -46,6 +46,7 @@ bench: build
 	/usr/bin/python3 tests/bench/wfs_bench.py --bin build/release/traverse
 	TRAVERSE_BIN=build/release/traverse node tests/bench/web_bench.mjs
 	/usr/bin/python3 tests/bench/attack_bench.py --bin build/release/traverse
+	/usr/bin/python3 tests/bench/instances_bench.py --bin build/release/traverse
 
 format:
 	git ls-files '*.cpp' '*.hpp' | xargs clang-format -i
