@@ -47,6 +47,7 @@ bench: build
 	TRAVERSE_BIN=build/release/traverse node tests/bench/web_bench.mjs
 	/usr/bin/python3 tests/bench/attack_bench.py --bin build/release/traverse
 	/usr/bin/python3 tests/bench/instances_bench.py --bin build/release/traverse
+	/usr/bin/python3 tests/bench/postgis_http_bench.py --bin build/release/traverse
 
 format:
 	git ls-files '*.cpp' '*.hpp' | xargs clang-format -i
