@@ -45,14 +45,36 @@ if(e2e_srcs)
 endif()
 
 # The server, over HTTP: tests/server/test_*.py start the real `traverse serve` (Python's
-# standard library only; Debian's python3).
+# standard library only; Debian's python3). The suites below run a second time on the
+# PostgreSQL store (server.NAME.postgres: TRAVERSE_TEST_STORE=postgres, a fresh database per
+# server; tests/server/harness.py), skipped without a cluster: the REST API, faults and
+# crashes, push, tokens and the building's walls (every write facet), exports (GDAL reading
+# PostGIS), and the GIS clients, the WFS checklist, spatial filters, altitude datums, streamed
+# pages, query bounds, upload bounds and SQL injection (the PostGIS feature reader).
+# test_instances (two instances behind nginx on one database) runs on PostgreSQL only. The
+# others stay on the GeoPackage: the HTTP layer and the CLI do not depend on the store
+# (hardening_http, mutations), and demo reads the GeoPackage file itself.
+set(TRAVERSE_PG_SERVER_SUITES test_rest test_faults test_push test_tokens test_building_walls
+    test_export test_instances test_gdal_owslib test_qgis test_checklist test_spatial_filters
+    test_altitude_datum test_streaming test_injection test_hardening_queries
+    test_hardening_uploads)
 file(GLOB server_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/server/test_*.py)
 foreach(t ${server_tests})
   get_filename_component(name ${t} NAME_WE)
-  add_test(NAME server.${name} COMMAND /usr/bin/python3 -m unittest -v ${name}
-           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/server)
-  set_tests_properties(server.${name} PROPERTIES TIMEOUT 900 FIXTURES_REQUIRED postgres ENVIRONMENT
-    "TRAVERSE_BIN=$<TARGET_FILE:traverse>;TRAVERSE_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1;TRAVERSE_TEST_PG_DIR=${TRAVERSE_TEST_PG_DIR}")
+  set(env "TRAVERSE_BIN=$<TARGET_FILE:traverse>;TRAVERSE_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1;TRAVERSE_TEST_PG_DIR=${TRAVERSE_TEST_PG_DIR}")
+  if(NOT name STREQUAL "test_instances")
+    add_test(NAME server.${name} COMMAND /usr/bin/python3 -m unittest -v ${name}
+             WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/server)
+    set_tests_properties(server.${name} PROPERTIES TIMEOUT 900 FIXTURES_REQUIRED postgres
+                         ENVIRONMENT "${env}")
+  endif()
+  if(name IN_LIST TRAVERSE_PG_SERVER_SUITES)
+    add_test(NAME server.${name}.postgres COMMAND /usr/bin/python3 -m unittest -v ${name}
+             WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/server)
+    set_tests_properties(server.${name}.postgres PROPERTIES TIMEOUT 900 FIXTURES_REQUIRED
+                         postgres ENVIRONMENT "${env};TRAVERSE_TEST_STORE=postgres"
+                         SKIP_REGULAR_EXPRESSION "PostgreSQL unavailable")
+  endif()
 endforeach()
 
 if(TRAVERSE_BENCH)
