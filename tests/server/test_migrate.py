@@ -42,7 +42,9 @@ def serves_store_option():
 
 @unittest.skipUnless(admin_uri(), "no PostgreSQL test cluster (TRAVERSE_TEST_PG_DIR)")
 class Migrate(ServerTest):
-    server_args = ("--push-idle-s", "600")
+    # Both servers make their links from the same public URL, so that answers compare whole.
+    public = ("--public-url", "http://traverse.example:8080")
+    server_args = ("--push-idle-s", "600", *public)
 
     def push(self, message):
         r = self.server.request("POST", "/api/v1/push/sensorlogger", message,
@@ -91,10 +93,7 @@ class Migrate(ServerTest):
                  f"/api/v1/sessions/{self.live}/trajectory",
                  "/ogc/collections/steps/items?limit=50&offset=20",
                  "/ogc/collections/trajectories/items"]
-        # The same Host for both servers: links are made from it.
-        host = {"Host": "traverse.example:8080"}
-        before = {p: self.server.request("GET", p, headers=host, token=self.tokens["reader"])
-                  for p in paths}
+        before = {p: self.server.request("GET", p, token=self.tokens["reader"]) for p in paths}
         for p, r in before.items():
             self.assertEqual(r.status, 200, (p, r))
         self.server.stop()
@@ -130,10 +129,10 @@ class Migrate(ServerTest):
         if not serves_store_option():
             self.skipTest("traverse serve --store has not landed: the copy is checked by migrate "
                           "only, not yet served")
-        copy = Server(os.path.join(self.tmp, "copy-data"), "--store", uri).start()
+        copy = Server(os.path.join(self.tmp, "copy-data"), "--store", uri, *self.public).start()
         try:
             for p, r in before.items():
-                after = copy.request("GET", p, headers=host, token=self.tokens["reader"])
+                after = copy.request("GET", p, token=self.tokens["reader"])
                 self.assertEqual(after.status, 200, (p, after))
                 a, b = r.json(), after.json()
                 a.pop("timeStamp", None), b.pop("timeStamp", None)  # when it was answered
