@@ -1,6 +1,7 @@
 """QGIS itself (headless PyQGIS, the WFS and OAPIF providers) against a real `traverse serve`."""
 import math
 import os
+from urllib.parse import urlsplit
 import subprocess
 import unittest
 
@@ -23,6 +24,21 @@ def qgis():
         _app = QgsApplication([], False)
         _app.initQgis()
     return _app
+
+
+def store_layer(test, table):
+    """A layer opened on the store itself, bypassing the server: the GeoPackage file (the ogr
+    provider), or the PostGIS table (the postgres provider)."""
+    if test.store_uri:
+        u = urlsplit(test.store_uri)
+        uri = QgsDataSourceUri()
+        uri.setConnection(u.hostname, str(u.port), u.path.lstrip("/"), u.username or "", "")
+        uri.setDataSource("public", table, "geom", "", "fid")
+        layer = QgsVectorLayer(uri.uri(False), table, "postgres")
+    else:
+        layer = QgsVectorLayer(os.path.join(test.data, "traverse.gpkg") + "|layername=" + table,
+                               table, "ogr")
+    return layer
 
 
 @unittest.skipIf(QgsApplication is None, "python3-qgis is not installed")
@@ -81,6 +97,22 @@ class Qgis(WalksTest):
                 self.assertAlmostEqual(v.x(), r["coords"][0][0], delta=1e-7)
                 self.assertAlmostEqual(v.y(), r["coords"][0][1], delta=1e-7)
         self.assertEqual(seen, set(by_key), "every stored feature comes exactly once")
+
+    def test_the_store_opens_directly_as_layers(self):
+        # A GIS user may bypass the server and open the store's tables as the layers they are.
+        kinds = {"steps": QgsWkbTypes.PointZ, "trajectories": QgsWkbTypes.LineStringZ,
+                 "gnss_fixes": QgsWkbTypes.Point, "control_points": QgsWkbTypes.Point}
+        for table, wkb in kinds.items():
+            layer = store_layer(self, table)
+            self.assertTrue(layer.isValid(), f"{table} does not open in QGIS ({layer.providerType()})")
+            self.assertEqual(layer.wkbType(), wkb, QgsWkbTypes.displayString(layer.wkbType()))
+            self.assertEqual(layer.crs().authid(), "EPSG:4326")
+            self.assertEqual(layer.featureCount(), len(self.store.rows(table)), table)
+        steps = {(f["session_id"], f["index"]): f for f in store_layer(self, "steps").getFeatures()}
+        for r in self.store.rows("steps"):
+            f = steps[(r["session_id"], r["index"])]
+            self.assertAlmostEqual(f.geometry().constGet().z(), r["coords"][0][2], places=6)
+            self.assertAlmostEqual(float(f["length_m"]), r["length_m"], places=9)
 
     def test_wfs_2_steps_paging_on_and_off(self):
         # Pages of 100 make QGIS page many times over the ~740 steps.
