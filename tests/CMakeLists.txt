@@ -51,18 +51,20 @@ endif()
 # crashes, push, tokens and the building's walls (every write facet), exports (GDAL reading
 # PostGIS), and the GIS clients, the WFS checklist, spatial filters, altitude datums, streamed
 # pages, query bounds, upload bounds and SQL injection (the PostGIS feature reader).
-# test_instances (two instances behind nginx on one database) runs on PostgreSQL only. The
+# test_instances (two instances behind nginx on one database) and test_backends_agree (the
+# same uploads to a GeoPackage server and a PostgreSQL one answer alike) run as the PostgreSQL
+# registration only. The
 # others stay on the GeoPackage: the HTTP layer and the CLI do not depend on the store
 # (hardening_http, mutations), and demo reads the GeoPackage file itself.
 set(TRAVERSE_PG_SERVER_SUITES test_rest test_faults test_push test_tokens test_building_walls
-    test_export test_instances test_gdal_owslib test_qgis test_checklist test_spatial_filters
+    test_export test_instances test_backends_agree test_gdal_owslib test_qgis test_checklist test_spatial_filters
     test_altitude_datum test_streaming test_injection test_hardening_queries
     test_hardening_uploads)
 file(GLOB server_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/server/test_*.py)
 foreach(t ${server_tests})
   get_filename_component(name ${t} NAME_WE)
   set(env "TRAVERSE_BIN=$<TARGET_FILE:traverse>;TRAVERSE_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1;TRAVERSE_TEST_PG_DIR=${TRAVERSE_TEST_PG_DIR}")
-  if(NOT name STREQUAL "test_instances")
+  if(NOT name MATCHES "^test_(instances|backends_agree)$")
     add_test(NAME server.${name} COMMAND /usr/bin/python3 -m unittest -v ${name}
              WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/server)
     set_tests_properties(server.${name} PROPERTIES TIMEOUT 900 FIXTURES_REQUIRED postgres
