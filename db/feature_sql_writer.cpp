@@ -150,6 +150,29 @@ void FeatureSqlWriter::check_box(const std::array<double, 4>& b) const {
     fail("bbox: min_lat " + number_text(b[1]) + " is above max_lat " + number_text(b[3]));
 }
 
+// A FES/CQL pattern ('*' any run, '?' one character, '\\' makes the next one literal) as the
+// characters each dialect writes its own way.
+std::vector<LikeChar> FeatureSqlWriter::like_chars(const FeatureColumn& c,
+                                                   const FeatureValue& value) const {
+  const auto* pattern = std::get_if<std::string>(&value);
+  if (!pattern) fail("like: the pattern for '" + c.name + "' must be a string");
+  std::vector<LikeChar> chars;
+  for (std::size_t i = 0; i < pattern->size(); ++i) {
+    const char ch = (*pattern)[i];
+    if (ch == '\\') {
+      if (i + 1 == pattern->size()) fail("like: pattern " + shown(*pattern) + " ends in '\\'");
+      chars.push_back({LikeChar::Kind::literal, (*pattern)[++i]});
+    } else if (ch == '*') {
+      chars.push_back({LikeChar::Kind::any_run, ch});
+    } else if (ch == '?') {
+      chars.push_back({LikeChar::Kind::one, ch});
+    } else {
+      chars.push_back({LikeChar::Kind::literal, ch});
+    }
+  }
+  return chars;
+}
+
 std::string FeatureSqlWriter::condition(const Filter& f, int depth) {
   if (depth > kMaxFilterDepth)
     fail("filter nested deeper than " + std::to_string(kMaxFilterDepth) + " levels");
@@ -189,23 +212,7 @@ std::string FeatureSqlWriter::condition(const Filter& f, int depth) {
       if (c.type != Type::text && c.type != Type::datetime)
         fail("like: property '" + c.name + "' of " + table() + " is " +
              std::string(type_name(c.type)) + ", like needs a text property");
-      const auto* pattern = std::get_if<std::string>(&f.value);
-      if (!pattern) fail("like: the pattern for '" + c.name + "' must be a string");
-      std::vector<LikeChar> chars;
-      for (std::size_t i = 0; i < pattern->size(); ++i) {
-        const char ch = (*pattern)[i];
-        if (ch == '\\') {
-          if (i + 1 == pattern->size()) fail("like: pattern " + shown(*pattern) + " ends in '\\'");
-          chars.push_back({LikeChar::Kind::literal, (*pattern)[++i]});
-        } else if (ch == '*') {
-          chars.push_back({LikeChar::Kind::any_run, ch});
-        } else if (ch == '?') {
-          chars.push_back({LikeChar::Kind::one, ch});
-        } else {
-          chars.push_back({LikeChar::Kind::literal, ch});
-        }
-      }
-      return like(c, chars, f.match_case);
+      return like(c, like_chars(c, f.value), f.match_case);
     }
     case Filter::Kind::is_null:
       if (f.column == schema_.geometry_column)

@@ -56,6 +56,8 @@ class FeatureSqlWriter {
 
  protected:
   const FeatureSchema& schema_;
+  // A like filter's pattern ('*' any run, '?' one character, '\\' escapes), checked.
+  std::vector<LikeChar> like_chars(const FeatureColumn& c, const FeatureValue& value) const;
 
   std::string table() const { return std::string(to_string(schema_.table)); }
   [[noreturn]] void fail(const std::string& what) const;
