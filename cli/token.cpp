@@ -17,8 +17,9 @@ constexpr const char* kHelp =
        traverse token revoke ID|NAME [--data DIR|--store URI]
 Manages the tokens of a Traverse server's data directory (default ./traverse-data, or
 TRAVERSE_DATA_DIR), or of its PostgreSQL store when it has one: --store (or TRAVERSE_STORE)
-postgresql://USER[:PASSWORD]@HOST[:PORT]/DATABASE, the URI `traverse serve --store` takes. Only a token's SHA-256 is stored: `create` prints the new token as the last
-line of its output, once. Roles: device may upload and push sessions, reader may read
+postgresql://USER[:PASSWORD]@HOST[:PORT]/DATABASE, the URI `traverse serve --store` takes.
+Only a token's SHA-256 is stored: `create` prints the new token as the last line of its
+output, once. Roles: device may upload and push sessions, reader may read
 (REST, WFS, OGC API), admin may do everything (reprocess, delete, subjects).
 Clients send a token as "Authorization: Bearer TOKEN", as HTTP Basic with any user name and
 the token as password (QGIS, GDAL), or as ?token=TOKEN (Sensor Logger's push URL).
