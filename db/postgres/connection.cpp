@@ -190,6 +190,11 @@ Transaction::~Transaction() {
   }
 }
 
+void Transaction::rollback() {
+  open_ = false;
+  c_.exec("ROLLBACK");
+}
+
 void Transaction::commit() {
   open_ = false;
   c_.exec("COMMIT");

@@ -111,6 +111,7 @@ class Transaction {
   Transaction(const Transaction&) = delete;
   Transaction& operator=(const Transaction&) = delete;
   void commit();
+  void rollback();  // now, not at the end of the scope (to go on with the connection)
 
  private:
   Connection& c_;

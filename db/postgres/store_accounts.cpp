@@ -131,8 +131,9 @@ TokenRecord PgStore::create_token(const std::string& token, const std::string& n
     tx.commit();
   } catch (const pg::Error& e) {
     if (e.sqlstate != "23505") throw;
-    // Another instance created the same name or token meanwhile: say which, as above.
-    pg::Transaction again(*c);
+    // Another instance created the same name or token meanwhile: say which, as above, once
+    // the failed transaction is ended (an aborted one answers nothing).
+    tx.rollback();
     refuse_existing();
     throw;
   }

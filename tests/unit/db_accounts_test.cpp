@@ -1,5 +1,13 @@
 #include <gtest/gtest.h>
 
+#include <vector>
+
+#include <thread>
+
+#include <mutex>
+
+#include <atomic>
+
 #include "db_fixture.hpp"
 
 namespace traverse::db::testing {
@@ -78,6 +86,29 @@ TEST_P(AccountsTest, SubjectsAndDevices) {
   EXPECT_EQ(dev->calibration_json, R"({"mag":[1,2,3]})");
   EXPECT_FALSE(dev->last_seen.empty());
   EXPECT_FALSE(store_->device("other"));
+}
+
+TEST_P(AccountsTest, ANameRacingToTwoStoresIsCreatedOnceAndTheOthersToldWhy) {
+  auto other = open_store(spec_);  // another server on the same store
+  std::atomic<int> created{0};
+  std::mutex m;
+  std::vector<std::string> refusals;
+  std::vector<std::thread> racing;
+  for (int i = 0; i < 8; ++i)
+    racing.emplace_back([&, i] {
+      try {
+        (i % 2 ? *other : *store_)
+            .create_token("tvs_racing_token_" + std::to_string(i) + "_0123456789", "phone-9",
+                          Role::device);
+        ++created;
+      } catch (const StoreError& e) {
+        std::lock_guard lock(m);
+        refusals.push_back(e.what());
+      }
+    });
+  for (auto& t : racing) t.join();
+  EXPECT_EQ(created.load(), 1);
+  for (const auto& why : refusals) EXPECT_EQ(why, "a token named 'phone-9' already exists");
 }
 
 TRAVERSE_ON_EVERY_STORE(AccountsTest);
